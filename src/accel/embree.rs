@@ -1,0 +1,97 @@
+//! Embree as an [`Accel`]: meshes become Embree triangle geometries; spheres become one
+//! user geometry whose callbacks run ray2's own ray–sphere test. The one file that knows
+//! both ray2's geometry and the Embree wrapper.
+
+use super::Accel;
+use crate::embree::{self, CommittedScene, Device, Query, SceneBuilder, UserGeometry};
+use crate::geometry::{Geometry, Shape, Sphere};
+use crate::math::Vec3;
+use crate::ray::{Hit, Ray};
+
+pub struct EmbreeAccel {
+    scene: CommittedScene,
+}
+
+/// The scene's spheres, intersected in object space by [`Sphere::intersect`].
+struct Spheres(Vec<Sphere>);
+
+fn ray_of(q: &Query) -> Ray {
+    Ray {
+        origin: Vec3::from_array(q.org),
+        dir: Vec3::from_array(q.dir),
+        t_min: q.tnear,
+        t_max: q.tfar,
+    }
+}
+
+impl UserGeometry for Spheres {
+    fn count(&self) -> u32 {
+        self.0.len() as u32
+    }
+
+    fn bounds(&self, prim: u32) -> ([f32; 3], [f32; 3]) {
+        let b = self.0[prim as usize].bounds();
+        (b.min.to_array(), b.max.to_array())
+    }
+
+    fn intersect(&self, prim: u32, q: &Query) -> Option<f32> {
+        self.0[prim as usize].intersect(&ray_of(q))
+    }
+}
+
+fn query(ray: &Ray) -> Query {
+    Query {
+        org: ray.origin.to_array(),
+        dir: ray.dir.to_array(),
+        tnear: ray.t_min,
+        tfar: ray.t_max,
+    }
+}
+
+impl EmbreeAccel {
+    /// Builds the Embree scene; shape `i` becomes geometry id `i`.
+    pub fn new(geometry: &Geometry) -> Result<EmbreeAccel, embree::Error> {
+        let mut builder = SceneBuilder::new(Device::new()?)?;
+        for (id, shape) in geometry.shapes.iter().enumerate() {
+            if shape.is_empty() {
+                continue;
+            }
+            let id = id as u32;
+            match shape {
+                Shape::Mesh(m) => builder.add_triangles(
+                    id,
+                    m.positions.iter().map(|p| p.to_array()),
+                    &m.triangles,
+                )?,
+                Shape::Spheres(s) => builder.add_user(id, Box::new(Spheres(s.clone())))?,
+            }
+        }
+        Ok(EmbreeAccel {
+            scene: builder.commit()?,
+        })
+    }
+}
+
+impl Accel for EmbreeAccel {
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        self.scene.intersect(&query(ray)).map(|h| Hit {
+            t: h.t,
+            geom: h.geom,
+            prim: h.prim,
+            uv: [h.u, h.v],
+        })
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        self.scene.occluded(&query(ray))
+    }
+
+    fn health(&self) -> Result<(), String> {
+        if self.scene.callback_panicked() {
+            return Err(
+                "an Embree user-geometry callback panicked (its rays counted as misses)".into(),
+            );
+        }
+        self.scene.check().map_err(|e| e.to_string())
+    }
+}

@@ -1,0 +1,94 @@
+//! Acceleration structures: the closest hit and any-hit queries over a scene's geometry.
+//!
+//! ```xml
+//! <accelStruct type="Bvh"/>   <!-- or NaiveAccelStruct, Embree -->
+//! ```
+//! The in-house BVH is not written yet: until it is, `Bvh` (the format's default) and
+//! `Embree` both select Embree when ray2 is built with the `embree` feature, and the
+//! naive linear scan otherwise. Accelerators know geometry only, never shaders.
+
+mod naive;
+pub use naive::Naive;
+
+#[cfg(feature = "embree")]
+mod embree;
+#[cfg(feature = "embree")]
+pub use self::embree::EmbreeAccel;
+
+use crate::geometry::{Geometry, Shape};
+use crate::ray::{Hit, Ray};
+
+/// Closest-hit and any-hit ray queries: Embree's two verbs.
+pub trait Accel: Send + Sync {
+    /// The closest hit with `t ∈ [ray.t_min, ray.t_max]`.
+    fn intersect(&self, ray: &Ray) -> Option<Hit>;
+    /// Whether any hit exists with `t ∈ [ray.t_min, ray.t_max]`.
+    fn occluded(&self, ray: &Ray) -> bool;
+    /// A problem found while tracing (for Embree: a device error or a callback that
+    /// panicked), reported once the render is over.
+    fn health(&self) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Which accelerator to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AccelKind {
+    /// The format's `Bvh`: the best one built in (Embree for now, see the module docs).
+    Bvh,
+    /// `NaiveAccelStruct`: tests every primitive; the test oracle.
+    Naive,
+    /// Intel Embree 3 through FFI.
+    Embree,
+}
+
+impl AccelKind {
+    /// The `type=` names of `<accelStruct>`.
+    pub const TYPES: &'static [&'static str] = &["Bvh", "NaiveAccelStruct", "Embree"];
+
+    /// The kind named by a scene's `type=` (case-insensitive) or the CLI's
+    /// `bvh|naive|embree`.
+    pub fn from_name(name: &str) -> Option<AccelKind> {
+        match name.to_ascii_lowercase().as_str() {
+            "bvh" => Some(AccelKind::Bvh),
+            "naive" | "naiveaccelstruct" => Some(AccelKind::Naive),
+            "embree" => Some(AccelKind::Embree),
+            _ => None,
+        }
+    }
+}
+
+/// Why an accelerator could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    #[error("this ray2 was built without the `embree` feature; use --accel naive")]
+    EmbreeNotBuilt,
+    #[error("{0}")]
+    Embree(String),
+}
+
+/// Builds the accelerator `kind` over `geometry`.
+pub fn build(kind: AccelKind, geometry: &Geometry) -> Result<Box<dyn Accel>, BuildError> {
+    match kind {
+        AccelKind::Naive => Ok(Box::new(Naive::new(geometry.clone()))),
+        #[cfg(feature = "embree")]
+        AccelKind::Bvh | AccelKind::Embree => Ok(Box::new(
+            EmbreeAccel::new(geometry).map_err(|e| BuildError::Embree(e.to_string()))?,
+        )),
+        #[cfg(not(feature = "embree"))]
+        AccelKind::Bvh => Ok(Box::new(Naive::new(geometry.clone()))),
+        #[cfg(not(feature = "embree"))]
+        AccelKind::Embree => Err(BuildError::EmbreeNotBuilt),
+    }
+}
+
+/// The exact test of one primitive: the same code for every accelerator.
+pub fn intersect_primitive(shape: &Shape, prim: usize, ray: &Ray) -> Option<(f32, [f32; 2])> {
+    match shape {
+        Shape::Mesh(m) => {
+            let [a, b, c] = m.corners(prim);
+            crate::geometry::intersect_triangle(ray, a, b, c).map(|(t, u, v)| (t, [u, v]))
+        }
+        Shape::Spheres(s) => s[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
+    }
+}

@@ -1,0 +1,44 @@
+//! The naive accelerator (`NaiveAccelStruct`): every ray tests every primitive. Slow on
+//! purpose and obviously right, it is the oracle the others are checked against.
+
+use super::{intersect_primitive, Accel};
+use crate::geometry::Geometry;
+use crate::ray::{Hit, Ray};
+
+pub struct Naive {
+    geometry: Geometry,
+}
+
+impl Naive {
+    pub fn new(geometry: Geometry) -> Naive {
+        Naive { geometry }
+    }
+}
+
+impl Accel for Naive {
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        let mut ray = *ray;
+        let mut best = None;
+        for (g, shape) in self.geometry.shapes.iter().enumerate() {
+            for p in 0..shape.len() {
+                if let Some((t, uv)) = intersect_primitive(shape, p, &ray) {
+                    ray.t_max = t;
+                    best = Some(Hit {
+                        t,
+                        geom: g as u32,
+                        prim: p as u32,
+                        uv,
+                    });
+                }
+            }
+        }
+        best
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        self.geometry
+            .shapes
+            .iter()
+            .any(|s| (0..s.len()).any(|p| intersect_primitive(s, p, ray).is_some()))
+    }
+}

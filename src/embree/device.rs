@@ -1,0 +1,114 @@
+//! The Embree device and its error reporting.
+
+use embree3_sys as sys;
+use std::ffi::{c_char, c_void, CStr};
+use std::sync::Mutex;
+
+/// An error Embree reported: its code and the message its error callback gave.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("Embree error {code}: {message}")]
+pub struct Error {
+    pub code: String,
+    pub message: String,
+}
+
+/// Where the error callback leaves the first message it receives.
+#[derive(Default)]
+struct ErrorSlot(Mutex<Option<Error>>);
+
+/// An `RTCDevice`, released on drop. Geometries and scenes made from it keep their own
+/// reference to it (Embree reference-counts devices), so it may be dropped before them.
+pub struct Device {
+    raw: sys::RTCDevice,
+    // Boxed so its address, handed to Embree as the callback's user pointer, is stable.
+    errors: Box<ErrorSlot>,
+}
+
+// SAFETY: Embree devices are thread-safe (its API documents concurrent use of a device);
+// the error slot is behind a Mutex.
+unsafe impl Send for Device {}
+// SAFETY: as above.
+unsafe impl Sync for Device {}
+
+/// Embree's error callback: stores the first error in the slot. It only locks a mutex
+/// and copies a string, so it cannot unwind into C; a poisoned mutex is still written.
+unsafe extern "C" fn on_error(user: *mut c_void, code: sys::RTCError, message: *const c_char) {
+    // SAFETY: `user` is the `ErrorSlot` registered in `Device::new`, alive while the
+    // device is; `message` is a NUL-terminated string Embree owns for this call.
+    let (slot, message) = unsafe {
+        let message = if message.is_null() {
+            String::new()
+        } else {
+            CStr::from_ptr(message).to_string_lossy().into_owned()
+        };
+        (&*(user as *const ErrorSlot), message)
+    };
+    let mut first = slot.0.lock().unwrap_or_else(|e| e.into_inner());
+    first.get_or_insert(Error {
+        code: format!("{code:?}"),
+        message,
+    });
+}
+
+impl Device {
+    /// Creates a device with Embree's default configuration.
+    pub fn new() -> Result<Device, Error> {
+        // SAFETY: a null configuration string selects the defaults.
+        let raw = unsafe { sys::rtcNewDevice(std::ptr::null()) };
+        if raw.is_null() {
+            // SAFETY: rtcGetDeviceError accepts a null device and returns the thread's error.
+            let code = unsafe { sys::rtcGetDeviceError(std::ptr::null_mut()) };
+            return Err(Error {
+                code: format!("{code:?}"),
+                message: "rtcNewDevice failed (is the CPU supported?)".to_string(),
+            });
+        }
+        let errors = Box::<ErrorSlot>::default();
+        // SAFETY: `raw` is a live device; the slot outlives it because `Drop` releases the
+        // device before the box is freed.
+        unsafe {
+            sys::rtcSetDeviceErrorFunction(
+                raw,
+                Some(on_error),
+                &*errors as *const ErrorSlot as *mut c_void,
+            )
+        };
+        Ok(Device { raw, errors })
+    }
+
+    /// The handle, for the other parts of this module.
+    pub(super) fn raw(&self) -> sys::RTCDevice {
+        self.raw
+    }
+
+    /// Returns the first error Embree reported since the last check, if any.
+    pub fn check(&self) -> Result<(), Error> {
+        // SAFETY: `raw` is a live device.
+        let code = unsafe { sys::rtcGetDeviceError(self.raw) };
+        let reported = self
+            .errors
+            .0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take();
+        match (reported, code) {
+            (Some(e), _) => Err(e),
+            (None, sys::RTCError::RTC_ERROR_NONE) => Ok(()),
+            (None, code) => Err(Error {
+                code: format!("{code:?}"),
+                message: "no message".to_string(),
+            }),
+        }
+    }
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        // SAFETY: `raw` is live and released once. Detach the callback first: scenes may
+        // still hold the device, and the slot is freed with `self`.
+        unsafe {
+            sys::rtcSetDeviceErrorFunction(self.raw, None, std::ptr::null_mut());
+            sys::rtcReleaseDevice(self.raw);
+        }
+    }
+}

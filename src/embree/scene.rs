@@ -1,0 +1,245 @@
+//! Building, committing and querying an Embree scene.
+
+use super::device::{Device, Error};
+use super::user::{self, Holder, UserGeometry};
+use super::Query;
+use embree3_sys as sys;
+use std::ffi::c_void;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// The closest hit Embree found: geometry and primitive ids, `t`, and barycentrics.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RawHit {
+    pub t: f32,
+    pub u: f32,
+    pub v: f32,
+    pub geom: u32,
+    pub prim: u32,
+}
+
+/// A scene being filled. Geometry ids are chosen by the caller.
+pub struct SceneBuilder {
+    raw: sys::RTCScene,
+    // Drop releases `raw` first; then the user data its callbacks point to and the device
+    // are dropped, in this order.
+    users: Vec<Box<Holder>>,
+    device: Device,
+}
+
+/// A committed scene, safe to query from many threads at once.
+pub struct CommittedScene(SceneBuilder);
+
+// SAFETY: a committed Embree scene is immutable and Embree documents rtcIntersect1 /
+// rtcOccluded1 as thread-safe on it; the user geometries are `Send + Sync` by their trait.
+unsafe impl Send for CommittedScene {}
+// SAFETY: as above.
+unsafe impl Sync for CommittedScene {}
+
+impl SceneBuilder {
+    /// An empty scene on `device`, built robustly (no accuracy-reducing shortcuts) with
+    /// Embree's medium build quality.
+    pub fn new(device: Device) -> Result<SceneBuilder, Error> {
+        // SAFETY: the device is live.
+        let raw = unsafe { sys::rtcNewScene(device.raw()) };
+        device.check()?;
+        // SAFETY: `raw` is a live scene.
+        unsafe {
+            sys::rtcSetSceneFlags(raw, sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST);
+            sys::rtcSetSceneBuildQuality(raw, sys::RTCBuildQuality::RTC_BUILD_QUALITY_MEDIUM);
+        }
+        Ok(SceneBuilder {
+            raw,
+            users: Vec::new(),
+            device,
+        })
+    }
+
+    /// Adds a triangle mesh under geometry id `id`, copying the data into Embree's buffers.
+    /// Every index must be below the number of positions (checked: Embree would read out
+    /// of bounds otherwise).
+    pub fn add_triangles(
+        &mut self,
+        id: u32,
+        positions: impl ExactSizeIterator<Item = [f32; 3]>,
+        triangles: &[[u32; 3]],
+    ) -> Result<(), Error> {
+        let count = positions.len();
+        if let Some(bad) = triangles.iter().flatten().find(|&&k| k as usize >= count) {
+            return Err(Error {
+                code: "RTC_ERROR_INVALID_ARGUMENT".to_string(),
+                message: format!(
+                    "geometry {id}: vertex index {bad} out of range ({count} vertices)"
+                ),
+            });
+        }
+        // SAFETY: the device is live; the geometry is released below after attaching.
+        let geom = unsafe {
+            sys::rtcNewGeometry(
+                self.device.raw(),
+                sys::RTCGeometryType::RTC_GEOMETRY_TYPE_TRIANGLE,
+            )
+        };
+        self.device.check()?;
+        // A 16-byte stride keeps Embree's 16-byte reads of the last vertex in bounds.
+        // SAFETY: `geom` is live; Embree allocates buffers of exactly the given shape.
+        let (vertices, indices) = unsafe {
+            let v = sys::rtcSetNewGeometryBuffer(
+                geom,
+                sys::RTCBufferType::RTC_BUFFER_TYPE_VERTEX,
+                0,
+                sys::RTCFormat::RTC_FORMAT_FLOAT3,
+                16,
+                count,
+            ) as *mut [f32; 4];
+            let i = sys::rtcSetNewGeometryBuffer(
+                geom,
+                sys::RTCBufferType::RTC_BUFFER_TYPE_INDEX,
+                0,
+                sys::RTCFormat::RTC_FORMAT_UINT3,
+                12,
+                triangles.len(),
+            ) as *mut [u32; 3];
+            (v, i)
+        };
+        if let Err(e) = self.device.check() {
+            // SAFETY: releasing the geometry we created.
+            unsafe { sys::rtcReleaseGeometry(geom) };
+            return Err(e);
+        }
+        // SAFETY: the buffers hold `count` and `triangles.len()` items; the iterator's
+        // length was checked by ExactSizeIterator (take() guards a lying implementation).
+        unsafe {
+            for (k, p) in positions.take(count).enumerate() {
+                *vertices.add(k) = [p[0], p[1], p[2], 0.0];
+            }
+            std::ptr::copy_nonoverlapping(triangles.as_ptr(), indices, triangles.len());
+        }
+        self.attach(geom, id)
+    }
+
+    /// Adds a user geometry under id `id`; its callbacks run during traversal.
+    pub fn add_user(&mut self, id: u32, geometry: Box<dyn UserGeometry>) -> Result<(), Error> {
+        let count = geometry.count();
+        let holder = Box::new(Holder {
+            geometry,
+            panicked: AtomicBool::new(false),
+        });
+        // SAFETY: the device is live; the user pointer is the boxed holder, which the
+        // scene keeps (in `users`) until after the Embree scene is released.
+        let geom = unsafe {
+            let geom = sys::rtcNewGeometry(
+                self.device.raw(),
+                sys::RTCGeometryType::RTC_GEOMETRY_TYPE_USER,
+            );
+            if !geom.is_null() {
+                sys::rtcSetGeometryUserPrimitiveCount(geom, count);
+                sys::rtcSetGeometryUserData(geom, &*holder as *const Holder as *mut c_void);
+                sys::rtcSetGeometryBoundsFunction(geom, Some(user::bounds), std::ptr::null_mut());
+                sys::rtcSetGeometryIntersectFunction(geom, Some(user::intersect));
+                sys::rtcSetGeometryOccludedFunction(geom, Some(user::occluded));
+            }
+            geom
+        };
+        self.device.check()?;
+        self.users.push(holder);
+        self.attach(geom, id)
+    }
+
+    /// Commits `geom`, attaches it under `id` and drops our reference to it.
+    fn attach(&mut self, geom: sys::RTCGeometry, id: u32) -> Result<(), Error> {
+        // SAFETY: `geom` and the scene are live; the scene keeps its own reference.
+        unsafe {
+            sys::rtcCommitGeometry(geom);
+            sys::rtcAttachGeometryByID(self.raw, geom, id);
+            sys::rtcReleaseGeometry(geom);
+        }
+        self.device.check()
+    }
+
+    /// Builds the acceleration structure.
+    pub fn commit(self) -> Result<CommittedScene, Error> {
+        // SAFETY: the scene is live and fully filled.
+        unsafe { sys::rtcCommitScene(self.raw) };
+        self.device.check()?;
+        Ok(CommittedScene(self))
+    }
+}
+
+impl Drop for SceneBuilder {
+    fn drop(&mut self) {
+        // SAFETY: releasing our reference once; a committed scene is dropped only when no
+        // query runs (drop takes it by value).
+        unsafe { sys::rtcReleaseScene(self.raw) };
+    }
+}
+
+/// A fresh intersect context.
+fn context() -> sys::RTCIntersectContext {
+    let mut ctx = sys::RTCIntersectContext::default();
+    // SAFETY: the shim fills the struct exactly as the header's inline function would.
+    unsafe { sys::ray2_shim_init_intersect_context(&mut ctx) };
+    ctx
+}
+
+fn ray(q: &Query) -> sys::RTCRay {
+    sys::RTCRay {
+        org_x: q.org[0],
+        org_y: q.org[1],
+        org_z: q.org[2],
+        tnear: q.tnear,
+        dir_x: q.dir[0],
+        dir_y: q.dir[1],
+        dir_z: q.dir[2],
+        time: 0.0,
+        tfar: q.tfar,
+        mask: u32::MAX,
+        id: 0,
+        flags: 0,
+    }
+}
+
+impl CommittedScene {
+    /// The closest hit along `q`.
+    pub fn intersect(&self, q: &Query) -> Option<RawHit> {
+        let mut rh = sys::RTCRayHit {
+            ray: ray(q),
+            hit: sys::RTCHit {
+                geomID: sys::RTC_INVALID_GEOMETRY_ID,
+                instID: [sys::RTC_INVALID_GEOMETRY_ID],
+                ..Default::default()
+            },
+        };
+        let mut ctx = context();
+        // SAFETY: the scene is committed; `ctx` and `rh` are valid for the call.
+        unsafe { sys::rtcIntersect1(self.0.raw, &mut ctx, &mut rh) };
+        (rh.hit.geomID != sys::RTC_INVALID_GEOMETRY_ID).then_some(RawHit {
+            t: rh.ray.tfar,
+            u: rh.hit.u,
+            v: rh.hit.v,
+            geom: rh.hit.geomID,
+            prim: rh.hit.primID,
+        })
+    }
+
+    /// Whether anything lies along `q` within `[tnear, tfar]`.
+    pub fn occluded(&self, q: &Query) -> bool {
+        let mut r = ray(q);
+        let mut ctx = context();
+        // SAFETY: as in `intersect`.
+        unsafe { sys::rtcOccluded1(self.0.raw, &mut ctx, &mut r) };
+        r.tfar == f32::NEG_INFINITY
+    }
+
+    /// Whether a user-geometry callback panicked (its ray then counted as a miss).
+    pub fn callback_panicked(&self) -> bool {
+        self.0
+            .users
+            .iter()
+            .any(|h| h.panicked.load(Ordering::Relaxed))
+    }
+
+    /// The first error Embree reported since the last check.
+    pub fn check(&self) -> Result<(), Error> {
+        self.0.device.check()
+    }
+}

@@ -1,0 +1,70 @@
+//! Triangle meshes in flat arrays, in world space.
+
+use super::{Aabb, Transform};
+use crate::math::{Vec2, Vec3};
+use crate::shader::ShaderId;
+
+/// Indexed triangles. `normals` and `uvs`, when present, have one entry per position.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub positions: Vec<Vec3>,
+    pub triangles: Vec<[u32; 3]>,
+    pub normals: Option<Vec<Vec3>>,
+    pub uvs: Option<Vec<Vec2>>,
+    pub shader: ShaderId,
+}
+
+impl Mesh {
+    /// The three corners of triangle `i`.
+    pub fn corners(&self, i: usize) -> [Vec3; 3] {
+        self.triangles[i].map(|k| self.positions[k as usize])
+    }
+
+    /// The mesh moved to world space: points by `M`, normals by `(M⁻¹)ᵀ`.
+    pub fn transformed(mut self, t: &Transform) -> Mesh {
+        if *t == Transform::IDENTITY {
+            return self;
+        }
+        self.positions.iter_mut().for_each(|p| *p = t.point(*p));
+        if let Some(normals) = &mut self.normals {
+            normals.iter_mut().for_each(|n| *n = t.normal(*n));
+        }
+        self
+    }
+
+    /// Flat normal of triangle `i`: `normalize((p1 − p0) × (p2 − p0))`.
+    pub fn face_normal(&self, i: usize) -> Vec3 {
+        let [p0, p1, p2] = self.corners(i);
+        (p1 - p0).cross(p2 - p0).normalize_or_zero()
+    }
+
+    /// Shading normal at barycentrics `(u, v)` of triangle `i`: the interpolation
+    /// `(1 − u − v)n0 + u·n1 + v·n2`, normalized, or the flat normal without vertex normals.
+    pub fn shading_normal(&self, i: usize, u: f32, v: f32) -> Vec3 {
+        match &self.normals {
+            Some(n) => {
+                let [a, b, c] = self.triangles[i].map(|k| n[k as usize]);
+                ((1.0 - u - v) * a + u * b + v * c).normalize_or_zero()
+            }
+            None => self.face_normal(i),
+        }
+    }
+
+    /// Texture coordinates at barycentrics `(u, v)` of triangle `i`, if the mesh has any.
+    pub fn uv(&self, i: usize, u: f32, v: f32) -> Option<Vec2> {
+        let t = self.uvs.as_ref()?;
+        let [a, b, c] = self.triangles[i].map(|k| t[k as usize]);
+        Some((1.0 - u - v) * a + u * b + v * c)
+    }
+
+    /// The point at barycentrics `(u, v)` of triangle `i`.
+    pub fn point(&self, i: usize, u: f32, v: f32) -> Vec3 {
+        let [a, b, c] = self.corners(i);
+        (1.0 - u - v) * a + u * b + v * c
+    }
+
+    /// Bounds of all positions.
+    pub fn bounds(&self) -> Aabb {
+        self.positions.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
+    }
+}

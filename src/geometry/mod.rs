@@ -1,0 +1,57 @@
+//! Scene geometry in the form the accelerators consume, and the exact ray–primitive tests
+//! that both the in-house accelerators and Embree's user-geometry callbacks call.
+//!
+//! A [`Geometry`] is a list of [`Shape`]s; a shape's index is the `geom` of a
+//! [`Hit`](crate::ray::Hit) and the position inside it is the `prim`. Triangles (meshes,
+//! boxes) are stored in world space; quadrics keep their object-space definition and a
+//! [`Transform`], and are intersected in object space as the original framework did.
+
+mod aabb;
+mod cuboid;
+mod mesh;
+mod sphere;
+mod transform;
+mod triangle;
+
+pub use aabb::Aabb;
+pub use cuboid::cuboid_mesh;
+pub use mesh::Mesh;
+pub use sphere::Sphere;
+pub use transform::Transform;
+pub use triangle::intersect_triangle;
+
+/// One entry of the scene's geometry list.
+#[derive(Clone, Debug)]
+pub enum Shape {
+    /// A triangle mesh in world space (OBJ meshes and boxes).
+    Mesh(Mesh),
+    /// All spheres of the scene; each sphere is one primitive.
+    Spheres(Vec<Sphere>),
+}
+
+impl Shape {
+    /// Number of primitives (triangles or spheres).
+    pub fn len(&self) -> usize {
+        match self {
+            Shape::Mesh(m) => m.triangles.len(),
+            Shape::Spheres(s) => s.len(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// All shapes of a scene.
+#[derive(Clone, Debug, Default)]
+pub struct Geometry {
+    pub shapes: Vec<Shape>,
+}
+
+impl Geometry {
+    /// Total number of primitives over all shapes.
+    pub fn primitive_count(&self) -> usize {
+        self.shapes.iter().map(Shape::len).sum()
+    }
+}

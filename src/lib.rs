@@ -1,0 +1,33 @@
+//! ray2: a Whitted-style CPU ray tracer for the Ray2 scene format of a university graphics
+//! course, backed by Intel Embree 3.
+//!
+//! The pipeline: [`scene::Scene::load`] reads the XML (meshes through tobj) into plain
+//! data; [`accel::build`] puts its geometry into Embree (or the naive oracle);
+//! [`render::render`] traces every pixel in parallel tiles and shades with the shaders
+//! of [`shader`]; [`image::Image::save`] writes PNG.
+//!
+//! Two rules keep the modules apart: accelerators know geometry only, and shaders never
+//! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate).
+
+#![deny(unsafe_code)]
+
+pub mod accel;
+pub mod camera;
+#[cfg(feature = "embree")]
+pub mod embree;
+pub mod geometry;
+pub mod image;
+pub mod light;
+pub mod math;
+pub mod ray;
+pub mod render;
+pub mod scene;
+pub mod shader;
+
+/// The version line of `ray2 --version`: ray2's version and the Embree it was built with.
+pub const VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (",
+    env!("RAY2_EMBREE_VERSION"),
+    ")"
+);

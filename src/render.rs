@@ -1,0 +1,157 @@
+//! The integrator: Whitted-style recursive tracing, parallel over image tiles (rayon).
+//!
+//! For an s×s grid, sample (i, j) of pixel (x, y) — y = 0 the bottom row — is at
+//! `U = (x + (i + ½)/s)/W`, `V = (y + (j + ½)/s)/H`; the pixel is the samples' mean times
+//! the exposure (spec §7). A hit gathers, for every light with `n·l > 0` that a shadow
+//! ray finds unoccluded, the shader's response to the light's irradiance.
+
+use crate::accel::Accel;
+use crate::image::Image;
+use crate::math::{Rgb, Vec3};
+use crate::ray::{Hit, Ray, T_MIN};
+use crate::scene::{Scene, SurfacePoint};
+use rayon::prelude::*;
+
+/// A ray of depth greater than this returns black (primary rays have depth 1).
+pub const MAX_DEPTH: u32 = 12;
+
+/// Side of the square tiles rendered as one parallel task.
+const TILE: u32 = 32;
+
+/// Relative size of the offset that lifts a secondary ray's origin off its surface:
+/// `(1 + max|pᵢ|)·ORIGIN_OFFSET` along the geometric normal. f32 hit points are exact
+/// to a few ulps (≈1e-7 relative), so this clears self-intersection with a wide margin
+/// while staying far below any feature the scenes resolve.
+const ORIGIN_OFFSET: f32 = 1e-5;
+
+/// Counts from one render.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RenderStats {
+    /// All rays traced: camera, secondary and shadow.
+    pub rays: u64,
+    /// Pixels whose value was NaN or infinite (written as black).
+    pub non_finite: u64,
+}
+
+/// The origin for a ray leaving surface point `p` (geometric normal `ng`) along `dir`.
+pub fn spawn_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
+    let offset = (1.0 + p.abs().max_element()) * ORIGIN_OFFSET;
+    p + ng * offset.copysign(ng.dot(dir))
+}
+
+/// Traces rays through one scene, counting them.
+struct Tracer<'a> {
+    scene: &'a Scene,
+    accel: &'a dyn Accel,
+    rays: u64,
+}
+
+impl Tracer<'_> {
+    /// The radiance arriving along `ray`, reflected at most down to `MAX_DEPTH`.
+    fn trace(&mut self, ray: &Ray, depth: u32) -> Rgb {
+        if depth > MAX_DEPTH {
+            return Rgb::BLACK;
+        }
+        self.rays += 1;
+        match self.accel.intersect(ray) {
+            Some(hit) => self.shade(ray, &hit),
+            None => self.scene.miss(ray.dir),
+        }
+    }
+
+    fn shade(&mut self, ray: &Ray, hit: &Hit) -> Rgb {
+        let sp = self.scene.surface_point(ray, hit);
+        let shader = &self.scene.shaders[sp.shader.0 as usize];
+        let wo = -ray.dir.normalize();
+        let mut l = shader.emitted(sp.n);
+        if shader.uses_lights() {
+            for light in &self.scene.lights {
+                let s = light.sample(sp.p);
+                if sp.n.dot(s.wi) > 0.0 && self.visible(&sp, s.wi, s.distance) {
+                    l += shader.direct(sp.n, wo, s.wi, s.irradiance);
+                }
+            }
+        }
+        l
+    }
+
+    /// Whether nothing blocks the way from `sp` along `wi` for `distance`.
+    fn visible(&mut self, sp: &SurfacePoint, wi: Vec3, distance: f32) -> bool {
+        self.rays += 1;
+        let origin = spawn_origin(sp.p, sp.ng, wi);
+        let shadow = Ray {
+            origin,
+            dir: wi,
+            t_min: T_MIN,
+            t_max: distance - (origin - sp.p).length(),
+        };
+        !self.accel.occluded(&shadow)
+    }
+
+    /// The value of pixel (x, y), y counted from the bottom.
+    fn pixel(&mut self, x: u32, y: u32) -> Rgb {
+        let s = self.scene.samples;
+        let (w, h) = (self.scene.width as f32, self.scene.height as f32);
+        let mut sum = Rgb::BLACK;
+        for i in 0..s {
+            for j in 0..s {
+                let u = (x as f32 + (i as f32 + 0.5) / s as f32) / w;
+                let v = (y as f32 + (j as f32 + 0.5) / s as f32) / h;
+                sum += self.trace(&self.scene.camera.ray(u, v), 1);
+            }
+        }
+        sum * (self.scene.exposure / (s * s) as f32)
+    }
+}
+
+/// Renders `scene` through `accel`. `progress` is called with the number of pixels of
+/// each finished tile, from any thread.
+pub fn render(
+    scene: &Scene,
+    accel: &dyn Accel,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Image, RenderStats) {
+    let (w, h) = (scene.width, scene.height);
+    let tiles_x = w.div_ceil(TILE);
+    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
+        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx * TILE, ty * TILE)))
+        .collect();
+    let done: Vec<(u32, u32, Vec<Rgb>, RenderStats)> = tiles
+        .into_par_iter()
+        .map(|(x0, row0)| {
+            let mut tracer = Tracer {
+                scene,
+                accel,
+                rays: 0,
+            };
+            let mut stats = RenderStats::default();
+            let (x1, row1) = ((x0 + TILE).min(w), (row0 + TILE).min(h));
+            let mut pixels = Vec::with_capacity(((x1 - x0) * (row1 - row0)) as usize);
+            for row in row0..row1 {
+                for x in x0..x1 {
+                    let mut c = tracer.pixel(x, h - 1 - row);
+                    if !c.is_finite() {
+                        stats.non_finite += 1;
+                        c = Rgb::BLACK;
+                    }
+                    pixels.push(c);
+                }
+            }
+            stats.rays = tracer.rays;
+            progress(pixels.len() as u64);
+            (x0, row0, pixels, stats)
+        })
+        .collect();
+    let mut image = Image::new(w, h);
+    let mut stats = RenderStats::default();
+    for (x0, row0, pixels, s) in done {
+        let tile_w = (x0 + TILE).min(w) - x0;
+        for (k, c) in pixels.into_iter().enumerate() {
+            let (x, row) = (x0 + k as u32 % tile_w, row0 + k as u32 / tile_w);
+            image.pixels[(row * w + x) as usize] = c;
+        }
+        stats.rays += s.rays;
+        stats.non_finite += s.non_finite;
+    }
+    (image, stats)
+}

@@ -1,0 +1,516 @@
+//! Turns the XML element tree into a [`Scene`] (spec §1–§7, §9).
+//!
+//! Element names are case-insensitive. `name="n"` on any element registers it once it is
+//! parsed; `ref="n"` stands for that element (the same shader object; a copy of a value or
+//! surface). Every unknown element or type is an error with a position and, where a known
+//! name is close, a suggestion.
+
+use super::error::suggest;
+use super::obj::load_obj;
+use super::xml::Element;
+use super::{LoadError, Scene};
+use crate::accel::AccelKind;
+use crate::camera::{Camera, Projection, View};
+use crate::geometry::{cuboid_mesh, Shape, Sphere, Transform};
+use crate::light::Light;
+use crate::math::{Affine3A, Rgb, Vec3};
+use crate::shader::{Lambertian, Phong, Shader, ShaderId};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Largest image accepted: 65,536 pixels a side and 2^28 pixels in all (3 GiB of f32 RGB).
+pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 28;
+/// Largest `<samples>` accepted (per pixel).
+pub const MAX_SAMPLES: u32 = 1 << 16;
+
+/// What a name was registered as.
+#[derive(Clone, Copy)]
+enum Named<'a> {
+    Shader(ShaderId),
+    /// Anything else: the element, re-read where it is referenced, and what it was.
+    Element(&'a Element, &'static str),
+}
+
+type Result<T> = std::result::Result<T, LoadError>;
+
+pub(super) struct Loader<'a> {
+    path: &'a Path,
+    dir: PathBuf,
+    names: HashMap<String, Named<'a>>,
+    shaders: Vec<Shader>,
+    default_shader: Option<ShaderId>,
+    meshes: Vec<Shape>,
+    spheres: Vec<Sphere>,
+    lights: Vec<Light>,
+}
+
+const SCENE_FIELDS: &[&str] = &[
+    "camera",
+    "image",
+    "samples",
+    "exposure",
+    "backColor",
+    "light",
+    "surface",
+    "shader",
+    "accelStruct",
+];
+const VIEW_FIELDS: &[&str] = &[
+    "viewPoint",
+    "viewDir",
+    "viewUp",
+    "projNormal",
+    "viewWidth",
+    "viewHeight",
+    "projDistance",
+];
+const CAMERA_TYPES: &[&str] = &["PerspectiveCamera", "ParallelCamera", "OrthographicCamera"];
+const LIGHT_TYPES: &[&str] = &["PointLight", "DirectionalLight"];
+const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Mesh", "Group"];
+
+/// Parses a number, rejecting NaN and infinities.
+fn finite(word: &str) -> Option<f32> {
+    word.parse::<f32>().ok().filter(|x| x.is_finite())
+}
+
+impl<'a> Loader<'a> {
+    pub(super) fn new(path: &'a Path) -> Loader<'a> {
+        Loader {
+            path,
+            dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+            names: HashMap::new(),
+            shaders: Vec::new(),
+            default_shader: None,
+            meshes: Vec::new(),
+            spheres: Vec::new(),
+            lights: Vec::new(),
+        }
+    }
+
+    fn error(&self, e: &Element, message: impl Into<String>) -> LoadError {
+        LoadError::at(self.path, e.pos, message)
+    }
+
+    /// The children of `e` with their canonical field names; an unknown child is an error.
+    fn fields(
+        &self,
+        e: &'a Element,
+        known: &[&'static str],
+    ) -> Result<Vec<(&'static str, &'a Element)>> {
+        e.children
+            .iter()
+            .map(
+                |c| match known.iter().find(|k| k.eq_ignore_ascii_case(&c.name)) {
+                    Some(k) => Ok((*k, c)),
+                    None => {
+                        let hint = suggest(&c.name, known)
+                            .map(|s| format!(" (did you mean <{s}>?)"))
+                            .unwrap_or_default();
+                        Err(self.error(
+                            c,
+                            format!("unknown element <{}> in <{}>{hint}", c.name, e.name),
+                        ))
+                    }
+                },
+            )
+            .collect()
+    }
+
+    /// The `type=` of `e`, matched case-insensitively against `types`.
+    fn kind(&self, e: &Element, what: &str, types: &[&'static str]) -> Result<&'static str> {
+        let Some(t) = e.attr("type") else {
+            return Err(self.error(
+                e,
+                format!("<{}> needs a type= (one of {})", e.name, types.join(", ")),
+            ));
+        };
+        types
+            .iter()
+            .find(|k| k.eq_ignore_ascii_case(t))
+            .copied()
+            .ok_or_else(|| {
+                let hint = suggest(t, types)
+                    .map(|s| format!("did you mean \"{s}\"? "))
+                    .unwrap_or_default();
+                self.error(
+                    e,
+                    format!(
+                        "unknown {what} type \"{t}\" ({hint}expected one of {})",
+                        types.join(", ")
+                    ),
+                )
+            })
+    }
+
+    /// Follows `ref=` to the element it names, which must have been registered as `what`.
+    fn deref(&self, e: &'a Element, what: &'static str) -> Result<&'a Element> {
+        let Some(name) = e.attr("ref") else {
+            return Ok(e);
+        };
+        match self.names.get(name) {
+            Some(Named::Element(target, kind)) if *kind == what => Ok(target),
+            Some(Named::Element(_, kind)) => {
+                Err(self.error(e, format!("\"{name}\" names a {kind}, not a {what}")))
+            }
+            Some(Named::Shader(_)) => {
+                Err(self.error(e, format!("\"{name}\" names a shader, not a {what}")))
+            }
+            None => Err(self.error(
+                e,
+                format!("undefined reference \"{name}\" (names must be defined before use)"),
+            )),
+        }
+    }
+
+    /// Registers `e` under its `name=` as a `what`, if it has one and is not itself a ref.
+    fn register(&mut self, e: &'a Element, what: &'static str) {
+        if let (Some(name), None) = (e.attr("name"), e.attr("ref")) {
+            self.names.insert(name.to_string(), Named::Element(e, what));
+        }
+    }
+
+    /// A leaf value: the element's trimmed text parsed by `parse`, described as `expected`.
+    fn value<T>(
+        &mut self,
+        e: &'a Element,
+        expected: &str,
+        parse: impl Fn(&str) -> Option<T>,
+    ) -> Result<T> {
+        let target = self.deref(e, "value")?;
+        if let Some(c) = target.children.first() {
+            return Err(self.error(c, format!("<{}> holds a value, not elements", target.name)));
+        }
+        let text = target.text.trim();
+        let v = parse(text).ok_or_else(|| {
+            self.error(
+                target,
+                format!("<{}> must be {expected}, found \"{text}\"", target.name),
+            )
+        })?;
+        self.register(e, "value");
+        Ok(v)
+    }
+
+    fn real(&mut self, e: &'a Element) -> Result<f32> {
+        self.value(e, "a number", finite)
+    }
+
+    fn positive(&mut self, e: &'a Element) -> Result<f32> {
+        self.value(e, "a positive number", |s| finite(s).filter(|x| *x > 0.0))
+    }
+
+    fn vec3(&mut self, e: &'a Element) -> Result<Vec3> {
+        self.value(e, "3 numbers", |s| {
+            let v: Vec<f32> = s.split_whitespace().map(finite).collect::<Option<_>>()?;
+            (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
+        })
+    }
+
+    fn rgb(&mut self, e: &'a Element) -> Result<Rgb> {
+        self.vec3(e).map(|v| Rgb::from_array(v.to_array()))
+    }
+
+    fn int(&mut self, e: &'a Element, expected: &str, ok: impl Fn(u32) -> bool) -> Result<u32> {
+        self.value(e, expected, |s| s.parse::<u32>().ok().filter(|n| ok(*n)))
+    }
+
+    /// A file name, resolved relative to the scene's folder.
+    fn file(&mut self, e: &'a Element) -> Result<PathBuf> {
+        let name = self.value(e, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
+        Ok(self.dir.join(name))
+    }
+
+    pub(super) fn scene(mut self, root: &'a Element) -> Result<Scene> {
+        let mut camera = None;
+        let mut image = None;
+        let mut samples = 1;
+        let mut exposure = 1.0;
+        let mut background = Rgb::BLACK;
+        let mut accel = AccelKind::Bvh;
+        for (field, c) in self.fields(root, SCENE_FIELDS)? {
+            match field {
+                "camera" => camera = Some(self.camera(c)?),
+                "image" => image = Some(self.image(c)?),
+                "samples" => {
+                    let limit = format!("a whole number from 1 to {MAX_SAMPLES}");
+                    samples = self.int(c, &limit, |n| (1..=MAX_SAMPLES).contains(&n))?;
+                }
+                "exposure" => exposure = Some(self.real(c)?).filter(|e| *e > 0.0).unwrap_or(1.0),
+                "backColor" => background = self.rgb(c)?,
+                "light" => {
+                    let light = self.light(c)?;
+                    self.lights.push(light);
+                }
+                "surface" => self.surface(c, &Affine3A::IDENTITY)?,
+                "shader" => {
+                    self.shader(c)?;
+                }
+                "accelStruct" => accel = self.accel(c)?,
+                _ => unreachable!("all SCENE_FIELDS are handled"),
+            }
+        }
+        let camera = camera.ok_or_else(|| self.error(root, "the scene has no <camera>"))?;
+        let (width, height) = image.ok_or_else(|| self.error(root, "the scene has no <image>"))?;
+        let mut shapes = self.meshes;
+        if !self.spheres.is_empty() {
+            shapes.push(Shape::Spheres(self.spheres));
+        }
+        Ok(Scene {
+            path: self.path.to_path_buf(),
+            camera,
+            width,
+            height,
+            samples: Scene::samples_per_axis(samples),
+            exposure,
+            background,
+            lights: self.lights,
+            shaders: self.shaders,
+            geometry: crate::geometry::Geometry { shapes },
+            accel,
+        })
+    }
+
+    fn image(&mut self, e: &'a Element) -> Result<(u32, u32)> {
+        let expected = format!(
+            "two whole numbers W H, each from 1 to {MAX_IMAGE_SIDE}, with W·H at most {MAX_IMAGE_PIXELS}"
+        );
+        self.value(e, &expected, |s| {
+            let v: Vec<u32> = s
+                .split_whitespace()
+                .map(|w| w.parse().ok())
+                .collect::<Option<_>>()?;
+            let ok = v.len() == 2
+                && v.iter().all(|n| (1..=MAX_IMAGE_SIDE).contains(n))
+                && u64::from(v[0]) * u64::from(v[1]) <= MAX_IMAGE_PIXELS;
+            ok.then(|| (v[0], v[1]))
+        })
+    }
+
+    fn accel(&mut self, e: &'a Element) -> Result<AccelKind> {
+        if let Some(c) = e.children.first() {
+            return Err(self.error(c, "<accelStruct> takes no children"));
+        }
+        let kind = self.kind(e, "accelStruct", AccelKind::TYPES)?;
+        Ok(AccelKind::from_name(kind).expect("TYPES are all known names"))
+    }
+
+    fn camera(&mut self, e: &'a Element) -> Result<Camera> {
+        let e = self.deref(e, "camera")?;
+        let projection = match self.kind(e, "camera", CAMERA_TYPES)? {
+            "PerspectiveCamera" => Projection::Perspective,
+            _ => Projection::Parallel,
+        };
+        let known = match projection {
+            Projection::Perspective => VIEW_FIELDS,
+            Projection::Parallel => &VIEW_FIELDS[..6],
+        };
+        let mut view = View::default();
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                "viewPoint" => view.view_point = self.vec3(c)?,
+                "viewDir" => view.view_dir = self.vec3(c)?,
+                "viewUp" => view.view_up = self.vec3(c)?,
+                "projNormal" => view.proj_normal = self.vec3(c)?,
+                "viewWidth" => view.view_width = self.positive(c)?,
+                "viewHeight" => view.view_height = self.positive(c)?,
+                "projDistance" => view.proj_distance = self.positive(c)?,
+                _ => unreachable!("all VIEW_FIELDS are handled"),
+            }
+        }
+        if view.view_dir.length_squared() == 0.0 {
+            return Err(self.error(e, "the camera's viewDir is zero"));
+        }
+        if view.view_up.cross(view.view_dir).length_squared() == 0.0 {
+            return Err(self.error(e, "the camera's viewUp is zero or parallel to viewDir"));
+        }
+        self.register(e, "camera");
+        Ok(Camera::new(projection, view))
+    }
+
+    fn light(&mut self, e: &'a Element) -> Result<Light> {
+        let e = self.deref(e, "light")?;
+        // Ray 1 lights have no type: they are point lights.
+        let kind = match e.attr("type") {
+            None => "PointLight",
+            Some(_) => self.kind(e, "light", LIGHT_TYPES)?,
+        };
+        let known: &[&str] = match kind {
+            "PointLight" => &["position", "intensity"],
+            _ => &["direction", "intensity"],
+        };
+        let mut point = Vec3::ZERO;
+        let mut intensity = Rgb::WHITE;
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                "position" | "direction" => point = self.vec3(c)?,
+                "intensity" => intensity = self.rgb(c)?,
+                _ => unreachable!(),
+            }
+        }
+        self.register(e, "light");
+        Ok(match kind {
+            "PointLight" => Light::Point {
+                position: point,
+                intensity,
+            },
+            _ if point.length_squared() == 0.0 => {
+                return Err(self.error(e, "a DirectionalLight needs a non-zero <direction>"))
+            }
+            _ => Light::Directional {
+                direction: point,
+                intensity,
+            },
+        })
+    }
+
+    /// Parses a shader definition (or follows a ref to one) and returns its id.
+    fn shader(&mut self, e: &'a Element) -> Result<ShaderId> {
+        if let Some(name) = e.attr("ref") {
+            return match self.names.get(name) {
+                Some(Named::Shader(id)) => Ok(*id),
+                Some(Named::Element(_, kind)) => {
+                    Err(self.error(e, format!("\"{name}\" names a {kind}, not a shader")))
+                }
+                None => Err(self.error(
+                    e,
+                    format!("undefined reference \"{name}\" (names must be defined before use)"),
+                )),
+            };
+        }
+        let kind = self.kind(e, "shader", Shader::TYPES)?;
+        let mut diffuse = Rgb::WHITE;
+        let mut specular = Rgb::WHITE;
+        let mut exponent = 1.0;
+        let known: &[&str] = match kind {
+            "Lambertian" => &["diffuseColor"],
+            "Phong" => &["diffuseColor", "specularColor", "exponent"],
+            _ => &[],
+        };
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                "diffuseColor" => diffuse = self.rgb(c)?,
+                "specularColor" => specular = self.rgb(c)?,
+                "exponent" => exponent = self.real(c)?,
+                _ => unreachable!(),
+            }
+        }
+        let shader = match kind {
+            "Lambertian" => Shader::Lambertian(Lambertian { diffuse }),
+            "Phong" => Shader::Phong(Phong {
+                diffuse,
+                specular,
+                exponent,
+            }),
+            _ => Shader::RgbNormals,
+        };
+        let id = ShaderId(self.shaders.len() as u32);
+        self.shaders.push(shader);
+        if let Some(name) = e.attr("name") {
+            self.names.insert(name.to_string(), Named::Shader(id));
+        }
+        Ok(id)
+    }
+
+    /// The white Lambertian a surface without a shader gets.
+    fn default_shader(&mut self) -> ShaderId {
+        *self.default_shader.get_or_insert_with(|| {
+            self.shaders.push(Shader::Lambertian(Lambertian {
+                diffuse: Rgb::WHITE,
+            }));
+            ShaderId(self.shaders.len() as u32 - 1)
+        })
+    }
+
+    /// Adds the surface `e` placed by `world_from_parent`.
+    fn surface(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
+        let e = self.deref(e, "surface")?;
+        let kind = self.kind(e, "surface", SURFACE_TYPES)?;
+        if kind == "Group" {
+            return self.group(e, world_from_parent);
+        }
+        let known: &[&str] = match kind {
+            "Sphere" => &["shader", "center", "radius"],
+            "Box" => &["shader", "minPt", "maxPt"],
+            _ => &["shader", "data"],
+        };
+        let mut shader = None;
+        let (mut a, mut b) = (Vec3::ZERO, Vec3::ZERO);
+        let mut radius = 1.0;
+        let mut data = None;
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                "shader" => shader = Some(self.shader(c)?),
+                "center" | "minPt" => a = self.vec3(c)?,
+                "maxPt" => b = self.vec3(c)?,
+                "radius" => radius = self.positive(c)?,
+                "data" => data = Some((c, self.file(c)?)),
+                _ => unreachable!(),
+            }
+        }
+        let shader = match shader {
+            Some(s) => s,
+            None => self.default_shader(),
+        };
+        let transform = Transform::new(*world_from_parent);
+        match kind {
+            "Sphere" => self.spheres.push(Sphere {
+                center: a,
+                radius,
+                transform,
+                shader,
+            }),
+            "Box" => {
+                if a.cmpgt(b).any() {
+                    return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
+                }
+                self.meshes.push(Shape::Mesh(
+                    cuboid_mesh(a, b, shader).transformed(&transform),
+                ));
+            }
+            _ => {
+                let (at, path) =
+                    data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
+                let mut mesh = load_obj(&path).map_err(|err| self.error(at, err.to_string()))?;
+                mesh.shader = shader;
+                self.meshes.push(Shape::Mesh(mesh.transformed(&transform)));
+            }
+        }
+        self.register(e, "surface");
+        Ok(())
+    }
+
+    /// A group: its transform `M` starts as the identity and each `translate`, `rotate`
+    /// (degrees, `Rz·Ry·Rx`) or `scale` is left-multiplied in document order (`M ← X·M`);
+    /// children are placed by `world_from_parent · M`.
+    fn group(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
+        let fields = self.fields(e, &["translate", "rotate", "scale", "surface"])?;
+        let mut m = Affine3A::IDENTITY;
+        for &(field, c) in &fields {
+            let x = match field {
+                "translate" => Affine3A::from_translation(self.vec3(c)?),
+                "rotate" => {
+                    let r = self.vec3(c)?;
+                    let [rx, ry, rz] = r.to_array().map(f32::to_radians);
+                    Affine3A::from_rotation_z(rz)
+                        * Affine3A::from_rotation_y(ry)
+                        * Affine3A::from_rotation_x(rx)
+                }
+                "scale" => Affine3A::from_scale(self.vec3(c)?),
+                _ => continue,
+            };
+            m = x * m;
+        }
+        let world = *world_from_parent * m;
+        if !Transform::is_invertible(&world) {
+            return Err(self.error(e, "the group's transform is not invertible (a zero scale?)"));
+        }
+        for (field, c) in fields {
+            if field == "surface" {
+                self.surface(c, &world)?;
+            }
+        }
+        self.register(e, "surface");
+        Ok(())
+    }
+}

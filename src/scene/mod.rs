@@ -1,0 +1,114 @@
+//! A scene: resolved, validated data with no XML left, loaded from the Ray2 format.
+//!
+//! ```xml
+//! <scene>
+//!   <camera type="PerspectiveCamera">…</camera>
+//!   <image>300 300</image>
+//!   <shader name="blue" type="Phong">…</shader>
+//!   <surface type="Sphere"><shader ref="blue"/></surface>
+//!   <light><position>3 4 5</position><intensity>11 11 11</intensity></light>
+//! </scene>
+//! ```
+
+mod error;
+mod loader;
+mod obj;
+pub mod xml;
+
+pub use error::LoadError;
+pub use loader::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MAX_SAMPLES};
+pub use obj::load_obj;
+
+use crate::accel::AccelKind;
+use crate::camera::Camera;
+use crate::geometry::{Geometry, Shape};
+use crate::light::Light;
+use crate::math::{Rgb, Vec3};
+use crate::ray::{Hit, Ray};
+use crate::shader::{Shader, ShaderId};
+use std::path::{Path, PathBuf};
+
+/// Everything needed to render.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// The file it was loaded from.
+    pub path: PathBuf,
+    pub camera: Camera,
+    pub width: u32,
+    pub height: u32,
+    /// Samples per pixel along each axis (`s` of the s×s grid).
+    pub samples: u32,
+    /// Multiplies every pixel after averaging.
+    pub exposure: f32,
+    /// The colour of rays that miss everything.
+    pub background: Rgb,
+    pub lights: Vec<Light>,
+    pub shaders: Vec<Shader>,
+    pub geometry: Geometry,
+    pub accel: AccelKind,
+}
+
+/// What the shaders need to know about a hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    /// The hit point, on the surface.
+    pub p: Vec3,
+    /// Unit shading normal (interpolated for meshes with vertex normals).
+    pub n: Vec3,
+    /// Unit geometric normal, on the same side as `n`'s surface orientation.
+    pub ng: Vec3,
+    pub shader: ShaderId,
+}
+
+impl Scene {
+    /// Loads a scene file.
+    pub fn load(path: &Path) -> Result<Scene, LoadError> {
+        obj::check_file(path)?;
+        let bytes = std::fs::read(path)
+            .map_err(|e| LoadError::file(path, format!("cannot read: {}", obj::io_reason(&e))))?;
+        let src =
+            String::from_utf8(bytes).map_err(|_| LoadError::file(path, "is not UTF-8 text"))?;
+        Scene::parse(&src, path)
+    }
+
+    /// Parses scene text; `path` names it in errors and anchors relative file names.
+    pub fn parse(src: &str, path: &Path) -> Result<Scene, LoadError> {
+        let root = xml::parse(src).map_err(|(pos, msg)| LoadError::at(path, pos, msg))?;
+        loader::Loader::new(path).scene(&root)
+    }
+
+    /// `s = round(√n)` samples per axis for `<samples>n</samples>`, at least 1.
+    pub fn samples_per_axis(n: u32) -> u32 {
+        ((n as f64).sqrt().round() as u32).max(1)
+    }
+
+    /// The colour of a ray that hits nothing.
+    pub fn miss(&self, _dir: Vec3) -> Rgb {
+        self.background
+    }
+
+    /// Rebuilds position, normals and shader of `hit`, the same for every accelerator.
+    pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
+        let prim = hit.prim as usize;
+        let [u, v] = hit.uv;
+        match &self.geometry.shapes[hit.geom as usize] {
+            Shape::Mesh(m) => SurfacePoint {
+                p: m.point(prim, u, v),
+                n: m.shading_normal(prim, u, v),
+                ng: m.face_normal(prim),
+                shader: m.shader,
+            },
+            Shape::Spheres(s) => {
+                let s = &s[prim];
+                let p = ray.at(hit.t);
+                let n = s.normal(p);
+                SurfacePoint {
+                    p,
+                    n,
+                    ng: n,
+                    shader: s.shader,
+                }
+            }
+        }
+    }
+}

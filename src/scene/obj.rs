@@ -1,0 +1,94 @@
+//! Wavefront OBJ meshes (tobj): `v`, `vt`, `vn`, `f` in all four index forms; polygons are
+//! triangulated; negative (relative) indices are accepted; materials are ignored.
+
+use super::LoadError;
+use crate::geometry::Mesh;
+use crate::math::{Vec2, Vec3};
+use std::path::Path;
+
+/// Fails unless `path` is a readable regular file.
+pub fn check_file(path: &Path) -> Result<(), LoadError> {
+    match std::fs::metadata(path) {
+        Ok(m) if m.is_dir() => Err(LoadError::file(path, "is a directory, expected a file")),
+        Ok(_) => Ok(()),
+        Err(e) => Err(LoadError::file(
+            path,
+            format!("cannot open: {}", io_reason(&e)),
+        )),
+    }
+}
+
+/// A short reason for an I/O error, without Rust's "(os error 2)" suffix.
+pub fn io_reason(e: &std::io::Error) -> String {
+    match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_string(),
+        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
+        _ => e.to_string(),
+    }
+}
+
+/// Loads all objects of an OBJ file into one mesh (object space, default shader).
+/// Vertex normals and texture coordinates are kept only when every object has them.
+pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
+    check_file(path)?;
+    let options = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, _materials) = tobj::load_obj(path, &options)
+        .map_err(|e| LoadError::file(path, format!("cannot read OBJ: {e}")))?;
+    let with_normals = models.iter().all(|m| !m.mesh.normals.is_empty());
+    let with_uvs = models.iter().all(|m| !m.mesh.texcoords.is_empty());
+    let mut mesh = Mesh {
+        normals: with_normals.then(Vec::new),
+        uvs: with_uvs.then(Vec::new),
+        ..Mesh::default()
+    };
+    for m in &models {
+        let m = &m.mesh;
+        let base = mesh.positions.len() as u32;
+        let count = m.positions.len() / 3;
+        mesh.positions.extend(
+            m.positions
+                .chunks_exact(3)
+                .map(|p| Vec3::new(p[0], p[1], p[2])),
+        );
+        if let Some(n) = &mut mesh.normals {
+            n.extend(
+                m.normals
+                    .chunks_exact(3)
+                    .map(|p| Vec3::new(p[0], p[1], p[2])),
+            );
+        }
+        if let Some(t) = &mut mesh.uvs {
+            t.extend(m.texcoords.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])));
+        }
+        for f in m.indices.chunks_exact(3) {
+            if let Some(bad) = f.iter().find(|&&k| k as usize >= count) {
+                return Err(LoadError::file(
+                    path,
+                    format!("face refers to vertex {} but the file has {count}", bad + 1),
+                ));
+            }
+            mesh.triangles.push([base + f[0], base + f[1], base + f[2]]);
+        }
+    }
+    let n = mesh.positions.len();
+    if mesh.normals.as_ref().is_some_and(|v| v.len() != n)
+        || mesh.uvs.as_ref().is_some_and(|v| v.len() != n)
+    {
+        return Err(LoadError::file(path, "inconsistent vertex attributes"));
+    }
+    if mesh.positions.iter().any(|p| !p.is_finite()) {
+        return Err(LoadError::file(
+            path,
+            "vertex position is not a finite number",
+        ));
+    }
+    if mesh.triangles.is_empty() {
+        return Err(LoadError::file(path, "no faces"));
+    }
+    Ok(mesh)
+}

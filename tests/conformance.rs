@@ -1,0 +1,105 @@
+//! Reference-image tests: each original staff scene rendered and compared with its
+//! reference PNG. A scene passes when at least 99.5 % of the pixels have every channel
+//! within one level. On failure, expected | difference | actual is written side by side
+//! under target/ for inspection.
+
+use crate::support::{conformance_dir, render_file};
+use ray2::accel::AccelKind;
+use ray2::image::{read_png_rgb8, write_atomically, write_png};
+use std::path::{Path, PathBuf};
+
+/// Share of pixels that must be within one level.
+const MIN_MATCHING: f64 = 0.995;
+
+/// The fraction of pixels whose channels all differ by at most 1, and the diff image
+/// (expected | |difference|·8 | actual) as 8-bit RGB rows.
+fn compare(expected: &[u8], actual: &[u8], w: usize, h: usize) -> (f64, Vec<u8>) {
+    let mut matching = 0;
+    let mut side = Vec::with_capacity(w * h * 9);
+    for y in 0..h {
+        let row = |img: &[u8]| img[y * w * 3..(y + 1) * w * 3].to_vec();
+        let (e, a) = (row(expected), row(actual));
+        let diff: Vec<u8> = e
+            .iter()
+            .zip(&a)
+            .map(|(x, y)| (x.abs_diff(*y) as u32 * 8).min(255) as u8)
+            .collect();
+        matching += e
+            .chunks(3)
+            .zip(a.chunks(3))
+            .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= 1))
+            .count();
+        side.extend(e);
+        side.extend(diff);
+        side.extend(a);
+    }
+    (matching as f64 / (w * h) as f64, side)
+}
+
+/// Renders `scenes/<set>/<name>.xml` with `kind` and checks it against its reference.
+fn check(set: &str, name: &str, kind: AccelKind) {
+    let dir = conformance_dir().join("scenes").join(set);
+    let scene = dir.join(format!("{name}.xml"));
+    let reference = dir.join("reference").join(format!("{name}.xml.png"));
+    let (w, h, expected) = read_png_rgb8(&reference).unwrap_or_else(|e| panic!("{e}"));
+    let image = render_file(&scene, kind);
+    assert_eq!(
+        (image.width, image.height),
+        (w, h),
+        "{name}: size differs from the reference"
+    );
+    let actual = image.to_rgb8();
+    let (share, side) = compare(&expected, &actual, w as usize, h as usize);
+    if share < MIN_MATCHING {
+        let out: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("conformance-{set}-{name}-{kind:?}.png"));
+        write_atomically(&out, |f| write_png(f, w * 3, h, &side)).unwrap();
+        panic!(
+            "{set}/{name} via {kind:?}: only {:.3} % of pixels within one level (need {:.1} %); see {}",
+            share * 100.0,
+            MIN_MATCHING * 100.0,
+            out.display()
+        );
+    }
+}
+
+macro_rules! conformance {
+    ($($test:ident: $set:literal / $name:literal),* $(,)?) => {$(
+        #[test]
+        fn $test() {
+            check($set, $name, AccelKind::Embree);
+        }
+    )*};
+}
+
+conformance! {
+    ray1_one_sphere: "ray1" / "one-sphere",
+    ray1_one_sphere_rgb_normals: "ray1" / "one-sphere-rgb-normals",
+    ray1_two_boxes: "ray1" / "two-boxes",
+    ray1_two_boxes_rgb_normals: "ray1" / "two-boxes-rgb-normals",
+    ray1_wire_box: "ray1" / "wire-box",
+    ray1_wire_box_orthographic: "ray1" / "wire-box-orthographic",
+    ray1_bunny: "ray1" / "bunny",
+    ray1_bunny_norms: "ray1" / "bunny-norms",
+}
+
+#[test]
+fn every_ray1_reference_has_a_test() {
+    let refs = std::fs::read_dir(conformance_dir().join("scenes/ray1/reference"))
+        .unwrap()
+        .count();
+    assert_eq!(
+        refs, 8,
+        "a new reference image appeared: add it to the list above"
+    );
+}
+
+#[test]
+fn bunny_shadow_scene_renders() {
+    let path = conformance_dir().join("scenes/ray1/bunny-shadow-scene.xml");
+    let image = render_file(&path, AccelKind::Embree);
+    assert!(
+        image.pixels.iter().any(|p| !p.is_black()),
+        "the render is all black"
+    );
+}

@@ -1,0 +1,6 @@
+//! ray2's integration tests, in one binary so Embree links once.
+
+mod bad_input;
+mod cli;
+mod conformance;
+mod support;

@@ -1,0 +1,43 @@
+//! Helpers shared by the integration tests.
+
+use ray2::accel::{self, AccelKind};
+use ray2::image::Image;
+use ray2::scene::Scene;
+use std::path::{Path, PathBuf};
+
+/// The conformance suite: `RAY2_CONFORMANCE`, else `../shared/conformance` beside the
+/// project. Missing data fails the test loudly; it is never skipped.
+pub fn conformance_dir() -> PathBuf {
+    let dir = std::env::var_os("RAY2_CONFORMANCE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance"));
+    assert!(
+        dir.join("scenes").is_dir(),
+        "conformance data not found at {} (set RAY2_CONFORMANCE to the folder holding scenes/ and meshes/)",
+        dir.display()
+    );
+    dir
+}
+
+/// Loads and renders a scene file with accelerator `kind`.
+pub fn render_file(path: &Path, kind: AccelKind) -> Image {
+    let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
+    let accel = accel::build(kind, &scene.geometry).unwrap_or_else(|e| panic!("{e}"));
+    let (image, stats) = ray2::render::render(&scene, accel.as_ref(), &|_| {});
+    accel.health().unwrap();
+    assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", path.display());
+    image
+}
+
+/// A scratch folder under target/ for files a test writes.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The built `ray2` binary.
+pub fn ray2_bin() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ray2"))
+}
