@@ -6,6 +6,6 @@ fn main() {
     println!("cargo:rerun-if-env-changed=DEP_EMBREE3_VERSION");
     let embree = std::env::var("DEP_EMBREE3_VERSION")
         .map(|v| format!("Embree {v}"))
-        .unwrap_or_else(|_| "Embree not built in (in-house BVH only)".to_string());
+        .unwrap_or_else(|_| "built without Embree".to_string());
     println!("cargo:rustc-env=RAY2_EMBREE_VERSION={embree}");
 }

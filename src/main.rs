@@ -124,7 +124,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     if !quiet {
         let render = (t3 - t2).as_secs_f64();
         eprintln!(
-            "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s | {:.2} M rays, {:.2} Mrays/s",
+            "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s | {} rays, {:.2} Mrays/s",
             output.display(),
             scene.width,
             scene.height,
@@ -132,7 +132,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
             render,
-            stats.rays as f64 / 1e6,
+            stats.rays,
             stats.rays as f64 / 1e6 / render.max(1e-9),
         );
     }

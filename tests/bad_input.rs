@@ -1,1 +1,194 @@
+//! Bad input ends in one clear line naming the file and position, exit code 2, no panic
+//! and no output file.
 
+use crate::scene_loading::scene_with;
+use crate::support::{ray2_bin, scratch};
+use std::path::Path;
+
+/// Writes `scene` to a file, renders it through the CLI, and returns stderr; asserts the
+/// exit code and that no image appeared.
+fn fails_with(test: &str, scene: &str, expected: &str) {
+    let dir = scratch(&format!("bad-input-{test}"));
+    let path = dir.join("s.xml");
+    std::fs::write(&path, scene).unwrap();
+    let out = ray2_bin()
+        .args(["render", "s.xml", "-o", "out.png", "--quiet"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{test}: {stderr}");
+    assert!(
+        stderr.contains(expected),
+        "{test}: expected {expected:?} in {stderr:?}"
+    );
+    assert_eq!(
+        stderr.lines().count(),
+        1,
+        "{test}: one line, got {stderr:?}"
+    );
+    assert!(!stderr.contains("panicked"), "{test}: {stderr}");
+    let files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(
+        files,
+        vec![std::ffi::OsString::from("s.xml")],
+        "{test}: left files behind"
+    );
+}
+
+#[test]
+fn malformed_and_truncated_xml() {
+    fails_with(
+        "truncated",
+        "<scene>\n  <camera type=\"PerspectiveCamera\">",
+        "s.xml:2:",
+    );
+    fails_with("truncated-msg", "<scene>\n<image>", "<image> is not closed");
+    fails_with(
+        "mismatched",
+        "<scene>\n  <image>1 1</imag>\n</scene>",
+        "s.xml:2:",
+    );
+    fails_with("empty", "", "no root element");
+    fails_with("not-xml", "hello", "text outside the root element");
+}
+
+#[test]
+fn unknown_elements_and_types_get_suggestions() {
+    fails_with(
+        "unknown-type",
+        &scene_with("\n<shader type=\"Phnog\"/>"),
+        "s.xml:5:1: unknown shader type \"Phnog\" (did you mean \"Phong\"? expected one of Lambertian, Phong, RGBNormals)",
+    );
+    fails_with(
+        "unknown-element",
+        &scene_with("<surfce type=\"Sphere\"/>"),
+        "s.xml:4:1: unknown element <surfce> in <scene> (did you mean <surface>?)",
+    );
+    fails_with(
+        "no-type",
+        &scene_with("<surface/>"),
+        "s.xml:4:1: <surface> needs a type=",
+    );
+    fails_with(
+        "unknown-field",
+        &scene_with("<surface type=\"Sphere\"><radios>2</radios></surface>"),
+        "unknown element <radios> in <surface> (did you mean <radius>?)",
+    );
+}
+
+#[test]
+fn undefined_and_mistyped_refs() {
+    fails_with(
+        "undefined",
+        &scene_with("<surface type=\"Sphere\"><shader ref=\"nope\"/></surface>"),
+        "s.xml:4:24: undefined reference \"nope\"",
+    );
+    fails_with(
+        "mistyped",
+        &scene_with("<shader name=\"s\" type=\"Lambertian\"/><surface type=\"Sphere\"><center ref=\"s\"/></surface>"),
+        "\"s\" names a shader, not a value",
+    );
+}
+
+#[test]
+fn bad_numbers_and_sizes() {
+    fails_with(
+        "nan",
+        &scene_with("<surface type=\"Sphere\"><radius>NaN</radius></surface>"),
+        "<radius> must be a positive number, found \"NaN\"",
+    );
+    fails_with(
+        "arity",
+        &scene_with("<surface type=\"Sphere\"><center>1 2</center></surface>"),
+        "<center> must be 3 numbers, found \"1 2\"",
+    );
+    fails_with(
+        "zero-image",
+        "<scene><camera type=\"PerspectiveCamera\"/><image>0 10</image></scene>",
+        "<image> must be two whole numbers",
+    );
+    fails_with(
+        "huge-image",
+        "<scene><camera type=\"PerspectiveCamera\"/><image>100000 100000</image></scene>",
+        "<image> must be two whole numbers W H, each from 1 to 65536",
+    );
+    fails_with(
+        "zero-samples",
+        &scene_with("<samples>0</samples>"),
+        "<samples> must be a whole number from 1",
+    );
+    fails_with(
+        "zero-scale",
+        &scene_with(
+            "<surface type=\"Group\"><scale>0 1 1</scale><surface type=\"Sphere\"/></surface>",
+        ),
+        "transform is not invertible",
+    );
+    fails_with(
+        "inverted-box",
+        &scene_with("<surface type=\"Box\"><minPt>1 1 1</minPt><maxPt>0 2 2</maxPt></surface>"),
+        "minPt ≤ maxPt",
+    );
+    fails_with(
+        "no-camera",
+        "<scene><image>1 1</image></scene>",
+        "the scene has no <camera>",
+    );
+}
+
+#[test]
+fn missing_and_broken_mesh_files() {
+    fails_with(
+        "missing-mesh",
+        &scene_with("<surface type=\"Mesh\">\n<data>missing.obj</data></surface>"),
+        "s.xml:5:1: missing.obj: cannot open: no such file",
+    );
+    let dir = scratch("bad-input-broken-obj-data");
+    let obj = dir.join("broken.obj");
+    std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").unwrap();
+    fails_with(
+        "broken-obj",
+        &scene_with(&format!(
+            "<surface type=\"Mesh\"><data>{}</data></surface>",
+            obj.display()
+        )),
+        "broken.obj: cannot read OBJ",
+    );
+}
+
+#[test]
+fn missing_scene_directory_and_bad_output() {
+    let dir = scratch("bad-input-cli");
+    let run = |args: &[&str]| {
+        let out = ray2_bin().args(args).current_dir(&dir).output().unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, err) = run(&["render", "nothere.xml"]);
+    assert_eq!(code, Some(2));
+    assert_eq!(
+        err.trim(),
+        "ray2: error: nothere.xml: cannot open: no such file"
+    );
+    let (code, err) = run(&["render", "."]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("is a directory"), "{err}");
+
+    std::fs::write(dir.join("ok.xml"), scene_with("<surface type=\"Sphere\"/>")).unwrap();
+    let (code, err) = run(&["render", "ok.xml", "-o", "out.jpg", "-q"]);
+    assert_eq!(code, Some(2));
+    assert!(
+        err.contains("out.jpg: unknown output format \"jpg\""),
+        "{err}"
+    );
+    let (code, err) = run(&["render", "ok.xml", "-o", "no/such/dir/out.png", "-q"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("the output folder does not exist"), "{err}");
+    assert!(!Path::new(&dir.join("out.jpg")).exists());
+}

@@ -1,1 +1,78 @@
+//! The command line: defaults, overrides, version and stats.
 
+use crate::scene_loading::scene_with;
+use crate::support::{ray2_bin, scratch};
+use ray2::image::read_png_rgb8;
+
+#[test]
+fn renders_to_the_scene_stem_by_default_with_a_stats_line() {
+    let dir = scratch("cli-default");
+    std::fs::write(
+        dir.join("ball.xml"),
+        scene_with("<surface type=\"Sphere\"/><light><position>0 0 5</position></light>"),
+    )
+    .unwrap();
+    let out = ray2_bin()
+        .args(["render", "ball.xml"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let (w, h, rgb) = read_png_rgb8(&dir.join("ball.png")).unwrap();
+    assert_eq!((w, h), (4, 4));
+    assert!(rgb.iter().any(|&b| b > 0), "the sphere is lit");
+    for word in ["load", "build", "render", " rays", "Mrays/s"] {
+        assert!(stderr.contains(word), "stats line lacks {word}: {stderr}");
+    }
+}
+
+#[test]
+fn samples_threads_and_accel_overrides() {
+    let dir = scratch("cli-overrides");
+    std::fs::write(
+        dir.join("s.xml"),
+        scene_with("<surface type=\"Sphere\"/><light><position>0 0 5</position></light>"),
+    )
+    .unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", "s.xml", "-o", "o.png"];
+        args.extend(extra);
+        let out = ray2_bin().args(&args).current_dir(&dir).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        (read_png_rgb8(&dir.join("o.png")).unwrap().2, stderr)
+    };
+    let (one, stats1) = run(&[]);
+    let (naive, _) = run(&["--accel", "naive", "--threads", "1"]);
+    assert_eq!(one, naive, "Embree and the naive scan see the same sphere");
+    let (_, stats16) = run(&["--samples", "16"]);
+    let rays = |s: &str| -> f64 {
+        let part = s.split('|').nth(2).unwrap();
+        part.split_whitespace().next().unwrap().parse().unwrap()
+    };
+    assert!(
+        rays(&stats16) > rays(&stats1) * 8.0,
+        "{stats1} vs {stats16}"
+    );
+    let out = ray2_bin()
+        .args(["render", "s.xml", "--accel", "fast"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("unknown accelerator \"fast\""));
+}
+
+#[test]
+fn version_names_embree() {
+    let out = ray2_bin().arg("--version").output().unwrap();
+    let v = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(v.starts_with("ray2 0."), "{v}");
+    assert!(v.contains("Embree 3."), "{v}");
+}

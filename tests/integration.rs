@@ -3,4 +3,5 @@
 mod bad_input;
 mod cli;
 mod conformance;
+mod scene_loading;
 mod support;

@@ -21,7 +21,9 @@ pub struct RawHit {
 pub struct SceneBuilder {
     raw: sys::RTCScene,
     // Drop releases `raw` first; then the user data its callbacks point to and the device
-    // are dropped, in this order.
+    // are dropped, in this order. Boxed: Embree holds pointers to each holder, which must
+    // not move when the Vec grows.
+    #[allow(clippy::vec_box)]
     users: Vec<Box<Holder>>,
     device: Device,
 }

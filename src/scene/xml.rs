@@ -132,7 +132,7 @@ pub fn parse(src: &str) -> Result<Element, SyntaxError> {
             Event::Comment(_) | Event::Decl(_) | Event::PI(_) | Event::DocType(_) => {}
         }
     }
-    if let Some(open) = stack.first() {
+    if let Some(open) = stack.last() {
         let end = lines.pos(src.len());
         return Err((
             end,

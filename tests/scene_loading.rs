@@ -1,0 +1,114 @@
+//! The loader's semantics: transform order, refs, defaults, case-insensitivity.
+
+use approx::assert_relative_eq;
+use ray2::geometry::Shape;
+use ray2::math::{Rgb, Vec3};
+use ray2::scene::Scene;
+use ray2::shader::Shader;
+use std::path::Path;
+
+/// A scene with a camera and image around `body`.
+pub fn scene_with(body: &str) -> String {
+    format!(
+        "<scene>\n<camera type=\"PerspectiveCamera\"><viewPoint>0 0 5</viewPoint></camera>\n\
+         <image>4 4</image>\n{body}\n</scene>"
+    )
+}
+
+fn parse(body: &str) -> Scene {
+    Scene::parse(&scene_with(body), Path::new("test.xml")).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn spheres(scene: &Scene) -> &[ray2::geometry::Sphere] {
+    match scene.geometry.shapes.last() {
+        Some(Shape::Spheres(s)) => s,
+        _ => panic!("no spheres"),
+    }
+}
+
+#[test]
+fn group_transforms_apply_in_document_order() {
+    // M = R·T: translate first, then rotate 90° about z: (0,0,0) → (1,0,0) → (0,1,0).
+    let s = parse(
+        "<surface type=\"Group\"><translate>1 0 0</translate><rotate>0 0 90</rotate>\
+         <surface type=\"Sphere\"/></surface>",
+    );
+    let c = spheres(&s)[0].transform.point(Vec3::ZERO);
+    assert_relative_eq!(c.x, 0.0, epsilon = 1e-6);
+    assert_relative_eq!(c.y, 1.0, epsilon = 1e-6);
+    // The other order: rotate, then translate.
+    let s = parse(
+        "<surface type=\"Group\"><rotate>0 0 90</rotate><translate>1 0 0</translate>\
+         <surface type=\"Sphere\"/></surface>",
+    );
+    let c = spheres(&s)[0].transform.point(Vec3::ZERO);
+    assert_relative_eq!(c.x, 1.0, epsilon = 1e-6);
+    assert_relative_eq!(c.y, 0.0, epsilon = 1e-6);
+}
+
+#[test]
+fn rotate_is_rz_ry_rx_and_groups_nest() {
+    // Rz(90)·Rx(90) maps y → z → z (x first: y→z, then z unchanged by Rz).
+    // and x → x → y.
+    let s = parse(
+        "<surface type=\"Group\"><scale>2 2 2</scale>\
+           <surface type=\"Group\"><rotate>90 0 90</rotate><surface type=\"Sphere\"/></surface>\
+           <translate>0 0 10</translate>\
+         </surface>",
+    );
+    let t = spheres(&s)[0].transform;
+    // world = (T·S)·R: y → z → scaled 2 → +10.
+    let p = t.point(Vec3::Y);
+    assert_relative_eq!(p.z, 12.0, epsilon = 1e-5);
+    let p = t.point(Vec3::X);
+    assert_relative_eq!(p.y, 2.0, epsilon = 1e-5);
+}
+
+#[test]
+fn names_and_refs_share_values_and_shaders() {
+    let s = parse(
+        "<shader name=\"red\" type=\"Lambertian\"><diffuseColor>1 0 0</diffuseColor></shader>\
+         <surface type=\"Group\"><translate name=\"t\">3 0 0</translate>\
+           <surface type=\"Sphere\"><shader ref=\"red\"/></surface></surface>\
+         <surface type=\"Group\"><translate ref=\"t\"/><translate ref=\"t\"/>\
+           <surface type=\"Sphere\"><SHADER ref=\"red\"/></surface></surface>",
+    );
+    let sp = spheres(&s);
+    assert_eq!(sp[0].shader, sp[1].shader);
+    assert_relative_eq!(sp[1].transform.point(Vec3::ZERO).x, 6.0);
+    assert_eq!(s.shaders.len(), 1);
+}
+
+#[test]
+fn defaults_follow_the_spec() {
+    let s = parse("<surface type=\"Sphere\"/><light><position>1 1 1</position></light>");
+    assert_eq!(s.samples, 1);
+    assert_eq!(s.exposure, 1.0);
+    assert_eq!(s.background, Rgb::BLACK);
+    assert_eq!(spheres(&s)[0].radius, 1.0);
+    // A surface without a shader is white Lambertian.
+    assert!(matches!(&s.shaders[0], Shader::Lambertian(l) if l.diffuse == Rgb::WHITE));
+    assert!(matches!(s.lights[0], ray2::light::Light::Point { .. }));
+}
+
+#[test]
+fn samples_round_to_a_square_and_exposure_ignores_non_positive() {
+    for (n, s) in [(1, 1), (2, 1), (8, 3), (16, 4), (12, 3)] {
+        let scene = parse(&format!("<samples>{n}</samples><exposure>-3</exposure>"));
+        assert_eq!(scene.samples, s, "samples {n}");
+        assert_eq!(scene.exposure, 1.0);
+    }
+}
+
+#[test]
+fn boxes_are_twelve_world_space_triangles() {
+    let s = parse(
+        "<surface type=\"Group\"><translate>10 0 0</translate>\
+         <surface type=\"Box\"><minPt>-1 -1 -1</minPt><maxPt>1 1 1</maxPt></surface></surface>",
+    );
+    let Shape::Mesh(m) = &s.geometry.shapes[0] else {
+        panic!("not a mesh")
+    };
+    assert_eq!(m.triangles.len(), 12);
+    assert_relative_eq!(m.bounds().min.x, 9.0);
+}
