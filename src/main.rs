@@ -93,7 +93,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
     let t1 = Instant::now();
     let kind = accel.unwrap_or(scene.accel);
-    let accel = accel::build(kind, &scene.geometry).map_err(|e| match e {
+    let accel = accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
         BuildError::EmbreeNotBuilt => bad_input(e),
         BuildError::Embree(_) => internal(e),
     })?;

@@ -22,7 +22,7 @@ pub fn conformance_dir() -> PathBuf {
 /// Loads and renders a scene file with accelerator `kind`.
 pub fn render_file(path: &Path, kind: AccelKind) -> Image {
     let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
-    let accel = accel::build(kind, &scene.geometry).unwrap_or_else(|e| panic!("{e}"));
+    let accel = accel::build(kind, &scene.geometry, None).unwrap_or_else(|e| panic!("{e}"));
     let (image, stats) = ray2::render::render(&scene, accel.as_ref(), &|_| {});
     accel.health().unwrap();
     assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", path.display());

@@ -49,9 +49,11 @@ fn query(ray: &Ray) -> Query {
 }
 
 impl EmbreeAccel {
-    /// Builds the Embree scene; shape `i` becomes geometry id `i`.
-    pub fn new(geometry: &Geometry) -> Result<EmbreeAccel, embree::Error> {
-        let mut builder = SceneBuilder::new(Device::new()?)?;
+    /// Builds the Embree scene with `threads` build threads (default: all cores); shape `i`
+    /// becomes geometry id `i`.
+    pub fn new(geometry: &Geometry, threads: Option<usize>) -> Result<EmbreeAccel, embree::Error> {
+        let config = threads.map(|n| format!("threads={n}")).unwrap_or_default();
+        let mut builder = SceneBuilder::new(Device::with_config(&config)?)?;
         for (id, shape) in geometry.shapes.iter().enumerate() {
             if shape.is_empty() {
                 continue;

@@ -67,16 +67,23 @@ pub enum BuildError {
     Embree(String),
 }
 
-/// Builds the accelerator `kind` over `geometry`.
-pub fn build(kind: AccelKind, geometry: &Geometry) -> Result<Box<dyn Accel>, BuildError> {
+/// Builds the accelerator `kind` over `geometry`, with at most `threads` build threads.
+pub fn build(
+    kind: AccelKind,
+    geometry: &Geometry,
+    threads: Option<usize>,
+) -> Result<Box<dyn Accel>, BuildError> {
     match kind {
         AccelKind::Naive => Ok(Box::new(Naive::new(geometry.clone()))),
         #[cfg(feature = "embree")]
         AccelKind::Bvh | AccelKind::Embree => Ok(Box::new(
-            EmbreeAccel::new(geometry).map_err(|e| BuildError::Embree(e.to_string()))?,
+            EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?,
         )),
         #[cfg(not(feature = "embree"))]
-        AccelKind::Bvh => Ok(Box::new(Naive::new(geometry.clone()))),
+        AccelKind::Bvh => {
+            let _ = threads; // the naive scan has no build
+            Ok(Box::new(Naive::new(geometry.clone())))
+        }
         #[cfg(not(feature = "embree"))]
         AccelKind::Embree => Err(BuildError::EmbreeNotBuilt),
     }

@@ -53,14 +53,25 @@ unsafe extern "C" fn on_error(user: *mut c_void, code: sys::RTCError, message: *
 impl Device {
     /// Creates a device with Embree's default configuration.
     pub fn new() -> Result<Device, Error> {
-        // SAFETY: a null configuration string selects the defaults.
-        let raw = unsafe { sys::rtcNewDevice(std::ptr::null()) };
+        Device::with_config("")
+    }
+
+    /// Creates a device with an Embree configuration string such as `"threads=2"`.
+    pub fn with_config(config: &str) -> Result<Device, Error> {
+        let config = std::ffi::CString::new(config).map_err(|_| Error {
+            code: "RTC_ERROR_INVALID_ARGUMENT".to_string(),
+            message: "the configuration string contains a NUL byte".to_string(),
+        })?;
+        // SAFETY: `config` is a NUL-terminated string alive for the call.
+        let raw = unsafe { sys::rtcNewDevice(config.as_ptr()) };
         if raw.is_null() {
             // SAFETY: rtcGetDeviceError accepts a null device and returns the thread's error.
             let code = unsafe { sys::rtcGetDeviceError(std::ptr::null_mut()) };
             return Err(Error {
                 code: format!("{code:?}"),
-                message: "rtcNewDevice failed (is the CPU supported?)".to_string(),
+                message: format!(
+                    "rtcNewDevice({config:?}) failed (a bad configuration or an unsupported CPU)"
+                ),
             });
         }
         let errors = Box::<ErrorSlot>::default();

@@ -27,3 +27,6 @@ pub struct Query {
 
 /// The Embree version ray2 was built against.
 pub const VERSION: &str = embree3_sys::VERSION;
+
+#[cfg(test)]
+mod tests;

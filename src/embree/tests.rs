@@ -1,0 +1,113 @@
+//! The wrapper's contract: errors surface as `Result`s, user callbacks honour the ray
+//! interval, and a panicking callback neither aborts nor unwinds into C.
+
+use super::*;
+
+/// One unit sphere at the origin, per primitive `k` shifted by `k` along x, optionally
+/// panicking.
+struct Balls {
+    count: u32,
+    panic: bool,
+}
+
+impl UserGeometry for Balls {
+    fn count(&self) -> u32 {
+        self.count
+    }
+
+    fn bounds(&self, prim: u32) -> ([f32; 3], [f32; 3]) {
+        let x = prim as f32 * 3.0;
+        ([x - 1.0, -1.0, -1.0], [x + 1.0, 1.0, 1.0])
+    }
+
+    fn intersect(&self, prim: u32, q: &Query) -> Option<f32> {
+        assert!(!self.panic, "deliberate panic in a callback");
+        // Ray along -z at x = 3·prim: hits the front at z = 1.
+        let x = prim as f32 * 3.0;
+        let t = q.org[2] - 1.0;
+        ((q.org[0] - x).abs() < 0.5 && t >= q.tnear && t <= q.tfar).then_some(t)
+    }
+}
+
+fn down_z(x: f32) -> Query {
+    Query {
+        org: [x, 0.0, 5.0],
+        dir: [0.0, 0.0, -1.0],
+        tnear: 0.0,
+        tfar: f32::INFINITY,
+    }
+}
+
+fn scene(panic: bool) -> CommittedScene {
+    let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
+    b.add_triangles(
+        0,
+        [[-10.0, -10.0, -2.0], [10.0, -10.0, -2.0], [0.0, 10.0, -2.0]].into_iter(),
+        &[[0, 1, 2]],
+    )
+    .unwrap();
+    b.add_user(7, Box::new(Balls { count: 2, panic })).unwrap();
+    b.commit().unwrap()
+}
+
+#[test]
+fn triangles_and_user_geometry_hit_with_ids() {
+    let s = scene(false);
+    let h = s.intersect(&down_z(3.0)).unwrap();
+    assert_eq!((h.geom, h.prim, h.t), (7, 1, 4.0));
+    let h = s.intersect(&down_z(1.5)).unwrap();
+    assert_eq!((h.geom, h.prim, h.t), (0, 0, 7.0));
+    assert!(s.intersect(&down_z(30.0)).is_none());
+    assert!(s.occluded(&down_z(0.0)));
+    s.check().unwrap();
+    assert!(!s.callback_panicked());
+}
+
+#[test]
+fn user_callbacks_honour_the_interval() {
+    let s = scene(false);
+    let mut q = down_z(0.0);
+    q.tfar = 3.9; // the ball is at t = 4
+    assert!(s.intersect(&q).is_none());
+    assert!(!s.occluded(&q));
+    q.tfar = f32::INFINITY;
+    q.tnear = 4.5; // past the ball: the triangle at t = 7
+    assert_eq!(s.intersect(&q).unwrap().geom, 0);
+}
+
+#[test]
+fn scenes_are_shared_across_threads() {
+    let s = scene(false);
+    std::thread::scope(|sc| {
+        for k in 0..4 {
+            let s = &s;
+            sc.spawn(move || {
+                for _ in 0..1000 {
+                    assert_eq!(s.intersect(&down_z(3.0 * (k % 2) as f32)).unwrap().geom, 7);
+                }
+            });
+        }
+    });
+}
+
+#[test]
+fn a_panicking_callback_is_caught_and_reported() {
+    let s = scene(true);
+    // The panic is caught inside the callback: the ball counts as a miss.
+    let h = s.intersect(&down_z(0.0)).unwrap();
+    assert_eq!(h.geom, 0);
+    assert!(s.callback_panicked());
+}
+
+#[test]
+fn embree_errors_become_results() {
+    let e = Device::with_config("threads=lots,frobnicate")
+        .err()
+        .unwrap();
+    assert!(e.message.contains("rtcNewDevice"), "{e}");
+    let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
+    let e = b
+        .add_triangles(0, [[0.0; 3]; 3].into_iter(), &[[0, 1, 3]])
+        .unwrap_err();
+    assert!(e.message.contains("vertex index 3 out of range"), "{e}");
+}
