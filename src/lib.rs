@@ -4,7 +4,7 @@
 //! The pipeline: [`scene::Scene::load`] reads the XML (meshes through tobj) into plain
 //! data; [`accel::build`] puts its geometry into Embree (or the naive oracle);
 //! [`render::render`] traces every pixel in parallel tiles and shades with the shaders
-//! of [`shader`]; [`image::Image::save`] writes PNG.
+//! of [`shader`]; [`image::Image::save`] writes PNG, OpenEXR or PFM.
 //!
 //! Two rules keep the modules apart: accelerators know geometry only, and shaders never
 //! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate).
@@ -15,6 +15,7 @@ pub mod accel;
 pub mod camera;
 #[cfg(feature = "embree")]
 pub mod embree;
+pub mod environment;
 pub mod geometry;
 pub mod image;
 pub mod light;
@@ -23,6 +24,7 @@ pub mod ray;
 pub mod render;
 pub mod scene;
 pub mod shader;
+pub mod texture;
 
 /// The version line of `ray2 --version`: ray2's version and the Embree it was built with.
 pub const VERSION: &str = concat!(

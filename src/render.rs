@@ -3,13 +3,16 @@
 //! For an s×s grid, sample (i, j) of pixel (x, y) — y = 0 the bottom row — is at
 //! `U = (x + (i + ½)/s)/W`, `V = (y + (j + ½)/s)/H`; the pixel is the samples' mean times
 //! the exposure (spec §7). A hit gathers, for every light with `n·l > 0` that a shadow
-//! ray finds unoccluded, the shader's response to the light's irradiance.
+//! ray finds unoccluded, the shader's response to the light's irradiance, plus the
+//! weighted radiance of the shader's continuation rays (mirror, refraction), traced one
+//! level deeper.
 
 use crate::accel::Accel;
 use crate::image::Image;
 use crate::math::{Rgb, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
 use crate::scene::{Scene, SurfacePoint};
+use crate::shader::Local;
 use rayon::prelude::*;
 
 /// A ray of depth greater than this returns black (primary rays have depth 1).
@@ -54,24 +57,35 @@ impl Tracer<'_> {
         }
         self.rays += 1;
         match self.accel.intersect(ray) {
-            Some(hit) => self.shade(ray, &hit),
+            Some(hit) => self.shade(ray, &hit, depth),
             None => self.scene.miss(ray.dir),
         }
     }
 
-    fn shade(&mut self, ray: &Ray, hit: &Hit) -> Rgb {
+    fn shade(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> Rgb {
         let sp = self.scene.surface_point(ray, hit);
         let shader = &self.scene.shaders[sp.shader.0 as usize];
-        let wo = -ray.dir.normalize();
-        let mut l = shader.emitted(sp.n);
+        let local = Local {
+            n: sp.n,
+            wo: -ray.dir.normalize(),
+            uv: sp.uv,
+            textures: &self.scene.textures,
+        };
+        let mut l = shader.emitted(&local);
         if shader.uses_lights() {
             for light in &self.scene.lights {
                 let s = light.sample(sp.p);
                 if sp.n.dot(s.wi) > 0.0 && self.visible(&sp, s.wi, s.distance) {
-                    l += shader.direct(sp.n, wo, s.wi, s.irradiance);
+                    l += shader.direct(&local, s.wi, s.irradiance);
                 }
             }
         }
+        shader.continuations(&local, &mut |c| {
+            if c.weight > 0.0 {
+                let next = Ray::new(spawn_origin(sp.p, sp.ng, c.dir), c.dir);
+                l += self.trace(&next, depth + 1) * c.weight;
+            }
+        });
         l
     }
 

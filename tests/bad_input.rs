@@ -60,8 +60,8 @@ fn malformed_and_truncated_xml() {
 fn unknown_elements_and_types_get_suggestions() {
     fails_with(
         "unknown-type",
-        &scene_with("\n<shader type=\"Phnog\"/>"),
-        "s.xml:5:1: unknown shader type \"Phnog\" (did you mean \"Phong\"? expected one of Lambertian, Phong, RGBNormals)",
+        &scene_with("\n<shader type=\"Glas\"/>"),
+        "s.xml:5:1: unknown shader type \"Glas\" (did you mean \"Glass\"? expected one of Lambertian, Phong, CookTorrance, Glass, Glazed, RGBNormals)",
     );
     fails_with(
         "unknown-element",

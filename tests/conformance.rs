@@ -81,17 +81,25 @@ conformance! {
     ray1_wire_box_orthographic: "ray1" / "wire-box-orthographic",
     ray1_bunny: "ray1" / "bunny",
     ray1_bunny_norms: "ray1" / "bunny-norms",
+    ray2_bunny_norms_aa: "ray2" / "bunny-norms-aa",
+    ray2_glass_ball: "ray2" / "glass-ball",
+    ray2_glass_ball_aa: "ray2" / "glass-ball-aa",
+    ray2_groups: "ray2" / "groups",
+    ray2_groups_aa: "ray2" / "groups-aa",
+    ray2_overlap: "ray2" / "overlap",
+    ray2_overlap_aa: "ray2" / "overlap-aa",
 }
 
 #[test]
-fn every_ray1_reference_has_a_test() {
-    let refs = std::fs::read_dir(conformance_dir().join("scenes/ray1/reference"))
-        .unwrap()
-        .count();
-    assert_eq!(
-        refs, 8,
-        "a new reference image appeared: add it to the list above"
-    );
+fn every_reference_has_a_test() {
+    for (set, count) in [("ray1", 8), ("ray2", 7)] {
+        let dir = conformance_dir().join("scenes").join(set).join("reference");
+        let refs = std::fs::read_dir(dir).unwrap().count();
+        assert_eq!(
+            refs, count,
+            "{set}: reference images changed: update the list above"
+        );
+    }
 }
 
 #[test]

@@ -4,7 +4,7 @@ use approx::assert_relative_eq;
 use ray2::geometry::Shape;
 use ray2::math::{Rgb, Vec3};
 use ray2::scene::Scene;
-use ray2::shader::Shader;
+use ray2::shader::Model;
 use std::path::Path;
 
 /// A scene with a camera and image around `body`.
@@ -87,7 +87,7 @@ fn defaults_follow_the_spec() {
     assert_eq!(s.background, Rgb::BLACK);
     assert_eq!(spheres(&s)[0].radius, 1.0);
     // A surface without a shader is white Lambertian.
-    assert!(matches!(&s.shaders[0], Shader::Lambertian(l) if l.diffuse == Rgb::WHITE));
+    assert!(matches!(&s.shaders[0].model, Model::Lambertian(l) if l.diffuse == Rgb::WHITE));
     assert!(matches!(s.lights[0], ray2::light::Light::Point { .. }));
 }
 

@@ -1,10 +1,10 @@
-//! Embree as an [`Accel`]: meshes become Embree triangle geometries; spheres become one
-//! user geometry whose callbacks run ray2's own ray–sphere test. The one file that knows
-//! both ray2's geometry and the Embree wrapper.
+//! Embree as an [`Accel`]: meshes become Embree triangle geometries; spheres and
+//! cylinders become user geometries whose callbacks run ray2's own ray tests (in object
+//! space). The one file that knows both ray2's geometry and the Embree wrapper.
 
 use super::Accel;
 use crate::embree::{self, CommittedScene, Device, Query, SceneBuilder, UserGeometry};
-use crate::geometry::{Geometry, Shape, Sphere};
+use crate::geometry::{Aabb, Cylinder, Geometry, Shape, Sphere};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
 
@@ -12,19 +12,34 @@ pub struct EmbreeAccel {
     scene: CommittedScene,
 }
 
-/// The scene's spheres, intersected in object space by [`Sphere::intersect`].
-struct Spheres(Vec<Sphere>);
+/// A primitive Embree reaches through user-geometry callbacks.
+trait Quadric: Send + Sync {
+    fn bounds(&self) -> Aabb;
+    fn intersect(&self, ray: &Ray) -> Option<f32>;
+}
 
-fn ray_of(q: &Query) -> Ray {
-    Ray {
-        origin: Vec3::from_array(q.org),
-        dir: Vec3::from_array(q.dir),
-        t_min: q.tnear,
-        t_max: q.tfar,
+impl Quadric for Sphere {
+    fn bounds(&self) -> Aabb {
+        Sphere::bounds(self)
+    }
+    fn intersect(&self, ray: &Ray) -> Option<f32> {
+        Sphere::intersect(self, ray)
     }
 }
 
-impl UserGeometry for Spheres {
+impl Quadric for Cylinder {
+    fn bounds(&self) -> Aabb {
+        Cylinder::bounds(self)
+    }
+    fn intersect(&self, ray: &Ray) -> Option<f32> {
+        Cylinder::intersect(self, ray)
+    }
+}
+
+/// A list of quadrics as one Embree user geometry, one primitive each.
+struct Quadrics<T>(Vec<T>);
+
+impl<T: Quadric> UserGeometry for Quadrics<T> {
     fn count(&self) -> u32 {
         self.0.len() as u32
     }
@@ -35,7 +50,13 @@ impl UserGeometry for Spheres {
     }
 
     fn intersect(&self, prim: u32, q: &Query) -> Option<f32> {
-        self.0[prim as usize].intersect(&ray_of(q))
+        let ray = Ray {
+            origin: Vec3::from_array(q.org),
+            dir: Vec3::from_array(q.dir),
+            t_min: q.tnear,
+            t_max: q.tfar,
+        };
+        self.0[prim as usize].intersect(&ray)
     }
 }
 
@@ -65,7 +86,8 @@ impl EmbreeAccel {
                     m.positions.iter().map(|p| p.to_array()),
                     &m.triangles,
                 )?,
-                Shape::Spheres(s) => builder.add_user(id, Box::new(Spheres(s.clone())))?,
+                Shape::Spheres(s) => builder.add_user(id, Box::new(Quadrics(s.clone())))?,
+                Shape::Cylinders(c) => builder.add_user(id, Box::new(Quadrics(c.clone())))?,
             }
         }
         Ok(EmbreeAccel {

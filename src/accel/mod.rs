@@ -97,5 +97,6 @@ pub fn intersect_primitive(shape: &Shape, prim: usize, ray: &Ray) -> Option<(f32
             crate::geometry::intersect_triangle(ray, a, b, c).map(|(t, u, v)| (t, [u, v]))
         }
         Shape::Spheres(s) => s[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
+        Shape::Cylinders(c) => c[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
     }
 }

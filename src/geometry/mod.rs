@@ -8,6 +8,7 @@
 
 mod aabb;
 mod cuboid;
+mod cylinder;
 mod mesh;
 mod sphere;
 mod transform;
@@ -15,6 +16,7 @@ mod triangle;
 
 pub use aabb::Aabb;
 pub use cuboid::cuboid_mesh;
+pub use cylinder::Cylinder;
 pub use mesh::Mesh;
 pub use sphere::Sphere;
 pub use transform::Transform;
@@ -27,6 +29,8 @@ pub enum Shape {
     Mesh(Mesh),
     /// All spheres of the scene; each sphere is one primitive.
     Spheres(Vec<Sphere>),
+    /// All cylinders of the scene.
+    Cylinders(Vec<Cylinder>),
 }
 
 impl Shape {
@@ -35,6 +39,7 @@ impl Shape {
         match self {
             Shape::Mesh(m) => m.triangles.len(),
             Shape::Spheres(s) => s.len(),
+            Shape::Cylinders(c) => c.len(),
         }
     }
 

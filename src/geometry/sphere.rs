@@ -67,13 +67,16 @@ impl Sphere {
         self.transform.normal(self.object_normal(p))
     }
 
-    /// Texture coordinates from the object-space normal `n` (spec §10):
-    /// `u = (atan2(n.x, n.z) + π)/(2π)`, `v = (asin(n.y) − π/2)/π`.
+    /// Texture coordinates from the object-space normal `n`:
+    /// `u = (atan2(n.x, n.z) + π)/(2π)`, `v = (asin(n.y) + π/2)/π`, both in [0, 1].
+    /// (The original wrote `− π/2`, putting v in [−1, 0]: the same texels under
+    /// RepeatTexture, but a ClampTexture then showed only its bottom row. ray2 does the
+    /// sane thing; no reference depends on it.)
     pub fn uv(n: Vec3) -> Vec2 {
         use std::f32::consts::PI;
         Vec2::new(
             (n.x.atan2(n.z) + PI) / (2.0 * PI),
-            (n.y.clamp(-1.0, 1.0).asin() - PI / 2.0) / PI,
+            (n.y.clamp(-1.0, 1.0).asin() + PI / 2.0) / PI,
         )
     }
 }

@@ -6,15 +6,16 @@
 //! name is close, a suggestion.
 
 use super::error::suggest;
-use super::obj::load_obj;
 use super::xml::Element;
 use super::{LoadError, Scene};
 use crate::accel::AccelKind;
 use crate::camera::{Camera, Projection, View};
-use crate::geometry::{cuboid_mesh, Shape, Sphere, Transform};
+use crate::environment::Cubemap;
+use crate::geometry::{Cylinder, Shape, Sphere};
 use crate::light::Light;
 use crate::math::{Affine3A, Rgb, Vec3};
-use crate::shader::{Lambertian, Phong, Shader, ShaderId};
+use crate::shader::{Shader, ShaderId};
+use crate::texture::{Texture, TextureId};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -26,22 +27,28 @@ pub const MAX_SAMPLES: u32 = 1 << 16;
 
 /// What a name was registered as.
 #[derive(Clone, Copy)]
-enum Named<'a> {
+pub(super) enum Named<'a> {
     Shader(ShaderId),
+    Texture(TextureId),
     /// Anything else: the element, re-read where it is referenced, and what it was.
     Element(&'a Element, &'static str),
 }
 
-type Result<T> = std::result::Result<T, LoadError>;
+pub(super) type Result<T> = std::result::Result<T, LoadError>;
 
+/// The loader's state while it walks the tree; `surfaces.rs` and `materials.rs` add the
+/// surface and shader parts.
 pub(super) struct Loader<'a> {
-    path: &'a Path,
-    dir: PathBuf,
-    names: HashMap<String, Named<'a>>,
-    shaders: Vec<Shader>,
-    default_shader: Option<ShaderId>,
-    meshes: Vec<Shape>,
-    spheres: Vec<Sphere>,
+    pub(super) path: &'a Path,
+    pub(super) dir: PathBuf,
+    pub(super) names: HashMap<String, Named<'a>>,
+    pub(super) shaders: Vec<Shader>,
+    pub(super) default_shader: Option<ShaderId>,
+    pub(super) textures: Vec<Texture>,
+    pub(super) environment: Option<Cubemap>,
+    pub(super) meshes: Vec<Shape>,
+    pub(super) spheres: Vec<Sphere>,
+    pub(super) cylinders: Vec<Cylinder>,
     lights: Vec<Light>,
 }
 
@@ -54,6 +61,8 @@ const SCENE_FIELDS: &[&str] = &[
     "light",
     "surface",
     "shader",
+    "texture",
+    "cubemap",
     "accelStruct",
 ];
 const VIEW_FIELDS: &[&str] = &[
@@ -67,7 +76,6 @@ const VIEW_FIELDS: &[&str] = &[
 ];
 const CAMERA_TYPES: &[&str] = &["PerspectiveCamera", "ParallelCamera", "OrthographicCamera"];
 const LIGHT_TYPES: &[&str] = &["PointLight", "DirectionalLight"];
-const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Mesh", "Group"];
 
 /// Parses a number, rejecting NaN and infinities.
 fn finite(word: &str) -> Option<f32> {
@@ -82,18 +90,21 @@ impl<'a> Loader<'a> {
             names: HashMap::new(),
             shaders: Vec::new(),
             default_shader: None,
+            textures: Vec::new(),
+            environment: None,
             meshes: Vec::new(),
             spheres: Vec::new(),
+            cylinders: Vec::new(),
             lights: Vec::new(),
         }
     }
 
-    fn error(&self, e: &Element, message: impl Into<String>) -> LoadError {
+    pub(super) fn error(&self, e: &Element, message: impl Into<String>) -> LoadError {
         LoadError::at(self.path, e.pos, message)
     }
 
     /// The children of `e` with their canonical field names; an unknown child is an error.
-    fn fields(
+    pub(super) fn fields(
         &self,
         e: &'a Element,
         known: &[&'static str],
@@ -118,7 +129,12 @@ impl<'a> Loader<'a> {
     }
 
     /// The `type=` of `e`, matched case-insensitively against `types`.
-    fn kind(&self, e: &Element, what: &str, types: &[&'static str]) -> Result<&'static str> {
+    pub(super) fn kind(
+        &self,
+        e: &Element,
+        what: &str,
+        types: &[&'static str],
+    ) -> Result<&'static str> {
         let Some(t) = e.attr("type") else {
             return Err(self.error(
                 e,
@@ -144,34 +160,43 @@ impl<'a> Loader<'a> {
     }
 
     /// Follows `ref=` to the element it names, which must have been registered as `what`.
-    fn deref(&self, e: &'a Element, what: &'static str) -> Result<&'a Element> {
+    pub(super) fn deref(&self, e: &'a Element, what: &'static str) -> Result<&'a Element> {
         let Some(name) = e.attr("ref") else {
             return Ok(e);
         };
-        match self.names.get(name) {
-            Some(Named::Element(target, kind)) if *kind == what => Ok(target),
-            Some(Named::Element(_, kind)) => {
-                Err(self.error(e, format!("\"{name}\" names a {kind}, not a {what}")))
-            }
-            Some(Named::Shader(_)) => {
-                Err(self.error(e, format!("\"{name}\" names a shader, not a {what}")))
-            }
-            None => Err(self.error(
-                e,
-                format!("undefined reference \"{name}\" (names must be defined before use)"),
-            )),
+        match self.lookup(e, name, what)? {
+            Named::Element(target, _) => Ok(target),
+            _ => unreachable!("lookup checked the kind"),
         }
     }
 
+    /// What `ref="name"` on `e` stands for; it must be a `what`.
+    pub(super) fn lookup(&self, e: &Element, name: &str, what: &str) -> Result<Named<'a>> {
+        let named = self.names.get(name).copied().ok_or_else(|| {
+            let message =
+                format!("undefined reference \"{name}\" (names must be defined before use)");
+            self.error(e, message)
+        })?;
+        let kind = match named {
+            Named::Shader(_) => "shader",
+            Named::Texture(_) => "texture",
+            Named::Element(_, kind) => kind,
+        };
+        if kind != what {
+            return Err(self.error(e, format!("\"{name}\" names a {kind}, not a {what}")));
+        }
+        Ok(named)
+    }
+
     /// Registers `e` under its `name=` as a `what`, if it has one and is not itself a ref.
-    fn register(&mut self, e: &'a Element, what: &'static str) {
+    pub(super) fn register(&mut self, e: &'a Element, what: &'static str) {
         if let (Some(name), None) = (e.attr("name"), e.attr("ref")) {
             self.names.insert(name.to_string(), Named::Element(e, what));
         }
     }
 
     /// A leaf value: the element's trimmed text parsed by `parse`, described as `expected`.
-    fn value<T>(
+    pub(super) fn value<T>(
         &mut self,
         e: &'a Element,
         expected: &str,
@@ -192,22 +217,26 @@ impl<'a> Loader<'a> {
         Ok(v)
     }
 
-    fn real(&mut self, e: &'a Element) -> Result<f32> {
+    pub(super) fn real(&mut self, e: &'a Element) -> Result<f32> {
         self.value(e, "a number", finite)
     }
 
-    fn positive(&mut self, e: &'a Element) -> Result<f32> {
+    pub(super) fn positive(&mut self, e: &'a Element) -> Result<f32> {
         self.value(e, "a positive number", |s| finite(s).filter(|x| *x > 0.0))
     }
 
-    fn vec3(&mut self, e: &'a Element) -> Result<Vec3> {
+    pub(super) fn non_negative(&mut self, e: &'a Element) -> Result<f32> {
+        self.value(e, "a number ≥ 0", |s| finite(s).filter(|x| *x >= 0.0))
+    }
+
+    pub(super) fn vec3(&mut self, e: &'a Element) -> Result<Vec3> {
         self.value(e, "3 numbers", |s| {
             let v: Vec<f32> = s.split_whitespace().map(finite).collect::<Option<_>>()?;
             (v.len() == 3).then(|| Vec3::new(v[0], v[1], v[2]))
         })
     }
 
-    fn rgb(&mut self, e: &'a Element) -> Result<Rgb> {
+    pub(super) fn rgb(&mut self, e: &'a Element) -> Result<Rgb> {
         self.vec3(e).map(|v| Rgb::from_array(v.to_array()))
     }
 
@@ -216,7 +245,7 @@ impl<'a> Loader<'a> {
     }
 
     /// A file name, resolved relative to the scene's folder.
-    fn file(&mut self, e: &'a Element) -> Result<PathBuf> {
+    pub(super) fn file(&mut self, e: &'a Element) -> Result<PathBuf> {
         let name = self.value(e, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
         Ok(self.dir.join(name))
     }
@@ -246,6 +275,10 @@ impl<'a> Loader<'a> {
                 "shader" => {
                     self.shader(c)?;
                 }
+                "texture" => {
+                    self.texture(c)?;
+                }
+                "cubemap" => self.environment = Some(self.cubemap(c)?),
                 "accelStruct" => accel = self.accel(c)?,
                 _ => unreachable!("all SCENE_FIELDS are handled"),
             }
@@ -256,6 +289,9 @@ impl<'a> Loader<'a> {
         if !self.spheres.is_empty() {
             shapes.push(Shape::Spheres(self.spheres));
         }
+        if !self.cylinders.is_empty() {
+            shapes.push(Shape::Cylinders(self.cylinders));
+        }
         Ok(Scene {
             path: self.path.to_path_buf(),
             camera,
@@ -264,8 +300,10 @@ impl<'a> Loader<'a> {
             samples: Scene::samples_per_axis(samples),
             exposure,
             background,
+            environment: self.environment,
             lights: self.lights,
             shaders: self.shaders,
+            textures: self.textures,
             geometry: crate::geometry::Geometry { shapes },
             accel,
         })
@@ -362,155 +400,5 @@ impl<'a> Loader<'a> {
                 intensity,
             },
         })
-    }
-
-    /// Parses a shader definition (or follows a ref to one) and returns its id.
-    fn shader(&mut self, e: &'a Element) -> Result<ShaderId> {
-        if let Some(name) = e.attr("ref") {
-            return match self.names.get(name) {
-                Some(Named::Shader(id)) => Ok(*id),
-                Some(Named::Element(_, kind)) => {
-                    Err(self.error(e, format!("\"{name}\" names a {kind}, not a shader")))
-                }
-                None => Err(self.error(
-                    e,
-                    format!("undefined reference \"{name}\" (names must be defined before use)"),
-                )),
-            };
-        }
-        let kind = self.kind(e, "shader", Shader::TYPES)?;
-        let mut diffuse = Rgb::WHITE;
-        let mut specular = Rgb::WHITE;
-        let mut exponent = 1.0;
-        let known: &[&str] = match kind {
-            "Lambertian" => &["diffuseColor"],
-            "Phong" => &["diffuseColor", "specularColor", "exponent"],
-            _ => &[],
-        };
-        for (field, c) in self.fields(e, known)? {
-            match field {
-                "diffuseColor" => diffuse = self.rgb(c)?,
-                "specularColor" => specular = self.rgb(c)?,
-                "exponent" => exponent = self.real(c)?,
-                _ => unreachable!(),
-            }
-        }
-        let shader = match kind {
-            "Lambertian" => Shader::Lambertian(Lambertian { diffuse }),
-            "Phong" => Shader::Phong(Phong {
-                diffuse,
-                specular,
-                exponent,
-            }),
-            _ => Shader::RgbNormals,
-        };
-        let id = ShaderId(self.shaders.len() as u32);
-        self.shaders.push(shader);
-        if let Some(name) = e.attr("name") {
-            self.names.insert(name.to_string(), Named::Shader(id));
-        }
-        Ok(id)
-    }
-
-    /// The white Lambertian a surface without a shader gets.
-    fn default_shader(&mut self) -> ShaderId {
-        *self.default_shader.get_or_insert_with(|| {
-            self.shaders.push(Shader::Lambertian(Lambertian {
-                diffuse: Rgb::WHITE,
-            }));
-            ShaderId(self.shaders.len() as u32 - 1)
-        })
-    }
-
-    /// Adds the surface `e` placed by `world_from_parent`.
-    fn surface(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
-        let e = self.deref(e, "surface")?;
-        let kind = self.kind(e, "surface", SURFACE_TYPES)?;
-        if kind == "Group" {
-            return self.group(e, world_from_parent);
-        }
-        let known: &[&str] = match kind {
-            "Sphere" => &["shader", "center", "radius"],
-            "Box" => &["shader", "minPt", "maxPt"],
-            _ => &["shader", "data"],
-        };
-        let mut shader = None;
-        let (mut a, mut b) = (Vec3::ZERO, Vec3::ZERO);
-        let mut radius = 1.0;
-        let mut data = None;
-        for (field, c) in self.fields(e, known)? {
-            match field {
-                "shader" => shader = Some(self.shader(c)?),
-                "center" | "minPt" => a = self.vec3(c)?,
-                "maxPt" => b = self.vec3(c)?,
-                "radius" => radius = self.positive(c)?,
-                "data" => data = Some((c, self.file(c)?)),
-                _ => unreachable!(),
-            }
-        }
-        let shader = match shader {
-            Some(s) => s,
-            None => self.default_shader(),
-        };
-        let transform = Transform::new(*world_from_parent);
-        match kind {
-            "Sphere" => self.spheres.push(Sphere {
-                center: a,
-                radius,
-                transform,
-                shader,
-            }),
-            "Box" => {
-                if a.cmpgt(b).any() {
-                    return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
-                }
-                self.meshes.push(Shape::Mesh(
-                    cuboid_mesh(a, b, shader).transformed(&transform),
-                ));
-            }
-            _ => {
-                let (at, path) =
-                    data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
-                let mut mesh = load_obj(&path).map_err(|err| self.error(at, err.to_string()))?;
-                mesh.shader = shader;
-                self.meshes.push(Shape::Mesh(mesh.transformed(&transform)));
-            }
-        }
-        self.register(e, "surface");
-        Ok(())
-    }
-
-    /// A group: its transform `M` starts as the identity and each `translate`, `rotate`
-    /// (degrees, `Rz·Ry·Rx`) or `scale` is left-multiplied in document order (`M ← X·M`);
-    /// children are placed by `world_from_parent · M`.
-    fn group(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
-        let fields = self.fields(e, &["translate", "rotate", "scale", "surface"])?;
-        let mut m = Affine3A::IDENTITY;
-        for &(field, c) in &fields {
-            let x = match field {
-                "translate" => Affine3A::from_translation(self.vec3(c)?),
-                "rotate" => {
-                    let r = self.vec3(c)?;
-                    let [rx, ry, rz] = r.to_array().map(f32::to_radians);
-                    Affine3A::from_rotation_z(rz)
-                        * Affine3A::from_rotation_y(ry)
-                        * Affine3A::from_rotation_x(rx)
-                }
-                "scale" => Affine3A::from_scale(self.vec3(c)?),
-                _ => continue,
-            };
-            m = x * m;
-        }
-        let world = *world_from_parent * m;
-        if !Transform::is_invertible(&world) {
-            return Err(self.error(e, "the group's transform is not invertible (a zero scale?)"));
-        }
-        for (field, c) in fields {
-            if field == "surface" {
-                self.surface(c, &world)?;
-            }
-        }
-        self.register(e, "surface");
-        Ok(())
     }
 }

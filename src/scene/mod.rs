@@ -12,7 +12,9 @@
 
 mod error;
 mod loader;
+mod materials;
 mod obj;
+mod surfaces;
 pub mod xml;
 
 pub use error::LoadError;
@@ -21,11 +23,13 @@ pub use obj::load_obj;
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;
-use crate::geometry::{Geometry, Shape};
+use crate::environment::Cubemap;
+use crate::geometry::{Geometry, Shape, Sphere};
 use crate::light::Light;
-use crate::math::{Rgb, Vec3};
+use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray};
 use crate::shader::{Shader, ShaderId};
+use crate::texture::Texture;
 use std::path::{Path, PathBuf};
 
 /// Everything needed to render.
@@ -40,10 +44,13 @@ pub struct Scene {
     pub samples: u32,
     /// Multiplies every pixel after averaging.
     pub exposure: f32,
-    /// The colour of rays that miss everything.
+    /// The colour of rays that miss everything, when there is no environment.
     pub background: Rgb,
+    /// The `<cubemap>` seen by rays that miss everything.
+    pub environment: Option<Cubemap>,
     pub lights: Vec<Light>,
     pub shaders: Vec<Shader>,
+    pub textures: Vec<Texture>,
     pub geometry: Geometry,
     pub accel: AccelKind,
 }
@@ -57,6 +64,8 @@ pub struct SurfacePoint {
     pub n: Vec3,
     /// Unit geometric normal, on the same side as `n`'s surface orientation.
     pub ng: Vec3,
+    /// Texture coordinates (mesh `vt`, or the sphere's parametrization).
+    pub uv: Option<Vec2>,
     pub shader: ShaderId,
 }
 
@@ -82,9 +91,13 @@ impl Scene {
         ((n as f64).sqrt().round() as u32).max(1)
     }
 
-    /// The colour of a ray that hits nothing.
-    pub fn miss(&self, _dir: Vec3) -> Rgb {
-        self.background
+    /// The colour of a ray that hits nothing: the cubemap in direction `dir`, else the
+    /// background colour.
+    pub fn miss(&self, dir: Vec3) -> Rgb {
+        match &self.environment {
+            Some(env) => env.lookup(dir),
+            None => self.background,
+        }
     }
 
     /// Rebuilds position, normals and shader of `hit`, the same for every accelerator.
@@ -96,17 +109,32 @@ impl Scene {
                 p: m.point(prim, u, v),
                 n: m.shading_normal(prim, u, v),
                 ng: m.face_normal(prim),
+                uv: m.uv(prim, u, v),
                 shader: m.shader,
             },
             Shape::Spheres(s) => {
                 let s = &s[prim];
                 let p = ray.at(hit.t);
                 let n = s.normal(p);
+                let uv = Some(Sphere::uv(s.object_normal(p)));
                 SurfacePoint {
                     p,
                     n,
                     ng: n,
+                    uv,
                     shader: s.shader,
+                }
+            }
+            Shape::Cylinders(c) => {
+                let c = &c[prim];
+                let p = ray.at(hit.t);
+                let n = c.normal(p);
+                SurfacePoint {
+                    p,
+                    n,
+                    ng: n,
+                    uv: None,
+                    shader: c.shader,
                 }
             }
         }

@@ -1,58 +1,205 @@
 //! Shaders: what a surface does with the light that reaches it.
 //!
 //! Shaders never trace rays. The integrator ([`crate::render`]) finds the visible lights
-//! and calls [`Shader::direct`] once per light with the irradiance `E = I/r²`; a shader
-//! with a light-independent colour reports it through [`Shader::emitted`].
+//! and calls [`Shader::direct`] once per light with the irradiance `E = I/r²`; it asks
+//! [`Shader::continuations`] for the mirror and refraction rays to trace with their
+//! weights; a light-independent colour comes from [`Shader::emitted`].
 //!
-//! Formulas use `n` the unit shading normal, `wo = −normalize(ray.dir)` towards the
-//! viewer and `wi` the unit direction towards the light (spec §5). There is no ambient
-//! term and no 1/π.
+//! Formulas use `n` the unit shading normal, `v = wo = −normalize(ray.dir)` towards the
+//! viewer and `l = wi` the unit direction towards the light (spec §5). There is no
+//! ambient term and no 1/π. Any shader may carry a `<texture>`, which replaces its
+//! diffuse colour where the surface has texture coordinates.
 
+mod cook_torrance;
+mod fresnel;
+mod glass;
+mod glazed;
 mod lambertian;
 mod phong;
 
+pub use cook_torrance::CookTorrance;
+pub use fresnel::fresnel;
+pub use glass::Glass;
+pub use glazed::Glazed;
 pub use lambertian::Lambertian;
 pub use phong::Phong;
 
-use crate::math::{Rgb, Vec3};
+use crate::math::{reflect, Rgb, Vec2, Vec3};
+use crate::texture::{Texture, TextureId};
 
 /// Index of a shader in [`crate::scene::Scene::shaders`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct ShaderId(pub u32);
 
-/// The closed set of shader types the scene format knows (`<shader type="…">`).
+/// A ray a shader wants traced: its direction and the weight of what it brings back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Continuation {
+    pub dir: Vec3,
+    pub weight: f32,
+}
+
+/// The shading situation at a hit.
+#[derive(Clone, Copy, Debug)]
+pub struct Local<'a> {
+    /// Unit shading normal.
+    pub n: Vec3,
+    /// Unit direction towards the viewer.
+    pub wo: Vec3,
+    /// Texture coordinates, where the surface has them.
+    pub uv: Option<Vec2>,
+    /// The scene's textures.
+    pub textures: &'a [Texture],
+}
+
+/// The closed set of reflection models the format knows (`<shader type="…">`).
 #[derive(Clone, Debug, PartialEq)]
-pub enum Shader {
+pub enum Model {
     Lambertian(Lambertian),
     Phong(Phong),
-    /// `<shader type="RGBNormals"/>`: colour `(n + 1)/2`, independent of the lights.
+    CookTorrance(CookTorrance),
+    Glass(Glass),
+    Glazed(Glazed),
+    /// `RGBNormals`: colour `(n + 1)/2`, independent of the lights.
     RgbNormals,
+}
+
+/// A reflection model and the texture that replaces its diffuse colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shader {
+    pub model: Model,
+    pub texture: Option<TextureId>,
 }
 
 impl Shader {
     /// The scene format's `type=` names, for error messages.
-    pub const TYPES: &'static [&'static str] = &["Lambertian", "Phong", "RGBNormals"];
+    pub const TYPES: &'static [&'static str] = &[
+        "Lambertian",
+        "Phong",
+        "CookTorrance",
+        "Glass",
+        "Glazed",
+        "RGBNormals",
+    ];
+
+    /// An untextured shader.
+    pub fn new(model: Model) -> Shader {
+        Shader {
+            model,
+            texture: None,
+        }
+    }
+
+    /// The diffuse colour: the texel at the hit's texture coordinates, else `base`.
+    fn diffuse(&self, base: Rgb, local: &Local) -> Rgb {
+        match (self.texture, local.uv) {
+            (Some(t), Some(uv)) => local.textures[t.0 as usize].lookup(uv),
+            _ => base,
+        }
+    }
 
     /// Whether the shader responds to lights (so shadow rays are worth tracing).
     pub fn uses_lights(&self) -> bool {
-        !matches!(self, Shader::RgbNormals)
+        match &self.model {
+            Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
+            Model::Glass(_) | Model::RgbNormals => false,
+            Model::Glazed(g) => g.substrate.uses_lights(),
+        }
     }
 
     /// Light towards `wo` due to one light from `wi` with irradiance `e = I/r²`; the caller
     /// has checked that `n·wi > 0` and that the light is visible.
-    pub fn direct(&self, n: Vec3, wo: Vec3, wi: Vec3, e: Rgb) -> Rgb {
-        match self {
-            Shader::Lambertian(s) => s.direct(n, wi, e),
-            Shader::Phong(s) => s.direct(n, wo, wi, e),
-            Shader::RgbNormals => Rgb::BLACK,
+    pub fn direct(&self, local: &Local, wi: Vec3, e: Rgb) -> Rgb {
+        let (n, wo) = (local.n, local.wo);
+        match &self.model {
+            Model::Lambertian(s) => s.direct(self.diffuse(s.diffuse, local), n, wi, e),
+            Model::Phong(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
+            Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
+            Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
+            Model::Glass(_) | Model::RgbNormals => Rgb::BLACK,
         }
     }
 
-    /// Light-independent colour at a point with shading normal `n`.
-    pub fn emitted(&self, n: Vec3) -> Rgb {
-        match self {
-            Shader::RgbNormals => Rgb::new(n.x + 1.0, n.y + 1.0, n.z + 1.0) * 0.5,
+    /// Light-independent colour.
+    pub fn emitted(&self, local: &Local) -> Rgb {
+        let n = local.n;
+        match &self.model {
+            Model::RgbNormals => Rgb::new(n.x + 1.0, n.y + 1.0, n.z + 1.0) * 0.5,
+            Model::Glazed(g) => g.substrate.emitted(local) * (1.0 - fresnel(n, local.wo, g.ior)),
             _ => Rgb::BLACK,
         }
+    }
+
+    /// Calls `out` with every ray to trace and its weight.
+    pub fn continuations(&self, local: &Local, out: &mut dyn FnMut(Continuation)) {
+        match &self.model {
+            Model::Glass(g) => g.continuations(local.n, local.wo, out),
+            Model::Glazed(g) => {
+                let r = fresnel(local.n, local.wo, g.ior);
+                out(Continuation {
+                    dir: reflect(local.wo, local.n),
+                    weight: r,
+                });
+                g.substrate.continuations(local, &mut |c| {
+                    out(Continuation {
+                        weight: c.weight * (1.0 - r),
+                        ..c
+                    })
+                });
+            }
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn local(n: Vec3, wo: Vec3) -> Local<'static> {
+        Local {
+            n,
+            wo,
+            uv: None,
+            textures: &[],
+        }
+    }
+
+    #[test]
+    fn glazed_splits_between_mirror_and_substrate() {
+        let substrate = Shader::new(Model::Lambertian(Lambertian {
+            diffuse: Rgb::WHITE,
+        }));
+        let glazed = Shader::new(Model::Glazed(Glazed {
+            ior: 1.5,
+            substrate: Box::new(substrate.clone()),
+        }));
+        let l = local(Vec3::Z, Vec3::Z);
+        let r = 0.04; // ((1.5 − 1)/(1.5 + 1))²
+        let mut rays = Vec::new();
+        glazed.continuations(&l, &mut |c| rays.push(c));
+        assert_eq!(rays.len(), 1);
+        assert_relative_eq!(rays[0].weight, r, epsilon = 1e-6);
+        assert_relative_eq!(rays[0].dir.z, 1.0);
+        let d = glazed.direct(&l, Vec3::Z, Rgb::WHITE);
+        assert_relative_eq!(d.g, 1.0 - r, epsilon = 1e-6);
+        assert!(glazed.uses_lights());
+    }
+
+    #[test]
+    fn glazed_over_glass_keeps_both_continuations() {
+        let glazed = Shader::new(Model::Glazed(Glazed {
+            ior: 0.0,
+            substrate: Box::new(Shader::new(Model::Glass(Glass { ior: 1.5 }))),
+        }));
+        let mut total = 0.0;
+        glazed.continuations(&local(Vec3::Z, Vec3::Z), &mut |c| total += c.weight);
+        assert_relative_eq!(total, 1.0, epsilon = 1e-6);
+    }
+
+    #[test]
+    fn rgb_normals_maps_normals_to_colours() {
+        let c = Shader::new(Model::RgbNormals).emitted(&local(-Vec3::X, Vec3::Z));
+        assert_eq!(c, Rgb::new(0.0, 0.5, 0.5));
     }
 }

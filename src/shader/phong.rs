@@ -10,7 +10,8 @@
 use crate::math::{Rgb, Vec3};
 
 /// `h = normalize(l + v)`, `L = (kd·(n·l) + ks·max(0, n·h)^p) · E` — the specular term is
-/// not multiplied by `n·l`, as in the original framework.
+/// not multiplied by `n·l`, as in the original framework. `kd` is `diffuse` or the
+/// texture's colour at the hit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Phong {
     pub diffuse: Rgb,
@@ -19,10 +20,10 @@ pub struct Phong {
 }
 
 impl Phong {
-    pub fn direct(&self, n: Vec3, wo: Vec3, wi: Vec3, e: Rgb) -> Rgb {
+    pub fn direct(&self, kd: Rgb, n: Vec3, wo: Vec3, wi: Vec3, e: Rgb) -> Rgb {
         let h = (wi + wo).normalize_or_zero();
         let spec = n.dot(h).max(0.0).powf(self.exponent);
-        (self.diffuse * n.dot(wi) + self.specular * spec) * e
+        (kd * n.dot(wi) + self.specular * spec) * e
     }
 }
 
@@ -40,7 +41,7 @@ mod tests {
         };
         let w = Vec3::new(1.0, 1.0, 0.0).normalize();
         let wo = Vec3::new(-1.0, 1.0, 0.0).normalize();
-        let l = s.direct(Vec3::Y, wo, w, Rgb::WHITE);
+        let l = s.direct(s.diffuse, Vec3::Y, wo, w, Rgb::WHITE);
         let c = std::f32::consts::FRAC_1_SQRT_2;
         assert_relative_eq!(l.r, 0.2 * c + 1.0, epsilon = 1e-5);
         assert_relative_eq!(l.b, 0.8 * c, epsilon = 1e-5);
@@ -55,7 +56,7 @@ mod tests {
         };
         // wo = wi tilted 60° from n: h = wi, n·h = 0.5.
         let wi = Vec3::new(3f32.sqrt() / 2.0, 0.5, 0.0);
-        let l = s.direct(Vec3::Y, wi, wi, Rgb::WHITE);
+        let l = s.direct(s.diffuse, Vec3::Y, wi, wi, Rgb::WHITE);
         assert_relative_eq!(l.g, 0.5f32.powi(10), epsilon = 1e-7);
     }
 }

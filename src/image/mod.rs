@@ -1,10 +1,19 @@
 //! Images: linear `f32` RGB in memory; gamma is applied only when writing 8-bit files.
 //!
-//! Output goes to a temporary file beside the target that is renamed over it once
-//! complete, so an error never leaves a half-written file behind.
+//! Output formats by extension: `.png` (8-bit, 2.2 gamma), `.exr` (linear 32-bit float
+//! RGB, via the exr crate) and `.pfm` (linear float). Output goes to a
+//! temporary file beside the target that is renamed over it once complete, so an error
+//! never leaves a half-written file behind.
+
+mod exr;
+mod pfm;
+mod png;
+
+pub use self::png::{read_png_rgb8, write_png};
+pub use pfm::{read_pfm, write_pfm, Pfm};
 
 use crate::math::Rgb;
-use std::io::Write;
+use std::fs::File;
 use std::path::{Path, PathBuf};
 
 /// A linear RGB image, top row first.
@@ -18,14 +27,14 @@ pub struct Image {
 /// Why an image could not be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum ImageError {
-    #[error("{}: unknown output format \"{ext}\" (expected .png)", path.display())]
+    #[error("{}: unknown output format \"{ext}\" (expected .png, .exr or .pfm)", path.display())]
     UnknownFormat { path: PathBuf, ext: String },
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
 }
 
 impl ImageError {
-    fn io(path: &Path, e: impl std::fmt::Display) -> ImageError {
+    pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> ImageError {
         ImageError::Io {
             path: path.to_path_buf(),
             message: e.to_string(),
@@ -57,16 +66,18 @@ impl Image {
             .collect()
     }
 
-    /// Writes the image in the format its extension names (`.png`).
+    /// Writes the image in the format its extension names (`.png`, `.exr`, `.pfm`).
     pub fn save(&self, path: &Path) -> Result<(), ImageError> {
         let ext = path
             .extension()
             .map(|e| e.to_string_lossy().to_ascii_lowercase())
             .unwrap_or_default();
         match ext.as_str() {
-            "png" => write_atomically(path, |w| {
-                write_png(w, self.width, self.height, &self.to_rgb8())
+            "png" => write_atomically(path, |f| {
+                write_png(f, self.width, self.height, &self.to_rgb8())
             }),
+            "exr" => write_atomically(path, |f| exr::write_exr(f, self)),
+            "pfm" => write_atomically(path, |f| write_pfm(f, self)),
             _ => Err(ImageError::UnknownFormat {
                 path: path.to_path_buf(),
                 ext,
@@ -75,20 +86,11 @@ impl Image {
     }
 }
 
-/// Writes 8-bit RGB rows (top first) as PNG.
-pub fn write_png(w: &mut dyn Write, width: u32, height: u32, rgb: &[u8]) -> Result<(), String> {
-    let mut enc = png::Encoder::new(w, width, height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let mut writer = enc.write_header().map_err(|e| e.to_string())?;
-    writer.write_image_data(rgb).map_err(|e| e.to_string())?;
-    writer.finish().map_err(|e| e.to_string())
-}
-
-/// Runs `write` into a temporary file in `path`'s folder, then renames it to `path`.
+/// Runs `write` on a temporary file in `path`'s folder, then renames it to `path`; on
+/// error the temporary file is removed.
 pub fn write_atomically(
     path: &Path,
-    write: impl FnOnce(&mut dyn Write) -> Result<(), String>,
+    write: impl FnOnce(&mut File) -> Result<(), String>,
 ) -> Result<(), ImageError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -101,36 +103,11 @@ pub fn write_atomically(
         .prefix(".ray2-")
         .tempfile_in(dir)
         .map_err(|e| ImageError::io(path, e))?;
-    let mut out = std::io::BufWriter::new(tmp);
-    write(&mut out).map_err(|e| ImageError::io(path, e))?;
-    let tmp = out
-        .into_inner()
-        .map_err(|e| ImageError::io(path, e.error()))?;
+    let mut tmp = tmp;
+    write(tmp.as_file_mut()).map_err(|e| ImageError::io(path, e))?;
     tmp.persist(path)
         .map_err(|e| ImageError::io(path, e.error))?;
     Ok(())
-}
-
-/// Reads a PNG as 8-bit RGB (palette, grey, 16-bit and alpha are converted): returns
-/// `(width, height, bytes)`, top row first.
-pub fn read_png_rgb8(path: &Path) -> Result<(u32, u32, Vec<u8>), ImageError> {
-    let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
-    let mut dec = png::Decoder::new(std::io::BufReader::new(file));
-    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-    let mut reader = dec.read_info().map_err(|e| ImageError::io(path, e))?;
-    let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader
-        .next_frame(&mut buf)
-        .map_err(|e| ImageError::io(path, e))?;
-    let channels = info.color_type.samples();
-    let rgb = buf[..info.buffer_size()]
-        .chunks_exact(channels)
-        .flat_map(|p| match channels {
-            1 | 2 => [p[0], p[0], p[0]],
-            _ => [p[0], p[1], p[2]],
-        })
-        .collect();
-    Ok((info.width, info.height, rgb))
 }
 
 #[cfg(test)]
@@ -159,6 +136,21 @@ mod tests {
         assert_eq!((w, h), (2, 1));
         assert_eq!(rgb, vec![0, 0, 0, 255, 186, 0]);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn exr_and_pfm_round_trip_linear_values() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut img = Image::new(3, 2);
+        for (k, p) in img.pixels.iter_mut().enumerate() {
+            *p = Rgb::new(k as f32 * 0.25, 100.0 + k as f32, 1e-3);
+        }
+        let pfm = dir.path().join("x.pfm");
+        img.save(&pfm).unwrap();
+        assert_eq!(pfm::read_pfm(&pfm).unwrap().to_image(), img);
+        let exr = dir.path().join("x.exr");
+        img.save(&exr).unwrap();
+        assert_eq!(exr::read_exr(&exr).unwrap(), img);
     }
 
     #[test]

@@ -1,0 +1,156 @@
+//! The loader's shader, texture and cubemap parts (spec §5, §8, §10).
+
+use super::loader::{Loader, Named, Result};
+use super::xml::Element;
+use crate::environment::Cubemap;
+use crate::image::read_pfm;
+use crate::math::Rgb;
+use crate::shader::{CookTorrance, Glass, Glazed, Lambertian, Model, Phong, Shader, ShaderId};
+use crate::texture::{Texture, TextureId, Wrap};
+use std::path::PathBuf;
+
+const TEXTURE_TYPES: &[&str] = &["RepeatTexture", "ClampTexture"];
+
+impl<'a> Loader<'a> {
+    /// Parses a shader definition (or follows a ref to one) and returns its id. A nested
+    /// `<substrate>` of a Glazed shader is itself a shader definition or ref.
+    pub(super) fn shader(&mut self, e: &'a Element) -> Result<ShaderId> {
+        if let Some(name) = e.attr("ref") {
+            return match self.lookup(e, name, "shader")? {
+                Named::Shader(id) => Ok(id),
+                _ => unreachable!("lookup checked the kind"),
+            };
+        }
+        let kind = self.kind(e, "shader", Shader::TYPES)?;
+        let known: &[&str] = match kind {
+            "Lambertian" => &["diffuseColor", "texture"],
+            "Phong" => &["diffuseColor", "specularColor", "exponent", "texture"],
+            "CookTorrance" => &[
+                "diffuseColor",
+                "specularColor",
+                "roughness",
+                "refractiveIndex",
+                "texture",
+            ],
+            "Glass" => &["refractiveIndex"],
+            "Glazed" => &["refractiveIndex", "substrate"],
+            _ => &[],
+        };
+        let (mut diffuse, mut specular) = (Rgb::WHITE, Rgb::WHITE);
+        let (mut exponent, mut roughness) = (1.0, 1.0);
+        // Glass defaults to 1 (invisible), Glazed and CookTorrance to 0 (a mirror's F = 1).
+        let mut ior = if kind == "Glass" { 1.0 } else { 0.0 };
+        let mut substrate = None;
+        let mut texture = None;
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                "diffuseColor" => diffuse = self.rgb(c)?,
+                "specularColor" => specular = self.rgb(c)?,
+                "exponent" => exponent = self.non_negative(c)?,
+                "roughness" => roughness = self.positive(c)?,
+                "refractiveIndex" => ior = self.non_negative(c)?,
+                "substrate" => substrate = Some(self.shader(c)?),
+                "texture" => texture = Some(self.texture(c)?),
+                _ => unreachable!(),
+            }
+        }
+        let model = match kind {
+            "Lambertian" => Model::Lambertian(Lambertian { diffuse }),
+            "Phong" => Model::Phong(Phong {
+                diffuse,
+                specular,
+                exponent,
+            }),
+            "CookTorrance" => Model::CookTorrance(CookTorrance {
+                diffuse,
+                specular,
+                roughness,
+                ior,
+            }),
+            "Glass" if ior == 0.0 => {
+                return Err(self.error(e, "a Glass needs a positive <refractiveIndex>"))
+            }
+            "Glass" => Model::Glass(Glass { ior }),
+            "Glazed" => {
+                let substrate = substrate
+                    .ok_or_else(|| self.error(e, "a Glazed shader needs a <substrate>"))?;
+                let substrate = Box::new(self.shaders[substrate.0 as usize].clone());
+                Model::Glazed(Glazed { ior, substrate })
+            }
+            _ => Model::RgbNormals,
+        };
+        let id = ShaderId(self.shaders.len() as u32);
+        self.shaders.push(Shader { model, texture });
+        if let Some(name) = e.attr("name") {
+            self.names.insert(name.to_string(), Named::Shader(id));
+        }
+        Ok(id)
+    }
+
+    /// The white Lambertian a surface without a shader gets.
+    pub(super) fn default_shader(&mut self) -> ShaderId {
+        *self.default_shader.get_or_insert_with(|| {
+            self.shaders.push(Shader::new(Model::Lambertian(Lambertian {
+                diffuse: Rgb::WHITE,
+            })));
+            ShaderId(self.shaders.len() as u32 - 1)
+        })
+    }
+
+    /// Parses `<texture type="RepeatTexture|ClampTexture"><image>f.png</image></texture>`
+    /// (or follows a ref) and returns its id.
+    pub(super) fn texture(&mut self, e: &'a Element) -> Result<TextureId> {
+        if let Some(name) = e.attr("ref") {
+            return match self.lookup(e, name, "texture")? {
+                Named::Texture(id) => Ok(id),
+                _ => unreachable!("lookup checked the kind"),
+            };
+        }
+        let wrap = match self.kind(e, "texture", TEXTURE_TYPES)? {
+            "RepeatTexture" => Wrap::Repeat,
+            _ => Wrap::Clamp,
+        };
+        let mut file = None;
+        for (_, c) in self.fields(e, &["image"])? {
+            file = Some((c, self.file(c)?));
+        }
+        let (at, path) =
+            file.ok_or_else(|| self.error(e, "a texture needs <image>file.png</image>"))?;
+        let texture = Texture::load(&path, wrap).map_err(|err| self.error(at, err.to_string()))?;
+        let id = TextureId(self.textures.len() as u32);
+        self.textures.push(texture);
+        if let Some(name) = e.attr("name") {
+            self.names.insert(name.to_string(), Named::Texture(id));
+        }
+        Ok(id)
+    }
+
+    /// Parses `<cubemap><filename>f.pfm</filename><scaleFactor>s</scaleFactor></cubemap>`.
+    /// The file is looked for beside the scene, then in the working directory (where
+    /// the original looked).
+    pub(super) fn cubemap(&mut self, e: &'a Element) -> Result<Cubemap> {
+        let mut file = None;
+        let mut scale = 1.0;
+        for (field, c) in self.fields(e, &["filename", "scaleFactor"])? {
+            match field {
+                "filename" => {
+                    let name =
+                        self.value(c, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
+                    file = Some((c, name));
+                }
+                "scaleFactor" => scale = self.non_negative(c)?,
+                _ => unreachable!(),
+            }
+        }
+        let (at, name) =
+            file.ok_or_else(|| self.error(e, "a cubemap needs <filename>file.pfm</filename>"))?;
+        let beside = self.dir.join(&name);
+        let path = if beside.exists() {
+            beside
+        } else {
+            PathBuf::from(&name)
+        };
+        let pfm = read_pfm(&path).map_err(|err| self.error(at, err.to_string()))?;
+        Cubemap::new(pfm, scale).map_err(|m| self.error(at, format!("{}: {m}", path.display())))
+    }
+}

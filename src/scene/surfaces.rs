@@ -1,0 +1,111 @@
+//! The loader's surface part: spheres, boxes, cylinders, meshes and groups (spec §6, §9).
+
+use super::loader::{Loader, Result};
+use super::obj::load_obj;
+use super::xml::Element;
+use crate::geometry::{cuboid_mesh, Cylinder, Shape, Sphere, Transform};
+use crate::math::{Affine3A, Vec3};
+
+const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
+
+impl<'a> Loader<'a> {
+    /// Adds the surface `e` placed by `world_from_parent`.
+    pub(super) fn surface(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
+        let e = self.deref(e, "surface")?;
+        let kind = self.kind(e, "surface", SURFACE_TYPES)?;
+        if kind == "Group" {
+            return self.group(e, world_from_parent);
+        }
+        let known: &[&str] = match kind {
+            "Sphere" => &["shader", "center", "radius"],
+            "Box" => &["shader", "minPt", "maxPt"],
+            "Cylinder" => &["shader", "center", "radius", "height"],
+            _ => &["shader", "data"],
+        };
+        let mut shader = None;
+        let (mut a, mut b) = (Vec3::ZERO, Vec3::ZERO);
+        let (mut radius, mut height) = (1.0, 1.0);
+        let mut data = None;
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                "shader" => shader = Some(self.shader(c)?),
+                "center" | "minPt" => a = self.vec3(c)?,
+                "maxPt" => b = self.vec3(c)?,
+                "radius" => radius = self.positive(c)?,
+                "height" => height = self.positive(c)?,
+                "data" => data = Some((c, self.file(c)?)),
+                _ => unreachable!(),
+            }
+        }
+        let shader = match shader {
+            Some(s) => s,
+            None => self.default_shader(),
+        };
+        let transform = Transform::new(*world_from_parent);
+        match kind {
+            "Sphere" => self.spheres.push(Sphere {
+                center: a,
+                radius,
+                transform,
+                shader,
+            }),
+            "Cylinder" => self.cylinders.push(Cylinder {
+                center: a,
+                radius,
+                height,
+                transform,
+                shader,
+            }),
+            "Box" => {
+                if a.cmpgt(b).any() {
+                    return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
+                }
+                self.meshes.push(Shape::Mesh(
+                    cuboid_mesh(a, b, shader).transformed(&transform),
+                ));
+            }
+            _ => {
+                let (at, path) =
+                    data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
+                let mut mesh = load_obj(&path).map_err(|err| self.error(at, err.to_string()))?;
+                mesh.shader = shader;
+                self.meshes.push(Shape::Mesh(mesh.transformed(&transform)));
+            }
+        }
+        self.register(e, "surface");
+        Ok(())
+    }
+
+    /// A group: its transform `M` starts as the identity and each `translate`, `rotate`
+    /// (degrees, `Rz·Ry·Rx`) or `scale` is left-multiplied in document order (`M ← X·M`);
+    /// children are placed by `world_from_parent · M`.
+    fn group(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
+        let fields = self.fields(e, &["translate", "rotate", "scale", "surface"])?;
+        let mut m = Affine3A::IDENTITY;
+        for &(field, c) in &fields {
+            let x = match field {
+                "translate" => Affine3A::from_translation(self.vec3(c)?),
+                "rotate" => {
+                    let [rx, ry, rz] = self.vec3(c)?.to_array().map(f32::to_radians);
+                    Affine3A::from_rotation_z(rz)
+                        * Affine3A::from_rotation_y(ry)
+                        * Affine3A::from_rotation_x(rx)
+                }
+                "scale" => Affine3A::from_scale(self.vec3(c)?),
+                _ => continue,
+            };
+            m = x * m;
+        }
+        let world = *world_from_parent * m;
+        if !Transform::is_invertible(&world) {
+            return Err(self.error(e, "the group's transform is not invertible (a zero scale?)"));
+        }
+        for (field, c) in fields {
+            if field == "surface" {
+                self.surface(c, &world)?;
+            }
+        }
+        self.register(e, "surface");
+        Ok(())
+    }
+}

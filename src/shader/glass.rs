@@ -1,0 +1,96 @@
+//! Glass: a smooth interface between air and a dielectric, no absorption, no tint.
+//!
+//! ```xml
+//! <shader name="glass" type="Glass"><refractiveIndex>1.5</refractiveIndex></shader>
+//! ```
+
+use super::fresnel::fresnel;
+use super::Continuation;
+use crate::math::{reflect, Vec3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Glass {
+    pub ior: f32,
+}
+
+impl Glass {
+    /// The reflected and refracted rays (spec §5). The normal points outside:
+    /// from outside (`v·n > 0`) `N = n, n1 = 1, n2 = ior`, else `N = −n, n1 = ior, n2 = 1`.
+    /// `R = fresnel(N, v, n2/n1)`, `refl = 2(v·N)N − v`; with `η = n1/n2` and
+    /// `k = 1 − η²(1 − (v·N)²)`: `k < 0` is total internal reflection (only `refl`,
+    /// weight 1), else `refr = −ηv + (η(v·N) − √k)N` with weight `1 − R`.
+    pub fn continuations(&self, n: Vec3, v: Vec3, out: &mut dyn FnMut(Continuation)) {
+        let (nn, n1, n2) = if v.dot(n) > 0.0 {
+            (n, 1.0, self.ior)
+        } else {
+            (-n, self.ior, 1.0)
+        };
+        let c1 = v.dot(nn);
+        let refl = reflect(v, nn);
+        let eta = n1 / n2;
+        let k = 1.0 - eta * eta * (1.0 - c1 * c1);
+        if k < 0.0 {
+            out(Continuation {
+                dir: refl,
+                weight: 1.0,
+            });
+            return;
+        }
+        let r = fresnel(nn, v, n2 / n1);
+        out(Continuation {
+            dir: refl,
+            weight: r,
+        });
+        out(Continuation {
+            dir: -eta * v + (eta * c1 - k.sqrt()) * nn,
+            weight: 1.0 - r,
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn rays(g: &Glass, n: Vec3, v: Vec3) -> Vec<Continuation> {
+        let mut out = Vec::new();
+        g.continuations(n, v, &mut |c| out.push(c));
+        out
+    }
+
+    #[test]
+    fn energy_is_conserved_and_snell_holds() {
+        let g = Glass { ior: 1.5 };
+        for angle in [0.0f32, 0.3, 0.8, 1.2, 1.5] {
+            let v = Vec3::new(angle.sin(), 0.0, angle.cos());
+            let out = rays(&g, Vec3::Z, v);
+            assert_eq!(out.len(), 2);
+            assert_relative_eq!(out[0].weight + out[1].weight, 1.0, epsilon = 1e-6);
+            // sin θt = sin θi / 1.5, on the other side.
+            let t = out[1].dir;
+            assert_relative_eq!(t.length(), 1.0, epsilon = 1e-5);
+            assert_relative_eq!(-t.x, angle.sin() / 1.5, epsilon = 1e-5);
+            assert!(t.z < 0.0);
+        }
+    }
+
+    #[test]
+    fn total_internal_reflection_from_inside() {
+        let g = Glass { ior: 1.5 };
+        // Inside the glass (v on the −n side), 60° from the normal: beyond the 41.8° critical angle.
+        let v = Vec3::new(0.866, 0.0, -0.5);
+        let out = rays(&g, Vec3::Z, v);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].weight, 1.0);
+        // The mirror image stays inside: same side as v.
+        assert_relative_eq!(out[0].dir.x, -0.866, epsilon = 1e-6);
+        assert_relative_eq!(out[0].dir.z, -0.5, epsilon = 1e-6);
+        // 20° from inside refracts out and conserves energy.
+        let v = Vec3::new(0.342, 0.0, -0.940);
+        let out = rays(&g, Vec3::Z, v);
+        assert_eq!(out.len(), 2);
+        assert_relative_eq!(out[0].weight + out[1].weight, 1.0, epsilon = 1e-6);
+        assert!(out[1].dir.z > 0.0);
+    }
+}
