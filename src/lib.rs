@@ -18,6 +18,7 @@ pub mod embree;
 pub mod environment;
 pub mod geometry;
 pub mod image;
+pub mod input;
 pub mod light;
 pub mod math;
 pub mod ray;

@@ -192,3 +192,58 @@ fn missing_scene_directory_and_bad_output() {
     assert!(err.contains("the output folder does not exist"), "{err}");
     assert!(!Path::new(&dir.join("out.jpg")).exists());
 }
+
+#[test]
+fn broken_textures_and_cubemaps() {
+    let dir = scratch("bad-input-assets-data");
+    std::fs::write(dir.join("short.pfm"), b"PF\n3 4\n-1\n\0\0\0\0").unwrap();
+    std::fs::write(
+        dir.join("square.pfm"),
+        [b"PF\n2 2\n-1\n".as_slice(), &[0u8; 48]].concat(),
+    )
+    .unwrap();
+    std::fs::write(dir.join("fake.png"), b"not a png").unwrap();
+    let at = |f: &str| dir.join(f).display().to_string();
+    fails_with(
+        "truncated-pfm",
+        &scene_with(&format!(
+            "<cubemap>\n<filename>{}</filename></cubemap>",
+            at("short.pfm")
+        )),
+        "short.pfm: truncated data: 3×4 needs 144 bytes, the file has 4",
+    );
+    fails_with(
+        "not-a-cross",
+        &scene_with(&format!(
+            "<cubemap><filename>{}</filename></cubemap>",
+            at("square.pfm")
+        )),
+        "a cubemap must be a 3×4 cross",
+    );
+    fails_with(
+        "missing-cubemap",
+        &scene_with("<cubemap><filename>nowhere.pfm</filename></cubemap>"),
+        "nowhere.pfm: cannot open: no such file",
+    );
+    fails_with(
+        "fake-png",
+        &scene_with(&format!(
+            "<surface type=\"Sphere\"><shader type=\"Phong\"><texture type=\"RepeatTexture\">\
+             <image>{}</image></texture></shader></surface>",
+            at("fake.png")
+        )),
+        "fake.png: ",
+    );
+    fails_with(
+        "glazed-without-substrate",
+        &scene_with("<shader type=\"Glazed\"><refractiveIndex>1.5</refractiveIndex></shader>"),
+        "a Glazed shader needs a <substrate>",
+    );
+    fails_with(
+        "texture-ref-to-shader",
+        &scene_with(
+            "<shader name=\"a\" type=\"Phong\"/><shader type=\"Phong\"><texture ref=\"a\"/></shader>",
+        ),
+        "\"a\" names a shader, not a texture",
+    );
+}

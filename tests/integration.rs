@@ -5,3 +5,4 @@ mod cli;
 mod conformance;
 mod scene_loading;
 mod support;
+mod textures;

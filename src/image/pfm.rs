@@ -110,7 +110,7 @@ pub fn parse_pfm(bytes: &[u8]) -> Result<Pfm, String> {
 
 /// Reads a PFM file.
 pub fn read_pfm(path: &Path) -> Result<Pfm, ImageError> {
-    let bytes = std::fs::read(path).map_err(|e| ImageError::io(path, e))?;
+    let bytes = crate::input::read(path).map_err(|e| ImageError::io(path, e))?;
     parse_pfm(&bytes).map_err(|e| ImageError::io(path, e))
 }
 

@@ -72,9 +72,7 @@ pub struct SurfacePoint {
 impl Scene {
     /// Loads a scene file.
     pub fn load(path: &Path) -> Result<Scene, LoadError> {
-        obj::check_file(path)?;
-        let bytes = std::fs::read(path)
-            .map_err(|e| LoadError::file(path, format!("cannot read: {}", obj::io_reason(&e))))?;
+        let bytes = crate::input::read(path).map_err(|m| LoadError::file(path, m))?;
         let src =
             String::from_utf8(bytes).map_err(|_| LoadError::file(path, "is not UTF-8 text"))?;
         Scene::parse(&src, path)

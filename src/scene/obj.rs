@@ -6,31 +6,10 @@ use crate::geometry::Mesh;
 use crate::math::{Vec2, Vec3};
 use std::path::Path;
 
-/// Fails unless `path` is a readable regular file.
-pub fn check_file(path: &Path) -> Result<(), LoadError> {
-    match std::fs::metadata(path) {
-        Ok(m) if m.is_dir() => Err(LoadError::file(path, "is a directory, expected a file")),
-        Ok(_) => Ok(()),
-        Err(e) => Err(LoadError::file(
-            path,
-            format!("cannot open: {}", io_reason(&e)),
-        )),
-    }
-}
-
-/// A short reason for an I/O error, without Rust's "(os error 2)" suffix.
-pub fn io_reason(e: &std::io::Error) -> String {
-    match e.kind() {
-        std::io::ErrorKind::NotFound => "no such file".to_string(),
-        std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
-        _ => e.to_string(),
-    }
-}
-
 /// Loads all objects of an OBJ file into one mesh (object space, default shader).
 /// Vertex normals and texture coordinates are kept only when every object has them.
 pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
-    check_file(path)?;
+    crate::input::check_file(path).map_err(|m| LoadError::file(path, m))?;
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
