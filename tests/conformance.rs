@@ -111,3 +111,27 @@ fn bunny_shadow_scene_renders() {
         "the render is all black"
     );
 }
+
+#[test]
+fn demo_scenes_load_and_render() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "xml") {
+            let image = render_file(&path, AccelKind::Embree);
+            let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
+            assert!(
+                lit > image.pixels.len() / 2,
+                "{}: mostly black",
+                path.display()
+            );
+            count += 1;
+        }
+    }
+    assert!(
+        count >= 2,
+        "the demo scenes are missing from {}",
+        dir.display()
+    );
+}
