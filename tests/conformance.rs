@@ -63,31 +63,39 @@ fn check(set: &str, name: &str, kind: AccelKind) {
     }
 }
 
+/// One test per scene and accelerator: `name: set / scene => [accelerators]`.
 macro_rules! conformance {
-    ($($test:ident: $set:literal / $name:literal),* $(,)?) => {$(
-        #[test]
-        fn $test() {
-            check($set, $name, AccelKind::Embree);
+    ($($test:ident: $set:literal / $name:literal => [$($accel:ident),*]),* $(,)?) => {$(
+        mod $test {
+            use super::*;
+            $(
+                #[test]
+                #[allow(non_snake_case)]
+                fn $accel() {
+                    check($set, $name, AccelKind::$accel);
+                }
+            )*
         }
     )*};
 }
 
+// The naive oracle runs where it finishes in seconds (it tests every primitive per ray).
 conformance! {
-    ray1_one_sphere: "ray1" / "one-sphere",
-    ray1_one_sphere_rgb_normals: "ray1" / "one-sphere-rgb-normals",
-    ray1_two_boxes: "ray1" / "two-boxes",
-    ray1_two_boxes_rgb_normals: "ray1" / "two-boxes-rgb-normals",
-    ray1_wire_box: "ray1" / "wire-box",
-    ray1_wire_box_orthographic: "ray1" / "wire-box-orthographic",
-    ray1_bunny: "ray1" / "bunny",
-    ray1_bunny_norms: "ray1" / "bunny-norms",
-    ray2_bunny_norms_aa: "ray2" / "bunny-norms-aa",
-    ray2_glass_ball: "ray2" / "glass-ball",
-    ray2_glass_ball_aa: "ray2" / "glass-ball-aa",
-    ray2_groups: "ray2" / "groups",
-    ray2_groups_aa: "ray2" / "groups-aa",
-    ray2_overlap: "ray2" / "overlap",
-    ray2_overlap_aa: "ray2" / "overlap-aa",
+    ray1_one_sphere: "ray1" / "one-sphere" => [Embree, Bvh, Naive],
+    ray1_one_sphere_rgb_normals: "ray1" / "one-sphere-rgb-normals" => [Embree, Bvh, Naive],
+    ray1_two_boxes: "ray1" / "two-boxes" => [Embree, Bvh, Naive],
+    ray1_two_boxes_rgb_normals: "ray1" / "two-boxes-rgb-normals" => [Embree, Bvh, Naive],
+    ray1_wire_box: "ray1" / "wire-box" => [Embree, Bvh, Naive],
+    ray1_wire_box_orthographic: "ray1" / "wire-box-orthographic" => [Embree, Bvh, Naive],
+    ray1_bunny: "ray1" / "bunny" => [Embree, Bvh],
+    ray1_bunny_norms: "ray1" / "bunny-norms" => [Embree, Bvh],
+    ray2_bunny_norms_aa: "ray2" / "bunny-norms-aa" => [Embree, Bvh],
+    ray2_glass_ball: "ray2" / "glass-ball" => [Embree, Bvh, Naive],
+    ray2_glass_ball_aa: "ray2" / "glass-ball-aa" => [Embree, Bvh],
+    ray2_groups: "ray2" / "groups" => [Embree, Bvh, Naive],
+    ray2_groups_aa: "ray2" / "groups-aa" => [Embree, Bvh],
+    ray2_overlap: "ray2" / "overlap" => [Embree, Bvh, Naive],
+    ray2_overlap_aa: "ray2" / "overlap-aa" => [Embree, Bvh],
 }
 
 #[test]

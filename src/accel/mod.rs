@@ -3,11 +3,13 @@
 //! ```xml
 //! <accelStruct type="Bvh"/>   <!-- or NaiveAccelStruct, Embree -->
 //! ```
-//! The in-house BVH is not written yet: until it is, `Bvh` (the format's default) and
-//! `Embree` both select Embree when ray2 is built with the `embree` feature, and the
-//! naive linear scan otherwise. Accelerators know geometry only, never shaders.
+//! `Bvh` (the format's default) is ray2's own binned-SAH hierarchy, `NaiveAccelStruct` the
+//! linear scan that serves as the test oracle, `Embree` Intel Embree 3 (with the default
+//! `embree` cargo feature). Accelerators know geometry only, never shaders.
 
+mod bvh;
 mod naive;
+pub use bvh::{Bvh, Node};
 pub use naive::Naive;
 
 #[cfg(feature = "embree")]
@@ -34,7 +36,7 @@ pub trait Accel: Send + Sync {
 /// Which accelerator to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AccelKind {
-    /// The format's `Bvh`: the best one built in (Embree for now, see the module docs).
+    /// The format's `Bvh`: ray2's own bounding volume hierarchy.
     Bvh,
     /// `NaiveAccelStruct`: tests every primitive; the test oracle.
     Naive,
@@ -61,7 +63,7 @@ impl AccelKind {
 /// Why an accelerator could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
-    #[error("this ray2 was built without the `embree` feature; use --accel naive")]
+    #[error("this ray2 was built without the `embree` feature; use --accel bvh or naive")]
     EmbreeNotBuilt,
     #[error("{0}")]
     Embree(String),
@@ -75,17 +77,16 @@ pub fn build(
 ) -> Result<Box<dyn Accel>, BuildError> {
     match kind {
         AccelKind::Naive => Ok(Box::new(Naive::new(geometry.clone()))),
+        AccelKind::Bvh => Ok(Box::new(Bvh::new(geometry))),
         #[cfg(feature = "embree")]
-        AccelKind::Bvh | AccelKind::Embree => Ok(Box::new(
+        AccelKind::Embree => Ok(Box::new(
             EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?,
         )),
         #[cfg(not(feature = "embree"))]
-        AccelKind::Bvh => {
-            let _ = threads; // the naive scan has no build
-            Ok(Box::new(Naive::new(geometry.clone())))
+        AccelKind::Embree => {
+            let _ = threads; // only Embree's build takes a thread count
+            Err(BuildError::EmbreeNotBuilt)
         }
-        #[cfg(not(feature = "embree"))]
-        AccelKind::Embree => Err(BuildError::EmbreeNotBuilt),
     }
 }
 

@@ -20,7 +20,7 @@ pub use cylinder::Cylinder;
 pub use mesh::Mesh;
 pub use sphere::Sphere;
 pub use transform::Transform;
-pub use triangle::intersect_triangle;
+pub use triangle::{intersect_triangle, TriangleRay};
 
 /// One entry of the scene's geometry list.
 #[derive(Clone, Debug)]

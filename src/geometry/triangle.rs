@@ -1,34 +1,95 @@
-//! The ray–triangle test (Möller–Trumbore).
+//! The watertight ray–triangle test (Woop, Benthin & Wald, JCGT 2013).
+//!
+//! The ray is turned into a shear transform that maps its direction onto +z; the three
+//! edge functions of the sheared triangle decide inside/outside, computed again in `f64`
+//! when one of them is exactly zero. A ray through a shared edge or vertex therefore hits
+//! at least one of the triangles that meet there: no cracks, which the plain
+//! Möller–Trumbore test does not promise.
 
 use crate::math::Vec3;
 use crate::ray::Ray;
 
-/// Intersects `ray` with triangle `(p0, p1, p2)`. Returns `(t, u, v)` with the hit at
-/// `(1 − u − v)·p0 + u·p1 + v·p2` — Embree's barycentric convention — when
-/// `t_min ≤ t ≤ t_max`. Solves `o + t·d = p0 + u·e1 + v·e2` by Cramer's rule:
-/// `P = d × e2`, `det = e1·P`, `u = (o − p0)·P / det`, `Q = (o − p0) × e1`,
-/// `v = d·Q / det`, `t = e2·Q / det`.
+/// The per-ray constants of the test: the dominant axis `kz` of the direction, the two
+/// others `kx`, `ky` (swapped to keep the winding), and the shear `S`.
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleRay {
+    origin: Vec3,
+    k: [usize; 3],
+    shear: [f32; 3],
+    t_min: f32,
+    t_max: f32,
+}
+
+impl TriangleRay {
+    pub fn new(ray: &Ray) -> TriangleRay {
+        let d = ray.dir;
+        let a = d.abs();
+        let kz = if a.x > a.y && a.x > a.z {
+            0
+        } else if a.y > a.z {
+            1
+        } else {
+            2
+        };
+        let (mut kx, mut ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        TriangleRay {
+            origin: ray.origin,
+            k: [kx, ky, kz],
+            shear: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]],
+            t_min: ray.t_min,
+            t_max: ray.t_max,
+        }
+    }
+
+    /// Narrows the accepted interval's far end (after a closer hit).
+    pub fn set_t_max(&mut self, t: f32) {
+        self.t_max = t;
+    }
+
+    /// Intersects triangle `(p0, p1, p2)`: returns `(t, u, v)` with the hit at
+    /// `(1 − u − v)·p0 + u·p1 + v·p2` (Embree's convention), `t ∈ [t_min, t_max]`.
+    ///
+    /// With `A, B, C` the corners relative to the origin, sheared:
+    /// `Aₓ = A[kx] − Sₓ·A[kz]`, `A_y = A[ky] − S_y·A[kz]`; the edge functions are
+    /// `U = CₓB_y − C_yBₓ`, `V = AₓC_y − A_yCₓ`, `W = BₓA_y − B_yAₓ`; the ray misses
+    /// unless all three share a sign; `det = U + V + W`,
+    /// `t = (U·A_z + V·B_z + W·C_z)·S_z / det`, `u = V/det`, `v = W/det`.
+    pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
+        let [kx, ky, kz] = self.k;
+        let [sx, sy, sz] = self.shear;
+        let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
+        let (ax, ay) = (a[kx] - sx * a[kz], a[ky] - sy * a[kz]);
+        let (bx, by) = (b[kx] - sx * b[kz], b[ky] - sy * b[kz]);
+        let (cx, cy) = (c[kx] - sx * c[kz], c[ky] - sy * c[kz]);
+        let mut u = cx * by - cy * bx;
+        let mut v = ax * cy - ay * cx;
+        let mut w = bx * ay - by * ax;
+        if u == 0.0 || v == 0.0 || w == 0.0 {
+            let f = f64::from;
+            u = (f(cx) * f(by) - f(cy) * f(bx)) as f32;
+            v = (f(ax) * f(cy) - f(ay) * f(cx)) as f32;
+            w = (f(bx) * f(ay) - f(by) * f(ax)) as f32;
+        }
+        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
+            return None;
+        }
+        let det = u + v + w;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let t_scaled = sz * (u * a[kz] + v * b[kz] + w * c[kz]);
+        let inv = 1.0 / det;
+        let t = t_scaled * inv;
+        (t >= self.t_min && t <= self.t_max).then_some((t, v * inv, w * inv))
+    }
+}
+
+/// Intersects `ray` with triangle `(p0, p1, p2)`; see [`TriangleRay::intersect`].
 pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
-    let e1 = p1 - p0;
-    let e2 = p2 - p0;
-    let pvec = ray.dir.cross(e2);
-    let det = e1.dot(pvec);
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let s = ray.origin - p0;
-    let u = s.dot(pvec) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = ray.dir.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(q) * inv;
-    (t >= ray.t_min && t <= ray.t_max).then_some((t, u, v))
+    TriangleRay::new(ray).intersect(p0, p1, p2)
 }
 
 #[cfg(test)]
@@ -43,11 +104,17 @@ mod tests {
     #[test]
     fn hits_inside_with_barycentrics() {
         let (a, b, c) = tri();
-        let ray = Ray::new(Vec3::new(0.25, 0.5, 2.0), -Vec3::Z);
-        let (t, u, v) = intersect_triangle(&ray, a, b, c).unwrap();
-        assert_relative_eq!(t, 2.0);
-        assert_relative_eq!(u, 0.25);
-        assert_relative_eq!(v, 0.5);
+        for dir in [-Vec3::Z, Vec3::new(0.1, -0.2, -1.0)] {
+            let target = Vec3::new(0.25, 0.5, 0.0);
+            let ray = Ray::new(target - 2.0 * dir, dir);
+            let (t, u, v) = intersect_triangle(&ray, a, b, c).unwrap();
+            assert_relative_eq!(t, 2.0, epsilon = 1e-6);
+            assert_relative_eq!(u, 0.25, epsilon = 1e-6);
+            assert_relative_eq!(v, 0.5, epsilon = 1e-6);
+        }
+        // Both windings hit (no back-face culling).
+        let ray = Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::Z);
+        assert!(intersect_triangle(&ray, a, b, c).is_some());
     }
 
     #[test]
@@ -65,10 +132,46 @@ mod tests {
     }
 
     #[test]
-    fn parallel_ray_misses() {
+    fn parallel_ray_and_degenerate_triangle_miss() {
         let (a, b, c) = tri();
         assert!(
             intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::X), a, b, c).is_none()
         );
+        let ray = Ray::new(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z);
+        assert!(intersect_triangle(&ray, a, b, Vec3::new(2.0, 0.0, 0.0)).is_none());
+    }
+
+    #[test]
+    fn shared_edges_and_vertices_are_watertight() {
+        // A fan of triangles around the origin; rays through the shared edges and the
+        // shared vertex must hit at least one of them.
+        let ring: Vec<Vec3> = (0..7)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / 7.0;
+                Vec3::new(a.cos() * 1.3, a.sin() * 0.7, 0.1 * a.sin())
+            })
+            .collect();
+        let hits = |ray: &Ray| {
+            (0..7)
+                .filter(|&k| {
+                    intersect_triangle(ray, Vec3::ZERO, ring[k], ring[(k + 1) % 7]).is_some()
+                })
+                .count()
+        };
+        for k in 0..7 {
+            for s in [0.1f32, 0.37, 0.5, 0.93] {
+                let p = ring[k] * s;
+                for dir in [
+                    -Vec3::Z,
+                    Vec3::new(0.3, 0.1, -1.0),
+                    Vec3::new(-0.7, 0.2, -0.3),
+                ] {
+                    let ray = Ray::new(p - 3.0 * dir, dir);
+                    assert!(hits(&ray) >= 1, "edge {k} at {s} along {dir}");
+                }
+            }
+        }
+        let through_vertex = Ray::new(Vec3::new(0.0, 0.0, 3.0), -Vec3::Z);
+        assert!(hits(&through_vertex) >= 1);
     }
 }
