@@ -63,24 +63,14 @@ impl Camera {
         let w = match projection {
             Projection::Perspective => -view.view_dir.normalize(),
             Projection::Parallel => {
-                let pn = if view.proj_normal.length() == 0.0 {
-                    view.view_dir
-                } else {
-                    view.proj_normal
-                };
+                let pn = if view.proj_normal.length() == 0.0 { view.view_dir } else { view.proj_normal };
                 let w = if pn.dot(view.view_dir) > 0.0 { -pn } else { pn };
                 w.normalize()
             }
         };
         let u = view.view_up.cross(w).normalize();
         let v = w.cross(u).normalize();
-        Camera {
-            projection,
-            view,
-            u,
-            v,
-            dir: view.view_dir.normalize(),
-        }
+        Camera { projection, view, u, v, dir: view.view_dir.normalize() }
     }
 
     /// The ray through image point `(U, V)` ∈ [0,1]²; `a = 2U − 1`, `b = 2V − 1`.
@@ -90,13 +80,11 @@ impl Camera {
     pub fn ray(&self, u: f32, v: f32) -> Ray {
         let a = 2.0 * u - 1.0;
         let b = 2.0 * v - 1.0;
-        let offset =
-            a * self.view.view_width / 2.0 * self.u + b * self.view.view_height / 2.0 * self.v;
+        let offset = a * self.view.view_width / 2.0 * self.u + b * self.view.view_height / 2.0 * self.v;
         match self.projection {
-            Projection::Perspective => Ray::new(
-                self.view.view_point,
-                (self.view.proj_distance * self.dir + offset).normalize(),
-            ),
+            Projection::Perspective => {
+                Ray::new(self.view.view_point, (self.view.proj_distance * self.dir + offset).normalize())
+            }
             Projection::Parallel => Ray::new(self.view.view_point + offset, self.dir),
         }
     }

@@ -73,15 +73,7 @@ mod tests {
                 data.extend([(x / bs) as f32, (row / bs) as f32, 1.0]);
             }
         }
-        Cubemap::new(
-            Pfm {
-                width: w,
-                height: h,
-                data,
-            },
-            2.0,
-        )
-        .unwrap()
+        Cubemap::new(Pfm { width: w, height: h, data }, 2.0).unwrap()
     }
 
     #[test]
@@ -108,15 +100,7 @@ mod tests {
         let mut data = vec![0.0; w * h * 3];
         let k = 3 * ((bs / 2) * w + bs + bs / 2);
         data[k] = 7.0;
-        let c = Cubemap::new(
-            Pfm {
-                width: w,
-                height: h,
-                data,
-            },
-            1.0,
-        )
-        .unwrap();
+        let c = Cubemap::new(Pfm { width: w, height: h, data }, 1.0).unwrap();
         assert_eq!(c.lookup(Vec3::Z).r, 7.0);
     }
 
@@ -126,14 +110,6 @@ mod tests {
         // Exactly on a cube edge (u = 1 on the +Y face): clamped to the face's last column.
         let p = c.lookup(Vec3::new(1.0, 1.0, 0.0));
         assert_eq!((p.r as u32 / 2, p.g as u32 / 2), (1, 3));
-        assert!(Cubemap::new(
-            Pfm {
-                width: 6,
-                height: 6,
-                data: vec![0.0; 108]
-            },
-            1.0
-        )
-        .is_err());
+        assert!(Cubemap::new(Pfm { width: 6, height: 6, data: vec![0.0; 108] }, 1.0).is_err());
     }
 }

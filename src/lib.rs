@@ -13,6 +13,7 @@
 
 pub mod accel;
 pub mod camera;
+pub mod crossval;
 #[cfg(feature = "embree")]
 pub mod embree;
 pub mod environment;
@@ -28,9 +29,4 @@ pub mod shader;
 pub mod texture;
 
 /// The version line of `ray2 --version`: ray2's version and the Embree it was built with.
-pub const VERSION: &str = concat!(
-    env!("CARGO_PKG_VERSION"),
-    " (",
-    env!("RAY2_EMBREE_VERSION"),
-    ")"
-);
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (", env!("RAY2_EMBREE_VERSION"), ")");

@@ -32,27 +32,15 @@ impl Light {
     /// The light as seen from `p`.
     pub fn sample(&self, p: Vec3) -> LightSample {
         match *self {
-            Light::Point {
-                position,
-                intensity,
-            } => {
+            Light::Point { position, intensity } => {
                 let d = position - p;
                 let r2 = d.length_squared();
                 let r = r2.sqrt();
-                LightSample {
-                    wi: d / r,
-                    distance: r,
-                    irradiance: intensity * (1.0 / r2),
-                }
+                LightSample { wi: d / r, distance: r, irradiance: intensity * (1.0 / r2) }
             }
-            Light::Directional {
-                direction,
-                intensity,
-            } => LightSample {
-                wi: direction.normalize(),
-                distance: f32::INFINITY,
-                irradiance: intensity,
-            },
+            Light::Directional { direction, intensity } => {
+                LightSample { wi: direction.normalize(), distance: f32::INFINITY, irradiance: intensity }
+            }
         }
     }
 }
@@ -64,10 +52,7 @@ mod tests {
 
     #[test]
     fn point_light_falls_off_with_square_distance() {
-        let l = Light::Point {
-            position: Vec3::new(0.0, 2.0, 0.0),
-            intensity: Rgb::new(8.0, 4.0, 0.0),
-        };
+        let l = Light::Point { position: Vec3::new(0.0, 2.0, 0.0), intensity: Rgb::new(8.0, 4.0, 0.0) };
         let s = l.sample(Vec3::ZERO);
         assert_eq!(s.wi, Vec3::Y);
         assert_relative_eq!(s.distance, 2.0);
@@ -76,10 +61,7 @@ mod tests {
 
     #[test]
     fn directional_light_has_no_falloff() {
-        let l = Light::Directional {
-            direction: Vec3::new(0.0, 3.0, 0.0),
-            intensity: Rgb::WHITE,
-        };
+        let l = Light::Directional { direction: Vec3::new(0.0, 3.0, 0.0), intensity: Rgb::WHITE };
         let s = l.sample(Vec3::splat(100.0));
         assert_eq!(s.wi, Vec3::Y);
         assert!(s.distance.is_infinite());

@@ -1,9 +1,11 @@
-//! The `ray2` command line: parse → Scene::load → accel::build → render → Image::save.
-//! Exit codes: 0 success, 2 bad input or usage, 1 internal failure.
+//! The `ray2` command line: parse → Scene::load → accel::build → render → Image::save,
+//! and the cross-validation of accelerators. Exit codes: 0 success, 2 bad input or usage,
+//! 1 internal failure (and, for `crossval`, any disagreement).
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use ray2::accel::{self, AccelKind, BuildError};
+use ray2::accel::{self, Accel, AccelKind, BuildError};
+use ray2::crossval::{self, RayKind};
 use ray2::scene::{Scene, MAX_SAMPLES};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -19,27 +21,47 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Render a scene to an image (.png).
-    Render {
-        /// The scene file (Ray2 XML).
-        scene: PathBuf,
-        /// Output image; default: the scene's file stem + .png in the current folder.
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-        /// Acceleration structure: bvh, naive or embree (overrides the scene's <accelStruct>).
-        #[arg(long, value_parser = parse_accel)]
-        accel: Option<AccelKind>,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// Samples per pixel, rounded to a square (overrides the scene's <samples>).
-        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
-        samples: Option<u32>,
-        /// No progress bar and no stats line.
-        #[arg(short, long)]
-        quiet: bool,
-    },
+    /// Render a scene to an image (.png, .exr or .pfm).
+    Render(RenderArgs),
+    /// Trace the same rays through every accelerator and compare the answers.
+    Crossval(CrossvalArgs),
 }
+
+#[derive(Args)]
+struct RenderArgs {
+    /// The scene file (Ray2 XML).
+    scene: PathBuf,
+    /// Output image; default: the scene's file stem + .png in the current folder.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    /// Acceleration structure: bvh, naive or embree (overrides the scene's <accelStruct>).
+    #[arg(long, value_parser = parse_accel)]
+    accel: Option<AccelKind>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Samples per pixel, rounded to a square (overrides the scene's <samples>).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
+    samples: Option<u32>,
+    /// No progress bar and no stats line.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct CrossvalArgs {
+    /// The scene file (Ray2 XML).
+    scene: PathBuf,
+    /// Rays of each kind (camera, random; secondary and shadow rays follow the camera rays).
+    #[arg(long, default_value_t = 100_000)]
+    rays: usize,
+    /// Seed of the ray generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// The naive oracle joins a cross-validation while rays × primitives stays below this.
+const NAIVE_WORK_LIMIT: usize = 2_000_000_000;
 
 fn parse_accel(s: &str) -> Result<AccelKind, String> {
     AccelKind::from_name(s)
@@ -53,54 +75,40 @@ struct Failure {
 }
 
 fn bad_input(e: impl ToString) -> Failure {
-    Failure {
-        code: 2,
-        message: e.to_string(),
-    }
+    Failure { code: 2, message: e.to_string() }
 }
 
 fn internal(e: impl ToString) -> Failure {
-    Failure {
-        code: 1,
-        message: e.to_string(),
-    }
+    Failure { code: 1, message: e.to_string() }
 }
 
-fn run(cli: Cli) -> Result<(), Failure> {
-    let Command::Render {
-        scene: scene_path,
-        output,
-        accel,
-        threads,
-        samples,
-        quiet,
-    } = cli.command;
-    if let Some(n) = threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(internal)?;
+fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<Box<dyn Accel>, Failure> {
+    accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
+        BuildError::EmbreeNotBuilt => bad_input(e),
+        BuildError::Embree(_) => internal(e),
+    })
+}
+
+fn render(args: RenderArgs) -> Result<(), Failure> {
+    if let Some(n) = args.threads {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(internal)?;
     }
-    let output = output.unwrap_or_else(|| {
-        let stem = scene_path.file_stem().unwrap_or_default();
+    let output = args.output.unwrap_or_else(|| {
+        let stem = args.scene.file_stem().unwrap_or_default();
         PathBuf::from(stem).with_extension("png")
     });
 
     let t0 = Instant::now();
-    let mut scene = Scene::load(&scene_path).map_err(bad_input)?;
-    if let Some(n) = samples {
+    let mut scene = Scene::load(&args.scene).map_err(bad_input)?;
+    if let Some(n) = args.samples {
         scene.samples = Scene::samples_per_axis(n);
     }
     let t1 = Instant::now();
-    let kind = accel.unwrap_or(scene.accel);
-    let accel = accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
-        BuildError::EmbreeNotBuilt => bad_input(e),
-        BuildError::Embree(_) => internal(e),
-    })?;
+    let accel = build(args.accel.unwrap_or(scene.accel), &scene, args.threads)?;
     let t2 = Instant::now();
 
     let pixels = u64::from(scene.width) * u64::from(scene.height);
-    let bar = if quiet || !std::io::stderr().is_terminal() {
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(pixels).with_style(
@@ -121,7 +129,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             stats.non_finite
         );
     }
-    if !quiet {
+    if !args.quiet {
         let render = (t3 - t2).as_secs_f64();
         eprintln!(
             "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s | {} rays, {:.2} Mrays/s",
@@ -139,6 +147,54 @@ fn run(cli: Cli) -> Result<(), Failure> {
     Ok(())
 }
 
+fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
+    let scene = Scene::load(&args.scene).map_err(bad_input)?;
+    let mut kinds = Vec::new();
+    if cfg!(feature = "embree") {
+        kinds.push(AccelKind::Embree);
+    }
+    kinds.push(AccelKind::Bvh);
+    // About 4 rays per requested ray in all (camera, random, secondary, shadow).
+    if 4 * args.rays * scene.geometry.primitive_count().max(1) <= NAIVE_WORK_LIMIT {
+        kinds.insert(0, AccelKind::Naive);
+    }
+    let accels = kinds.iter().map(|&k| build(k, &scene, None)).collect::<Result<Vec<_>, _>>()?;
+    let rays = crossval::ray_sets(&scene, accels[0].as_ref(), args.rays, args.seed);
+    let count = |k: RayKind| rays.iter().filter(|(kind, _)| *kind == k).count();
+    let names: Vec<String> = kinds.iter().map(|k| format!("{k:?}")).collect();
+    println!(
+        "crossval {}: {} rays ({}) through {}",
+        args.scene.display(),
+        rays.len(),
+        RayKind::ALL.map(|k| format!("{k:?} {}", count(k))).join(", "),
+        names.join(", "),
+    );
+    let mut failed = 0;
+    for (accel, name) in accels.iter().zip(&names).skip(1) {
+        let r = crossval::compare(accels[0].as_ref(), accel.as_ref(), &rays);
+        println!(
+            "{name} vs {}: {} mismatches (hit/miss {}, t {}, primitive {}, occlusion {}); {} ties; worst relative t difference {:.2e}",
+            names[0],
+            r.mismatches(),
+            r.hit_miss,
+            r.t,
+            r.primitive,
+            r.occlusion,
+            r.ties,
+            r.worst_t,
+        );
+        for (kind, ray, a, b) in &r.examples {
+            println!("  {kind:?} ray {ray:?}: {} {a:?}, {name} {b:?}", names[0]);
+        }
+        failed += r.mismatches();
+        accel.health().map_err(internal)?;
+    }
+    if failed > 0 {
+        return Err(internal(format!("{failed} mismatches")));
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -148,7 +204,11 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match run(cli) {
+    let result = match cli.command {
+        Command::Render(args) => render(args),
+        Command::Crossval(args) => crossval(args),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
             eprintln!("ray2: error: {}", f.message);

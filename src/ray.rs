@@ -17,12 +17,7 @@ pub struct Ray {
 impl Ray {
     /// An unbounded ray from `origin` (`t ≥ T_MIN`).
     pub fn new(origin: Vec3, dir: Vec3) -> Ray {
-        Ray {
-            origin,
-            dir,
-            t_min: T_MIN,
-            t_max: f32::INFINITY,
-        }
+        Ray { origin, dir, t_min: T_MIN, t_max: f32::INFINITY }
     }
 
     /// The point at parameter `t`.

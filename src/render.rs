@@ -65,12 +65,7 @@ impl Tracer<'_> {
     fn shade(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> Rgb {
         let sp = self.scene.surface_point(ray, hit);
         let shader = &self.scene.shaders[sp.shader.0 as usize];
-        let local = Local {
-            n: sp.n,
-            wo: -ray.dir.normalize(),
-            uv: sp.uv,
-            textures: &self.scene.textures,
-        };
+        let local = Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures };
         let mut l = shader.emitted(&local);
         if shader.uses_lights() {
             for light in &self.scene.lights {
@@ -93,12 +88,7 @@ impl Tracer<'_> {
     fn visible(&mut self, sp: &SurfacePoint, wi: Vec3, distance: f32) -> bool {
         self.rays += 1;
         let origin = spawn_origin(sp.p, sp.ng, wi);
-        let shadow = Ray {
-            origin,
-            dir: wi,
-            t_min: T_MIN,
-            t_max: distance - (origin - sp.p).length(),
-        };
+        let shadow = Ray { origin, dir: wi, t_min: T_MIN, t_max: distance - (origin - sp.p).length() };
         !self.accel.occluded(&shadow)
     }
 
@@ -120,24 +110,15 @@ impl Tracer<'_> {
 
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
 /// each finished tile, from any thread.
-pub fn render(
-    scene: &Scene,
-    accel: &dyn Accel,
-    progress: &(dyn Fn(u64) + Sync),
-) -> (Image, RenderStats) {
+pub fn render(scene: &Scene, accel: &dyn Accel, progress: &(dyn Fn(u64) + Sync)) -> (Image, RenderStats) {
     let (w, h) = (scene.width, scene.height);
     let tiles_x = w.div_ceil(TILE);
-    let tiles: Vec<(u32, u32)> = (0..h.div_ceil(TILE))
-        .flat_map(|ty| (0..tiles_x).map(move |tx| (tx * TILE, ty * TILE)))
-        .collect();
+    let tiles: Vec<(u32, u32)> =
+        (0..h.div_ceil(TILE)).flat_map(|ty| (0..tiles_x).map(move |tx| (tx * TILE, ty * TILE))).collect();
     let done: Vec<(u32, u32, Vec<Rgb>, RenderStats)> = tiles
         .into_par_iter()
         .map(|(x0, row0)| {
-            let mut tracer = Tracer {
-                scene,
-                accel,
-                rays: 0,
-            };
+            let mut tracer = Tracer { scene, accel, rays: 0 };
             let mut stats = RenderStats::default();
             let (x1, row1) = ((x0 + TILE).min(w), (row0 + TILE).min(h));
             let mut pixels = Vec::with_capacity(((x1 - x0) * (row1 - row0)) as usize);

@@ -39,12 +39,7 @@ impl Texture {
             .chunks_exact(3)
             .map(|p| Rgb::new(p[0] as f32, p[1] as f32, p[2] as f32) * (1.0 / 255.0))
             .collect();
-        Ok(Texture {
-            width,
-            height,
-            texels,
-            wrap,
-        })
+        Ok(Texture { width, height, texels, wrap })
     }
 
     /// The texel nearest to `uv`.

@@ -22,31 +22,15 @@ fn from_embree_dir() -> Option<Embree> {
     let dir = PathBuf::from(env::var_os("EMBREE_DIR")?);
     let include = dir.join("include");
     if !include.join("embree3/rtcore.h").is_file() {
-        panic!(
-            "embree3-sys: EMBREE_DIR={} has no include/embree3/rtcore.h. {HINT}",
-            dir.display()
-        );
+        panic!("embree3-sys: EMBREE_DIR={} has no include/embree3/rtcore.h. {HINT}", dir.display());
     }
-    Some(Embree {
-        include,
-        lib_dirs: vec![dir.join("lib"), dir.join("lib64")],
-    })
+    Some(Embree { include, lib_dirs: vec![dir.join("lib"), dir.join("lib64")] })
 }
 
 fn from_pkg_config() -> Option<Embree> {
-    let lib = pkg_config::Config::new()
-        .atleast_version("3.0")
-        .cargo_metadata(false)
-        .probe("embree3")
-        .ok()?;
-    let include = lib
-        .include_paths
-        .into_iter()
-        .find(|p| p.join("embree3/rtcore.h").is_file())?;
-    Some(Embree {
-        include,
-        lib_dirs: lib.link_paths,
-    })
+    let lib = pkg_config::Config::new().atleast_version("3.0").cargo_metadata(false).probe("embree3").ok()?;
+    let include = lib.include_paths.into_iter().find(|p| p.join("embree3/rtcore.h").is_file())?;
+    Some(Embree { include, lib_dirs: lib.link_paths })
 }
 
 fn from_system() -> Option<Embree> {
@@ -54,10 +38,7 @@ fn from_system() -> Option<Embree> {
         .iter()
         .map(PathBuf::from)
         .find(|p| p.join("embree3/rtcore.h").is_file())
-        .map(|include| Embree {
-            include,
-            lib_dirs: Vec::new(),
-        })
+        .map(|include| Embree { include, lib_dirs: Vec::new() })
 }
 
 /// Reads `RTC_VERSION_STRING` from `rtcore_config.h`.
@@ -76,10 +57,8 @@ fn main() {
     println!("cargo:rerun-if-changed=shim.c");
     println!("cargo:rerun-if-changed=wrapper.h");
 
-    let embree = from_embree_dir()
-        .or_else(from_pkg_config)
-        .or_else(from_system)
-        .unwrap_or_else(|| panic!("{HINT}"));
+    let embree =
+        from_embree_dir().or_else(from_pkg_config).or_else(from_system).unwrap_or_else(|| panic!("{HINT}"));
     let version = version(&embree.include);
     if !version.starts_with("3.") {
         panic!("embree3-sys: found Embree {version}, need 3.x. {HINT}");
@@ -93,11 +72,7 @@ fn main() {
     println!("cargo:rustc-env=EMBREE3_SYS_VERSION={version}");
     println!("cargo:include={}", embree.include.display());
 
-    cc::Build::new()
-        .file("shim.c")
-        .include(&embree.include)
-        .warnings(true)
-        .compile("embree3_shim");
+    cc::Build::new().file("shim.c").include(&embree.include).warnings(true).compile("embree3_shim");
 
     let bindings = bindgen::Builder::default()
         .header("wrapper.h")
@@ -105,18 +80,12 @@ fn main() {
         .allowlist_function("rtc.*|ray2_shim_.*")
         .allowlist_type("RTC.*")
         .allowlist_var("RTC_.*")
-        .default_enum_style(bindgen::EnumVariation::Rust {
-            non_exhaustive: false,
-        })
+        .default_enum_style(bindgen::EnumVariation::Rust { non_exhaustive: false })
         .prepend_enum_name(false)
         .derive_default(true)
         .layout_tests(true)
         .generate()
-        .unwrap_or_else(|e| {
-            panic!("embree3-sys: bindgen failed ({e}); is libclang-dev installed? {HINT}")
-        });
+        .unwrap_or_else(|e| panic!("embree3-sys: bindgen failed ({e}); is libclang-dev installed? {HINT}"));
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
-    bindings
-        .write_to_file(out.join("bindings.rs"))
-        .expect("embree3-sys: cannot write bindings.rs");
+    bindings.write_to_file(out.join("bindings.rs")).expect("embree3-sys: cannot write bindings.rs");
 }

@@ -11,47 +11,22 @@ fn fails_with(test: &str, scene: &str, expected: &str) {
     let dir = scratch(&format!("bad-input-{test}"));
     let path = dir.join("s.xml");
     std::fs::write(&path, scene).unwrap();
-    let out = ray2_bin()
-        .args(["render", "s.xml", "-o", "out.png", "--quiet"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let out =
+        ray2_bin().args(["render", "s.xml", "-o", "out.png", "--quiet"]).current_dir(&dir).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{test}: {stderr}");
-    assert!(
-        stderr.contains(expected),
-        "{test}: expected {expected:?} in {stderr:?}"
-    );
-    assert_eq!(
-        stderr.lines().count(),
-        1,
-        "{test}: one line, got {stderr:?}"
-    );
+    assert!(stderr.contains(expected), "{test}: expected {expected:?} in {stderr:?}");
+    assert_eq!(stderr.lines().count(), 1, "{test}: one line, got {stderr:?}");
     assert!(!stderr.contains("panicked"), "{test}: {stderr}");
-    let files: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
-    assert_eq!(
-        files,
-        vec![std::ffi::OsString::from("s.xml")],
-        "{test}: left files behind"
-    );
+    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(files, vec![std::ffi::OsString::from("s.xml")], "{test}: left files behind");
 }
 
 #[test]
 fn malformed_and_truncated_xml() {
-    fails_with(
-        "truncated",
-        "<scene>\n  <camera type=\"PerspectiveCamera\">",
-        "s.xml:2:",
-    );
+    fails_with("truncated", "<scene>\n  <camera type=\"PerspectiveCamera\">", "s.xml:2:");
     fails_with("truncated-msg", "<scene>\n<image>", "<image> is not closed");
-    fails_with(
-        "mismatched",
-        "<scene>\n  <image>1 1</imag>\n</scene>",
-        "s.xml:2:",
-    );
+    fails_with("mismatched", "<scene>\n  <image>1 1</imag>\n</scene>", "s.xml:2:");
     fails_with("empty", "", "no root element");
     fails_with("not-xml", "hello", "text outside the root element");
 }
@@ -68,11 +43,7 @@ fn unknown_elements_and_types_get_suggestions() {
         &scene_with("<surfce type=\"Sphere\"/>"),
         "s.xml:4:1: unknown element <surfce> in <scene> (did you mean <surface>?)",
     );
-    fails_with(
-        "no-type",
-        &scene_with("<surface/>"),
-        "s.xml:4:1: <surface> needs a type=",
-    );
+    fails_with("no-type", &scene_with("<surface/>"), "s.xml:4:1: <surface> needs a type=");
     fails_with(
         "unknown-field",
         &scene_with("<surface type=\"Sphere\"><radios>2</radios></surface>"),
@@ -89,7 +60,9 @@ fn undefined_and_mistyped_refs() {
     );
     fails_with(
         "mistyped",
-        &scene_with("<shader name=\"s\" type=\"Lambertian\"/><surface type=\"Sphere\"><center ref=\"s\"/></surface>"),
+        &scene_with(
+            "<shader name=\"s\" type=\"Lambertian\"/><surface type=\"Sphere\"><center ref=\"s\"/></surface>",
+        ),
         "\"s\" names a shader, not a value",
     );
 }
@@ -123,9 +96,7 @@ fn bad_numbers_and_sizes() {
     );
     fails_with(
         "zero-scale",
-        &scene_with(
-            "<surface type=\"Group\"><scale>0 1 1</scale><surface type=\"Sphere\"/></surface>",
-        ),
+        &scene_with("<surface type=\"Group\"><scale>0 1 1</scale><surface type=\"Sphere\"/></surface>"),
         "transform is not invertible",
     );
     fails_with(
@@ -133,11 +104,7 @@ fn bad_numbers_and_sizes() {
         &scene_with("<surface type=\"Box\"><minPt>1 1 1</minPt><maxPt>0 2 2</maxPt></surface>"),
         "minPt ≤ maxPt",
     );
-    fails_with(
-        "no-camera",
-        "<scene><image>1 1</image></scene>",
-        "the scene has no <camera>",
-    );
+    fails_with("no-camera", "<scene><image>1 1</image></scene>", "the scene has no <camera>");
 }
 
 #[test]
@@ -152,10 +119,7 @@ fn missing_and_broken_mesh_files() {
     std::fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").unwrap();
     fails_with(
         "broken-obj",
-        &scene_with(&format!(
-            "<surface type=\"Mesh\"><data>{}</data></surface>",
-            obj.display()
-        )),
+        &scene_with(&format!("<surface type=\"Mesh\"><data>{}</data></surface>", obj.display())),
         "broken.obj: cannot read OBJ",
     );
 }
@@ -165,17 +129,11 @@ fn missing_scene_directory_and_bad_output() {
     let dir = scratch("bad-input-cli");
     let run = |args: &[&str]| {
         let out = ray2_bin().args(args).current_dir(&dir).output().unwrap();
-        (
-            out.status.code(),
-            String::from_utf8_lossy(&out.stderr).into_owned(),
-        )
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
     };
     let (code, err) = run(&["render", "nothere.xml"]);
     assert_eq!(code, Some(2));
-    assert_eq!(
-        err.trim(),
-        "ray2: error: nothere.xml: cannot open: no such file"
-    );
+    assert_eq!(err.trim(), "ray2: error: nothere.xml: cannot open: no such file");
     let (code, err) = run(&["render", "."]);
     assert_eq!(code, Some(2));
     assert!(err.contains("is a directory"), "{err}");
@@ -183,10 +141,7 @@ fn missing_scene_directory_and_bad_output() {
     std::fs::write(dir.join("ok.xml"), scene_with("<surface type=\"Sphere\"/>")).unwrap();
     let (code, err) = run(&["render", "ok.xml", "-o", "out.jpg", "-q"]);
     assert_eq!(code, Some(2));
-    assert!(
-        err.contains("out.jpg: unknown output format \"jpg\""),
-        "{err}"
-    );
+    assert!(err.contains("out.jpg: unknown output format \"jpg\""), "{err}");
     let (code, err) = run(&["render", "ok.xml", "-o", "no/such/dir/out.png", "-q"]);
     assert_eq!(code, Some(2));
     assert!(err.contains("the output folder does not exist"), "{err}");
@@ -197,27 +152,17 @@ fn missing_scene_directory_and_bad_output() {
 fn broken_textures_and_cubemaps() {
     let dir = scratch("bad-input-assets-data");
     std::fs::write(dir.join("short.pfm"), b"PF\n3 4\n-1\n\0\0\0\0").unwrap();
-    std::fs::write(
-        dir.join("square.pfm"),
-        [b"PF\n2 2\n-1\n".as_slice(), &[0u8; 48]].concat(),
-    )
-    .unwrap();
+    std::fs::write(dir.join("square.pfm"), [b"PF\n2 2\n-1\n".as_slice(), &[0u8; 48]].concat()).unwrap();
     std::fs::write(dir.join("fake.png"), b"not a png").unwrap();
     let at = |f: &str| dir.join(f).display().to_string();
     fails_with(
         "truncated-pfm",
-        &scene_with(&format!(
-            "<cubemap>\n<filename>{}</filename></cubemap>",
-            at("short.pfm")
-        )),
+        &scene_with(&format!("<cubemap>\n<filename>{}</filename></cubemap>", at("short.pfm"))),
         "short.pfm: truncated data: 3×4 needs 144 bytes, the file has 4",
     );
     fails_with(
         "not-a-cross",
-        &scene_with(&format!(
-            "<cubemap><filename>{}</filename></cubemap>",
-            at("square.pfm")
-        )),
+        &scene_with(&format!("<cubemap><filename>{}</filename></cubemap>", at("square.pfm"))),
         "a cubemap must be a 3×4 cross",
     );
     fails_with(

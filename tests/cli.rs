@@ -12,11 +12,7 @@ fn renders_to_the_scene_stem_by_default_with_a_stats_line() {
         scene_with("<surface type=\"Sphere\"/><light><position>0 0 5</position></light>"),
     )
     .unwrap();
-    let out = ray2_bin()
-        .args(["render", "ball.xml"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    let out = ray2_bin().args(["render", "ball.xml"]).current_dir(&dir).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     let (w, h, rgb) = read_png_rgb8(&dir.join("ball.png")).unwrap();
@@ -39,11 +35,7 @@ fn samples_threads_and_accel_overrides() {
         let mut args = vec!["render", "s.xml", "-o", "o.png"];
         args.extend(extra);
         let out = ray2_bin().args(&args).current_dir(&dir).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
         let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
         (read_png_rgb8(&dir.join("o.png")).unwrap().2, stderr)
     };
@@ -55,15 +47,8 @@ fn samples_threads_and_accel_overrides() {
         let part = s.split('|').nth(2).unwrap();
         part.split_whitespace().next().unwrap().parse().unwrap()
     };
-    assert!(
-        rays(&stats16) > rays(&stats1) * 8.0,
-        "{stats1} vs {stats16}"
-    );
-    let out = ray2_bin()
-        .args(["render", "s.xml", "--accel", "fast"])
-        .current_dir(&dir)
-        .output()
-        .unwrap();
+    assert!(rays(&stats16) > rays(&stats1) * 8.0, "{stats1} vs {stats16}");
+    let out = ray2_bin().args(["render", "s.xml", "--accel", "fast"]).current_dir(&dir).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown accelerator \"fast\""));
 }

@@ -19,11 +19,8 @@ fn compare(expected: &[u8], actual: &[u8], w: usize, h: usize) -> (f64, Vec<u8>)
     for y in 0..h {
         let row = |img: &[u8]| img[y * w * 3..(y + 1) * w * 3].to_vec();
         let (e, a) = (row(expected), row(actual));
-        let diff: Vec<u8> = e
-            .iter()
-            .zip(&a)
-            .map(|(x, y)| (x.abs_diff(*y) as u32 * 8).min(255) as u8)
-            .collect();
+        let diff: Vec<u8> =
+            e.iter().zip(&a).map(|(x, y)| (x.abs_diff(*y) as u32 * 8).min(255) as u8).collect();
         matching += e
             .chunks(3)
             .zip(a.chunks(3))
@@ -43,16 +40,12 @@ fn check(set: &str, name: &str, kind: AccelKind) {
     let reference = dir.join("reference").join(format!("{name}.xml.png"));
     let (w, h, expected) = read_png_rgb8(&reference).unwrap_or_else(|e| panic!("{e}"));
     let image = render_file(&scene, kind);
-    assert_eq!(
-        (image.width, image.height),
-        (w, h),
-        "{name}: size differs from the reference"
-    );
+    assert_eq!((image.width, image.height), (w, h), "{name}: size differs from the reference");
     let actual = image.to_rgb8();
     let (share, side) = compare(&expected, &actual, w as usize, h as usize);
     if share < MIN_MATCHING {
-        let out: PathBuf = Path::new(env!("CARGO_TARGET_TMPDIR"))
-            .join(format!("conformance-{set}-{name}-{kind:?}.png"));
+        let out: PathBuf =
+            Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("conformance-{set}-{name}-{kind:?}.png"));
         write_atomically(&out, |f| write_png(f, w * 3, h, &side)).unwrap();
         panic!(
             "{set}/{name} via {kind:?}: only {:.3} % of pixels within one level (need {:.1} %); see {}",
@@ -103,10 +96,7 @@ fn every_reference_has_a_test() {
     for (set, count) in [("ray1", 8), ("ray2", 7)] {
         let dir = conformance_dir().join("scenes").join(set).join("reference");
         let refs = std::fs::read_dir(dir).unwrap().count();
-        assert_eq!(
-            refs, count,
-            "{set}: reference images changed: update the list above"
-        );
+        assert_eq!(refs, count, "{set}: reference images changed: update the list above");
     }
 }
 
@@ -114,10 +104,7 @@ fn every_reference_has_a_test() {
 fn bunny_shadow_scene_renders() {
     let path = conformance_dir().join("scenes/ray1/bunny-shadow-scene.xml");
     let image = render_file(&path, AccelKind::Embree);
-    assert!(
-        image.pixels.iter().any(|p| !p.is_black()),
-        "the render is all black"
-    );
+    assert!(image.pixels.iter().any(|p| !p.is_black()), "the render is all black");
 }
 
 #[test]
@@ -129,17 +116,9 @@ fn demo_scenes_load_and_render() {
         if path.extension().is_some_and(|e| e == "xml") {
             let image = render_file(&path, AccelKind::Embree);
             let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
-            assert!(
-                lit > image.pixels.len() / 2,
-                "{}: mostly black",
-                path.display()
-            );
+            assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
             count += 1;
         }
     }
-    assert!(
-        count >= 2,
-        "the demo scenes are missing from {}",
-        dir.display()
-    );
+    assert!(count >= 2, "the demo scenes are missing from {}", dir.display());
 }

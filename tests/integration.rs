@@ -3,6 +3,7 @@
 mod bad_input;
 mod cli;
 mod conformance;
+mod crossval;
 mod scene_loading;
 mod support;
 mod textures;

@@ -106,9 +106,7 @@ fn boxes_are_twelve_world_space_triangles() {
         "<surface type=\"Group\"><translate>10 0 0</translate>\
          <surface type=\"Box\"><minPt>-1 -1 -1</minPt><maxPt>1 1 1</maxPt></surface></surface>",
     );
-    let Shape::Mesh(m) = &s.geometry.shapes[0] else {
-        panic!("not a mesh")
-    };
+    let Shape::Mesh(m) = &s.geometry.shapes[0] else { panic!("not a mesh") };
     assert_eq!(m.triangles.len(), 12);
     assert_relative_eq!(m.bounds().min.x, 9.0);
 }

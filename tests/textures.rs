@@ -65,8 +65,7 @@ fn sphere_texture_uses_the_object_normal() {
     std::fs::write(dir.join("s.xml"), scene).unwrap();
     let img = render_file(&dir.join("s.xml"), AccelKind::Embree);
     // Lit at n·l = cos 70° = 0.342.
-    let [top, bottom] =
-        [img.pixels[0], img.pixels[1]].map(|c| c.to_array().map(|v| (v / 0.342).round()));
+    let [top, bottom] = [img.pixels[0], img.pixels[1]].map(|c| c.to_array().map(|v| (v / 0.342).round()));
     assert_eq!(top, [0.0, 1.0, 0.0], "top: texel (1, 0) is green");
     assert_eq!(bottom, [1.0, 1.0, 1.0], "bottom: texel (1, 1) is white");
 }

@@ -61,12 +61,7 @@ impl<T: Quadric> UserGeometry for Quadrics<T> {
 }
 
 fn query(ray: &Ray) -> Query {
-    Query {
-        org: ray.origin.to_array(),
-        dir: ray.dir.to_array(),
-        tnear: ray.t_min,
-        tfar: ray.t_max,
-    }
+    Query { org: ray.origin.to_array(), dir: ray.dir.to_array(), tnear: ray.t_min, tfar: ray.t_max }
 }
 
 impl EmbreeAccel {
@@ -81,29 +76,20 @@ impl EmbreeAccel {
             }
             let id = id as u32;
             match shape {
-                Shape::Mesh(m) => builder.add_triangles(
-                    id,
-                    m.positions.iter().map(|p| p.to_array()),
-                    &m.triangles,
-                )?,
+                Shape::Mesh(m) => {
+                    builder.add_triangles(id, m.positions.iter().map(|p| p.to_array()), &m.triangles)?
+                }
                 Shape::Spheres(s) => builder.add_user(id, Box::new(Quadrics(s.clone())))?,
                 Shape::Cylinders(c) => builder.add_user(id, Box::new(Quadrics(c.clone())))?,
             }
         }
-        Ok(EmbreeAccel {
-            scene: builder.commit()?,
-        })
+        Ok(EmbreeAccel { scene: builder.commit()? })
     }
 }
 
 impl Accel for EmbreeAccel {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.scene.intersect(&query(ray)).map(|h| Hit {
-            t: h.t,
-            geom: h.geom,
-            prim: h.prim,
-            uv: [h.u, h.v],
-        })
+        self.scene.intersect(&query(ray)).map(|h| Hit { t: h.t, geom: h.geom, prim: h.prim, uv: [h.u, h.v] })
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
@@ -112,9 +98,7 @@ impl Accel for EmbreeAccel {
 
     fn health(&self) -> Result<(), String> {
         if self.scene.callback_panicked() {
-            return Err(
-                "an Embree user-geometry callback panicked (its rays counted as misses)".into(),
-            );
+            return Err("an Embree user-geometry callback panicked (its rays counted as misses)".into());
         }
         self.scene.check().map_err(|e| e.to_string())
     }

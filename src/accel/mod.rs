@@ -79,9 +79,9 @@ pub fn build(
         AccelKind::Naive => Ok(Box::new(Naive::new(geometry.clone()))),
         AccelKind::Bvh => Ok(Box::new(Bvh::new(geometry))),
         #[cfg(feature = "embree")]
-        AccelKind::Embree => Ok(Box::new(
-            EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?,
-        )),
+        AccelKind::Embree => {
+            Ok(Box::new(EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?))
+        }
         #[cfg(not(feature = "embree"))]
         AccelKind::Embree => {
             let _ = threads; // only Embree's build takes a thread count

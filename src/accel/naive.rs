@@ -23,12 +23,7 @@ impl Accel for Naive {
             for p in 0..shape.len() {
                 if let Some((t, uv)) = intersect_primitive(shape, p, &ray) {
                     ray.t_max = t;
-                    best = Some(Hit {
-                        t,
-                        geom: g as u32,
-                        prim: p as u32,
-                        uv,
-                    });
+                    best = Some(Hit { t, geom: g as u32, prim: p as u32, uv });
                 }
             }
         }
@@ -36,9 +31,6 @@ impl Accel for Naive {
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
-        self.geometry
-            .shapes
-            .iter()
-            .any(|s| (0..s.len()).any(|p| intersect_primitive(s, p, ray).is_some()))
+        self.geometry.shapes.iter().any(|s| (0..s.len()).any(|p| intersect_primitive(s, p, ray).is_some()))
     }
 }

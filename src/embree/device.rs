@@ -44,10 +44,7 @@ unsafe extern "C" fn on_error(user: *mut c_void, code: sys::RTCError, message: *
         (&*(user as *const ErrorSlot), message)
     };
     let mut first = slot.0.lock().unwrap_or_else(|e| e.into_inner());
-    first.get_or_insert(Error {
-        code: format!("{code:?}"),
-        message,
-    });
+    first.get_or_insert(Error { code: format!("{code:?}"), message });
 }
 
 impl Device {
@@ -78,11 +75,7 @@ impl Device {
         // SAFETY: `raw` is a live device; the slot outlives it because `Drop` releases the
         // device before the box is freed.
         unsafe {
-            sys::rtcSetDeviceErrorFunction(
-                raw,
-                Some(on_error),
-                &*errors as *const ErrorSlot as *mut c_void,
-            )
+            sys::rtcSetDeviceErrorFunction(raw, Some(on_error), &*errors as *const ErrorSlot as *mut c_void)
         };
         Ok(Device { raw, errors })
     }
@@ -96,19 +89,11 @@ impl Device {
     pub fn check(&self) -> Result<(), Error> {
         // SAFETY: `raw` is a live device.
         let code = unsafe { sys::rtcGetDeviceError(self.raw) };
-        let reported = self
-            .errors
-            .0
-            .lock()
-            .unwrap_or_else(|e| e.into_inner())
-            .take();
+        let reported = self.errors.0.lock().unwrap_or_else(|e| e.into_inner()).take();
         match (reported, code) {
             (Some(e), _) => Err(e),
             (None, sys::RTCError::RTC_ERROR_NONE) => Ok(()),
-            (None, code) => Err(Error {
-                code: format!("{code:?}"),
-                message: "no message".to_string(),
-            }),
+            (None, code) => Err(Error { code: format!("{code:?}"), message: "no message".to_string() }),
         }
     }
 }

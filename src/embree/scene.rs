@@ -49,11 +49,7 @@ impl SceneBuilder {
             sys::rtcSetSceneFlags(raw, sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST);
             sys::rtcSetSceneBuildQuality(raw, sys::RTCBuildQuality::RTC_BUILD_QUALITY_MEDIUM);
         }
-        Ok(SceneBuilder {
-            raw,
-            users: Vec::new(),
-            device,
-        })
+        Ok(SceneBuilder { raw, users: Vec::new(), device })
     }
 
     /// Adds a triangle mesh under geometry id `id`, copying the data into Embree's buffers.
@@ -69,17 +65,12 @@ impl SceneBuilder {
         if let Some(bad) = triangles.iter().flatten().find(|&&k| k as usize >= count) {
             return Err(Error {
                 code: "RTC_ERROR_INVALID_ARGUMENT".to_string(),
-                message: format!(
-                    "geometry {id}: vertex index {bad} out of range ({count} vertices)"
-                ),
+                message: format!("geometry {id}: vertex index {bad} out of range ({count} vertices)"),
             });
         }
         // SAFETY: the device is live; the geometry is released below after attaching.
         let geom = unsafe {
-            sys::rtcNewGeometry(
-                self.device.raw(),
-                sys::RTCGeometryType::RTC_GEOMETRY_TYPE_TRIANGLE,
-            )
+            sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_TRIANGLE)
         };
         self.device.check()?;
         // A 16-byte stride keeps Embree's 16-byte reads of the last vertex in bounds.
@@ -122,17 +113,11 @@ impl SceneBuilder {
     /// Adds a user geometry under id `id`; its callbacks run during traversal.
     pub fn add_user(&mut self, id: u32, geometry: Box<dyn UserGeometry>) -> Result<(), Error> {
         let count = geometry.count();
-        let holder = Box::new(Holder {
-            geometry,
-            panicked: AtomicBool::new(false),
-        });
+        let holder = Box::new(Holder { geometry, panicked: AtomicBool::new(false) });
         // SAFETY: the device is live; the user pointer is the boxed holder, which the
         // scene keeps (in `users`) until after the Embree scene is released.
         let geom = unsafe {
-            let geom = sys::rtcNewGeometry(
-                self.device.raw(),
-                sys::RTCGeometryType::RTC_GEOMETRY_TYPE_USER,
-            );
+            let geom = sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_USER);
             if !geom.is_null() {
                 sys::rtcSetGeometryUserPrimitiveCount(geom, count);
                 sys::rtcSetGeometryUserData(geom, &*holder as *const Holder as *mut c_void);
@@ -234,10 +219,7 @@ impl CommittedScene {
 
     /// Whether a user-geometry callback panicked (its ray then counted as a miss).
     pub fn callback_panicked(&self) -> bool {
-        self.0
-            .users
-            .iter()
-            .any(|h| h.panicked.load(Ordering::Relaxed))
+        self.0.users.iter().any(|h| h.panicked.load(Ordering::Relaxed))
     }
 
     /// The first error Embree reported since the last check.

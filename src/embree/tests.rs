@@ -30,12 +30,7 @@ impl UserGeometry for Balls {
 }
 
 fn down_z(x: f32) -> Query {
-    Query {
-        org: [x, 0.0, 5.0],
-        dir: [0.0, 0.0, -1.0],
-        tnear: 0.0,
-        tfar: f32::INFINITY,
-    }
+    Query { org: [x, 0.0, 5.0], dir: [0.0, 0.0, -1.0], tnear: 0.0, tfar: f32::INFINITY }
 }
 
 fn scene(panic: bool) -> CommittedScene {
@@ -101,13 +96,9 @@ fn a_panicking_callback_is_caught_and_reported() {
 
 #[test]
 fn embree_errors_become_results() {
-    let e = Device::with_config("threads=lots,frobnicate")
-        .err()
-        .unwrap();
+    let e = Device::with_config("threads=lots,frobnicate").err().unwrap();
     assert!(e.message.contains("rtcNewDevice"), "{e}");
     let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
-    let e = b
-        .add_triangles(0, [[0.0; 3]; 3].into_iter(), &[[0, 1, 3]])
-        .unwrap_err();
+    let e = b.add_triangles(0, [[0.0; 3]; 3].into_iter(), &[[0, 1, 3]]).unwrap_err();
     assert!(e.message.contains("vertex index 3 out of range"), "{e}");
 }

@@ -72,9 +72,7 @@ pub(super) unsafe extern "C" fn bounds(args: *const sys::RTCBoundsFunctionArgume
         let args = &*args;
         (args, &*(args.geometryUserPtr as *const Holder))
     };
-    let (lo, hi) = holder
-        .guard(|| Some(holder.geometry.bounds(args.primID)))
-        .unwrap_or(([0.0; 3], [0.0; 3]));
+    let (lo, hi) = holder.guard(|| Some(holder.geometry.bounds(args.primID))).unwrap_or(([0.0; 3], [0.0; 3]));
     // SAFETY: `bounds_o` points to the RTCBounds Embree wants filled.
     unsafe {
         *args.bounds_o = sys::RTCBounds {

@@ -22,25 +22,10 @@ pub fn cuboid_mesh(min: Vec3, max: Vec3, shader: ShaderId) -> Mesh {
         })
         .collect();
     // Faces -x, +x, -y, +y, -z, +z as quads (a, b, c, d), counter-clockwise from outside.
-    const QUADS: [[u32; 4]; 6] = [
-        [0, 4, 6, 2],
-        [1, 3, 7, 5],
-        [0, 1, 5, 4],
-        [2, 6, 7, 3],
-        [0, 2, 3, 1],
-        [4, 5, 7, 6],
-    ];
-    let triangles = QUADS
-        .iter()
-        .flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]])
-        .collect();
-    Mesh {
-        positions,
-        triangles,
-        normals: None,
-        uvs: None,
-        shader,
-    }
+    const QUADS: [[u32; 4]; 6] =
+        [[0, 4, 6, 2], [1, 3, 7, 5], [0, 1, 5, 4], [2, 6, 7, 3], [0, 2, 3, 1], [4, 5, 7, 6]];
+    let triangles = QUADS.iter().flat_map(|&[a, b, c, d]| [[a, b, c], [a, c, d]]).collect();
+    Mesh { positions, triangles, normals: None, uvs: None, shader }
 }
 
 #[cfg(test)]

@@ -26,17 +26,8 @@ impl Cylinder {
     /// `(o'x + t·d'x)² + (o'y + t·d'y)² = r²` with `|o'z + t·d'z| ≤ h/2`; the caps are the
     /// planes `z = ±h/2` hit within radius `r`.
     pub fn intersect(&self, ray: &Ray) -> Option<f32> {
-        let o = (self
-            .transform
-            .object_from_world
-            .transform_point3(ray.origin)
-            - self.center)
-            .as_dvec3();
-        let d = self
-            .transform
-            .object_from_world
-            .transform_vector3(ray.dir)
-            .as_dvec3();
+        let o = (self.transform.object_from_world.transform_point3(ray.origin) - self.center).as_dvec3();
+        let d = self.transform.object_from_world.transform_vector3(ray.dir).as_dvec3();
         let (r, half) = (f64::from(self.radius), f64::from(self.height) / 2.0);
         let (lo, hi) = (f64::from(ray.t_min), f64::from(ray.t_max));
         let mut best: Option<f64> = None;
@@ -114,27 +105,17 @@ mod tests {
         assert_relative_eq!(c.intersect(&top).unwrap(), 8.0, epsilon = 1e-6);
         assert_relative_eq!(c.normal(top.at(8.0)).z, 1.0, epsilon = 1e-6);
         // Above the top along x: misses the finite side.
-        assert!(c
-            .intersect(&Ray::new(Vec3::new(5.0, 0.0, 3.0), -Vec3::X))
-            .is_none());
+        assert!(c.intersect(&Ray::new(Vec3::new(5.0, 0.0, 3.0), -Vec3::X)).is_none());
         // Outside the radius along z: misses the caps.
-        assert!(c
-            .intersect(&Ray::new(Vec3::new(1.5, 0.0, 10.0), -Vec3::Z))
-            .is_none());
+        assert!(c.intersect(&Ray::new(Vec3::new(1.5, 0.0, 10.0), -Vec3::Z)).is_none());
         // From inside: the far cap.
-        assert_relative_eq!(
-            c.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap(),
-            2.0,
-            epsilon = 1e-6
-        );
+        assert_relative_eq!(c.intersect(&Ray::new(Vec3::ZERO, Vec3::Z)).unwrap(), 2.0, epsilon = 1e-6);
     }
 
     #[test]
     fn transformed_cylinder_lies_along_x() {
         let mut c = cyl();
-        c.transform = Transform::new(crate::math::Affine3A::from_rotation_y(
-            std::f32::consts::FRAC_PI_2,
-        ));
+        c.transform = Transform::new(crate::math::Affine3A::from_rotation_y(std::f32::consts::FRAC_PI_2));
         let ray = Ray::new(Vec3::new(10.0, 0.0, 0.0), -Vec3::X);
         assert_relative_eq!(c.intersect(&ray).unwrap(), 8.0, epsilon = 1e-5);
         let b = c.bounds();

@@ -25,11 +25,7 @@ impl Sphere {
     /// so `t` is the same in both spaces). With `f = o' − c`: `a = d'·d'`, `b = f·d'`,
     /// `c = f·f − r²`, `t = (−b ∓ √(b² − ac))/a`. Solved in `f64`, as the original did.
     pub fn intersect(&self, ray: &Ray) -> Option<f32> {
-        let o = self
-            .transform
-            .object_from_world
-            .transform_point3(ray.origin)
-            - self.center;
+        let o = self.transform.object_from_world.transform_point3(ray.origin) - self.center;
         let d = self.transform.object_from_world.transform_vector3(ray.dir);
         let (o, d) = (o.as_dvec3(), d.as_dvec3());
         let a = d.dot(d);
@@ -45,10 +41,7 @@ impl Sphere {
         let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
         let (near, far) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
         let (lo, hi) = (f64::from(ray.t_min), f64::from(ray.t_max));
-        [near, far]
-            .into_iter()
-            .find(|t| *t >= lo && *t <= hi)
-            .map(|t| t as f32)
+        [near, far].into_iter().find(|t| *t >= lo && *t <= hi).map(|t| t as f32)
     }
 
     /// World-space bounds: the object box `c ± r` through the transform.
@@ -74,10 +67,7 @@ impl Sphere {
     /// sane thing; no reference depends on it.)
     pub fn uv(n: Vec3) -> Vec2 {
         use std::f32::consts::PI;
-        Vec2::new(
-            (n.x.atan2(n.z) + PI) / (2.0 * PI),
-            (n.y.clamp(-1.0, 1.0).asin() + PI / 2.0) / PI,
-        )
+        Vec2::new((n.x.atan2(n.z) + PI) / (2.0 * PI), (n.y.clamp(-1.0, 1.0).asin() + PI / 2.0) / PI)
     }
 }
 
@@ -88,12 +78,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn unit(transform: Transform) -> Sphere {
-        Sphere {
-            center: Vec3::ZERO,
-            radius: 1.0,
-            transform,
-            shader: ShaderId(0),
-        }
+        Sphere { center: Vec3::ZERO, radius: 1.0, transform, shader: ShaderId(0) }
     }
 
     #[test]
@@ -103,9 +88,7 @@ mod tests {
         assert_relative_eq!(s.intersect(&ray).unwrap(), 4.0);
         let inside = Ray::new(Vec3::ZERO, Vec3::X);
         assert_relative_eq!(s.intersect(&inside).unwrap(), 1.0);
-        assert!(s
-            .intersect(&Ray::new(Vec3::new(0.0, 2.0, 5.0), -Vec3::Z))
-            .is_none());
+        assert!(s.intersect(&Ray::new(Vec3::new(0.0, 2.0, 5.0), -Vec3::Z)).is_none());
     }
 
     #[test]

@@ -39,8 +39,6 @@ impl Transform {
 
     /// A world-space unit normal from an object-space normal.
     pub fn normal(&self, n: Vec3) -> Vec3 {
-        (self.normal_from_object * crate::math::Vec3A::from(n))
-            .normalize()
-            .into()
+        (self.normal_from_object * crate::math::Vec3A::from(n)).normalize().into()
     }
 }

@@ -5,17 +5,24 @@
 //! when one of them is exactly zero. A ray through a shared edge or vertex therefore hits
 //! at least one of the triangles that meet there: no cracks, which the plain
 //! Möller–Trumbore test does not promise.
+//!
+//! Once inside, `t` comes from the plane equation `t = n·(p0 − o) / n·d` with
+//! `n = (p1 − p0) × (p2 − p0)` rather than from the sheared edge functions: for a large
+//! triangle seen from close by (a shadow ray leaving a floor), the edge-function `t` sums
+//! large terms that cancel and can be off by more than the ray's distance to the plane,
+//! which creates false self-hits; the plane form has no such cancellation.
 
 use crate::math::Vec3;
 use crate::ray::Ray;
 
 /// The per-ray constants of the test: the dominant axis `kz` of the direction, the two
-/// others `kx`, `ky` (swapped to keep the winding), and the shear `S`.
+/// others `kx`, `ky` (swapped to keep the winding), and the shear `(Sₓ, S_y)`.
 #[derive(Clone, Copy, Debug)]
 pub struct TriangleRay {
     origin: Vec3,
+    dir: Vec3,
     k: [usize; 3],
-    shear: [f32; 3],
+    shear: [f32; 2],
     t_min: f32,
     t_max: f32,
 }
@@ -37,8 +44,9 @@ impl TriangleRay {
         }
         TriangleRay {
             origin: ray.origin,
+            dir: d,
             k: [kx, ky, kz],
-            shear: [d[kx] / d[kz], d[ky] / d[kz], 1.0 / d[kz]],
+            shear: [d[kx] / d[kz], d[ky] / d[kz]],
             t_min: ray.t_min,
             t_max: ray.t_max,
         }
@@ -55,11 +63,11 @@ impl TriangleRay {
     /// With `A, B, C` the corners relative to the origin, sheared:
     /// `Aₓ = A[kx] − Sₓ·A[kz]`, `A_y = A[ky] − S_y·A[kz]`; the edge functions are
     /// `U = CₓB_y − C_yBₓ`, `V = AₓC_y − A_yCₓ`, `W = BₓA_y − B_yAₓ`; the ray misses
-    /// unless all three share a sign; `det = U + V + W`,
-    /// `t = (U·A_z + V·B_z + W·C_z)·S_z / det`, `u = V/det`, `v = W/det`.
+    /// unless all three share a sign; `det = U + V + W`, `u = V/det`, `v = W/det`, and
+    /// `t` from the plane (see the module docs).
     pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
         let [kx, ky, kz] = self.k;
-        let [sx, sy, sz] = self.shear;
+        let [sx, sy] = self.shear;
         let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
         let (ax, ay) = (a[kx] - sx * a[kz], a[ky] - sy * a[kz]);
         let (bx, by) = (b[kx] - sx * b[kz], b[ky] - sy * b[kz]);
@@ -80,9 +88,9 @@ impl TriangleRay {
         if det == 0.0 || !det.is_finite() {
             return None;
         }
-        let t_scaled = sz * (u * a[kz] + v * b[kz] + w * c[kz]);
+        let n = (p1 - p0).cross(p2 - p0);
+        let t = n.dot(a) / n.dot(self.dir);
         let inv = 1.0 / det;
-        let t = t_scaled * inv;
         (t >= self.t_min && t <= self.t_max).then_some((t, v * inv, w * inv))
     }
 }
@@ -120,12 +128,8 @@ mod tests {
     #[test]
     fn misses_outside_and_behind_and_beyond() {
         let (a, b, c) = tri();
-        assert!(
-            intersect_triangle(&Ray::new(Vec3::new(0.8, 0.8, 1.0), -Vec3::Z), a, b, c).is_none()
-        );
-        assert!(
-            intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::Z), a, b, c).is_none()
-        );
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.8, 0.8, 1.0), -Vec3::Z), a, b, c).is_none());
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 1.0), Vec3::Z), a, b, c).is_none());
         let mut short = Ray::new(Vec3::new(0.2, 0.2, 1.0), -Vec3::Z);
         short.t_max = 0.5;
         assert!(intersect_triangle(&short, a, b, c).is_none());
@@ -134,9 +138,7 @@ mod tests {
     #[test]
     fn parallel_ray_and_degenerate_triangle_miss() {
         let (a, b, c) = tri();
-        assert!(
-            intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::X), a, b, c).is_none()
-        );
+        assert!(intersect_triangle(&Ray::new(Vec3::new(0.2, 0.2, 0.0), Vec3::X), a, b, c).is_none());
         let ray = Ray::new(Vec3::new(0.5, 0.0, 1.0), -Vec3::Z);
         assert!(intersect_triangle(&ray, a, b, Vec3::new(2.0, 0.0, 0.0)).is_none());
     }
@@ -153,19 +155,13 @@ mod tests {
             .collect();
         let hits = |ray: &Ray| {
             (0..7)
-                .filter(|&k| {
-                    intersect_triangle(ray, Vec3::ZERO, ring[k], ring[(k + 1) % 7]).is_some()
-                })
+                .filter(|&k| intersect_triangle(ray, Vec3::ZERO, ring[k], ring[(k + 1) % 7]).is_some())
                 .count()
         };
-        for k in 0..7 {
+        for (k, corner) in ring.iter().enumerate() {
             for s in [0.1f32, 0.37, 0.5, 0.93] {
-                let p = ring[k] * s;
-                for dir in [
-                    -Vec3::Z,
-                    Vec3::new(0.3, 0.1, -1.0),
-                    Vec3::new(-0.7, 0.2, -0.3),
-                ] {
+                let p = *corner * s;
+                for dir in [-Vec3::Z, Vec3::new(0.3, 0.1, -1.0), Vec3::new(-0.7, 0.2, -0.3)] {
                     let ray = Ray::new(p - 3.0 * dir, dir);
                     assert!(hits(&ray) >= 1, "edge {k} at {s} along {dir}");
                 }
@@ -173,5 +169,24 @@ mod tests {
         }
         let through_vertex = Ray::new(Vec3::new(0.0, 0.0, 3.0), -Vec3::Z);
         assert!(hits(&through_vertex) >= 1);
+    }
+
+    #[test]
+    fn large_triangle_seen_from_just_above_gives_no_false_hit() {
+        // A ray leaving 2.4e-5 above the plane z = 0.95 of a 12-unit triangle, moving away
+        // (found by crossval on the glass-ball scene): the hit would be behind the origin.
+        let (a, b, c) =
+            (Vec3::new(-6.0, -1.0, 0.95), Vec3::new(6.0, -0.99, 0.95), Vec3::new(6.0, -1.0, 0.95));
+        let ray = Ray {
+            t_max: 7.85,
+            ..Ray::new(
+                Vec3::new(1.4139247, -0.997343, 0.9500242),
+                Vec3::new(-0.68928427, 0.50892943, 0.5156336),
+            )
+        };
+        assert!(intersect_triangle(&ray, a, b, c).is_none());
+        let back = Ray::new(ray.origin, -ray.dir);
+        let (t, _, _) = intersect_triangle(&back, a, b, c).unwrap();
+        assert_relative_eq!(t, 0.0000242 / 0.5156336, epsilon = 1e-9);
     }
 }

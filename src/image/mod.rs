@@ -35,10 +35,7 @@ pub enum ImageError {
 
 impl ImageError {
     pub(crate) fn io(path: &Path, e: impl std::fmt::Display) -> ImageError {
-        ImageError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        }
+        ImageError::Io { path: path.to_path_buf(), message: e.to_string() }
     }
 }
 
@@ -51,37 +48,22 @@ pub fn encode_8bit(c: f32) -> u8 {
 
 impl Image {
     pub fn new(width: u32, height: u32) -> Image {
-        Image {
-            width,
-            height,
-            pixels: vec![Rgb::BLACK; width as usize * height as usize],
-        }
+        Image { width, height, pixels: vec![Rgb::BLACK; width as usize * height as usize] }
     }
 
     /// 8-bit RGB bytes, top row first.
     pub fn to_rgb8(&self) -> Vec<u8> {
-        self.pixels
-            .iter()
-            .flat_map(|p| p.to_array().map(encode_8bit))
-            .collect()
+        self.pixels.iter().flat_map(|p| p.to_array().map(encode_8bit)).collect()
     }
 
     /// Writes the image in the format its extension names (`.png`, `.exr`, `.pfm`).
     pub fn save(&self, path: &Path) -> Result<(), ImageError> {
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase())
-            .unwrap_or_default();
+        let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         match ext.as_str() {
-            "png" => write_atomically(path, |f| {
-                write_png(f, self.width, self.height, &self.to_rgb8())
-            }),
+            "png" => write_atomically(path, |f| write_png(f, self.width, self.height, &self.to_rgb8())),
             "exr" => write_atomically(path, |f| exr::write_exr(f, self)),
             "pfm" => write_atomically(path, |f| write_pfm(f, self)),
-            _ => Err(ImageError::UnknownFormat {
-                path: path.to_path_buf(),
-                ext,
-            }),
+            _ => Err(ImageError::UnknownFormat { path: path.to_path_buf(), ext }),
         }
     }
 }
@@ -99,14 +81,11 @@ pub fn write_atomically(
     if !dir.is_dir() {
         return Err(ImageError::io(path, "the output folder does not exist"));
     }
-    let tmp = tempfile::Builder::new()
-        .prefix(".ray2-")
-        .tempfile_in(dir)
-        .map_err(|e| ImageError::io(path, e))?;
+    let tmp =
+        tempfile::Builder::new().prefix(".ray2-").tempfile_in(dir).map_err(|e| ImageError::io(path, e))?;
     let mut tmp = tmp;
     write(tmp.as_file_mut()).map_err(|e| ImageError::io(path, e))?;
-    tmp.persist(path)
-        .map_err(|e| ImageError::io(path, e.error))?;
+    tmp.persist(path).map_err(|e| ImageError::io(path, e.error))?;
     Ok(())
 }
 
@@ -157,10 +136,7 @@ mod tests {
     fn unknown_extension_and_missing_folder_are_errors() {
         let img = Image::new(1, 1);
         let e = img.save(Path::new("out.jpg")).unwrap_err();
-        assert!(
-            e.to_string().contains("unknown output format \"jpg\""),
-            "{e}"
-        );
+        assert!(e.to_string().contains("unknown output format \"jpg\""), "{e}");
         let e = img.save(Path::new("/no/such/folder/out.png")).unwrap_err();
         assert!(e.to_string().contains("folder does not exist"), "{e}");
     }

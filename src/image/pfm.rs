@@ -49,8 +49,7 @@ fn word(bytes: &[u8], at: &mut usize) -> Option<String> {
     while bytes.get(*at).is_some_and(|b| !b.is_ascii_whitespace()) {
         *at += 1;
     }
-    (start < *at && *at - start < 32)
-        .then(|| String::from_utf8_lossy(&bytes[start..*at]).into_owned())
+    (start < *at && *at - start < 32).then(|| String::from_utf8_lossy(&bytes[start..*at]).into_owned())
 }
 
 /// Parses PFM bytes; errors are plain messages.
@@ -61,18 +60,13 @@ pub fn parse_pfm(bytes: &[u8]) -> Result<Pfm, String> {
         Some("Pf") => 1,
         _ => return Err("not a PFM file (it must start with PF or Pf)".to_string()),
     };
-    let mut number =
-        |what: &str| word(bytes, &mut at).ok_or_else(|| format!("truncated header: no {what}"));
+    let mut number = |what: &str| word(bytes, &mut at).ok_or_else(|| format!("truncated header: no {what}"));
     let (w, h, scale) = (number("width")?, number("height")?, number("scale")?);
     let width: usize = w.parse().map_err(|_| format!("bad width \"{w}\""))?;
     let height: usize = h.parse().map_err(|_| format!("bad height \"{h}\""))?;
-    let scale: f32 = scale
-        .parse()
-        .map_err(|_| format!("bad scale \"{scale}\""))?;
+    let scale: f32 = scale.parse().map_err(|_| format!("bad scale \"{scale}\""))?;
     if width == 0 || height == 0 || (width as u64) * (height as u64) > MAX_PFM_PIXELS {
-        return Err(format!(
-            "size {width}×{height} is outside 1 … {MAX_PFM_PIXELS} pixels"
-        ));
+        return Err(format!("size {width}×{height} is outside 1 … {MAX_PFM_PIXELS} pixels"));
     }
     if scale == 0.0 || !scale.is_finite() {
         return Err(format!("bad scale {scale} (its sign gives the byte order)"));
@@ -96,16 +90,8 @@ pub fn parse_pfm(bytes: &[u8]) -> Result<Pfm, String> {
             f32::from_be_bytes(b)
         }
     });
-    let data = if channels == 3 {
-        values.collect()
-    } else {
-        values.flat_map(|v| [v, v, v]).collect()
-    };
-    Ok(Pfm {
-        width,
-        height,
-        data,
-    })
+    let data = if channels == 3 { values.collect() } else { values.flat_map(|v| [v, v, v]).collect() };
+    Ok(Pfm { width, height, data })
 }
 
 /// Reads a PFM file.
@@ -155,10 +141,7 @@ mod tests {
     fn grey_expands_to_rgb() {
         let mut bytes = b"Pf\n1 1\n-1\n".to_vec();
         bytes.extend(0.5f32.to_le_bytes());
-        assert_eq!(
-            parse_pfm(&bytes).unwrap().get(0, 0),
-            Rgb::new(0.5, 0.5, 0.5)
-        );
+        assert_eq!(parse_pfm(&bytes).unwrap().get(0, 0), Rgb::new(0.5, 0.5, 0.5));
     }
 
     #[test]

@@ -30,9 +30,7 @@ pub fn read_png_rgb8(path: &Path) -> Result<(u32, u32, Vec<u8>), ImageError> {
         return Err(ImageError::io(path, message));
     }
     let mut buf = vec![0; reader.output_buffer_size()];
-    let info = reader
-        .next_frame(&mut buf)
-        .map_err(|e| ImageError::io(path, e))?;
+    let info = reader.next_frame(&mut buf).map_err(|e| ImageError::io(path, e))?;
     let channels = info.color_type.samples();
     let rgb = buf[..info.buffer_size()]
         .chunks_exact(channels)

@@ -14,19 +14,11 @@ pub struct LoadError {
 
 impl LoadError {
     pub fn at(path: &Path, pos: (u32, u32), message: impl Into<String>) -> LoadError {
-        LoadError {
-            path: path.to_path_buf(),
-            pos: Some(pos),
-            message: message.into(),
-        }
+        LoadError { path: path.to_path_buf(), pos: Some(pos), message: message.into() }
     }
 
     pub fn file(path: &Path, message: impl Into<String>) -> LoadError {
-        LoadError {
-            path: path.to_path_buf(),
-            pos: None,
-            message: message.into(),
-        }
+        LoadError { path: path.to_path_buf(), pos: None, message: message.into() }
     }
 }
 

@@ -65,15 +65,8 @@ const SCENE_FIELDS: &[&str] = &[
     "cubemap",
     "accelStruct",
 ];
-const VIEW_FIELDS: &[&str] = &[
-    "viewPoint",
-    "viewDir",
-    "viewUp",
-    "projNormal",
-    "viewWidth",
-    "viewHeight",
-    "projDistance",
-];
+const VIEW_FIELDS: &[&str] =
+    &["viewPoint", "viewDir", "viewUp", "projNormal", "viewWidth", "viewHeight", "projDistance"];
 const CAMERA_TYPES: &[&str] = &["PerspectiveCamera", "ParallelCamera", "OrthographicCamera"];
 const LIGHT_TYPES: &[&str] = &["PointLight", "DirectionalLight"];
 
@@ -111,52 +104,27 @@ impl<'a> Loader<'a> {
     ) -> Result<Vec<(&'static str, &'a Element)>> {
         e.children
             .iter()
-            .map(
-                |c| match known.iter().find(|k| k.eq_ignore_ascii_case(&c.name)) {
-                    Some(k) => Ok((*k, c)),
-                    None => {
-                        let hint = suggest(&c.name, known)
-                            .map(|s| format!(" (did you mean <{s}>?)"))
-                            .unwrap_or_default();
-                        Err(self.error(
-                            c,
-                            format!("unknown element <{}> in <{}>{hint}", c.name, e.name),
-                        ))
-                    }
-                },
-            )
+            .map(|c| match known.iter().find(|k| k.eq_ignore_ascii_case(&c.name)) {
+                Some(k) => Ok((*k, c)),
+                None => {
+                    let hint = suggest(&c.name, known)
+                        .map(|s| format!(" (did you mean <{s}>?)"))
+                        .unwrap_or_default();
+                    Err(self.error(c, format!("unknown element <{}> in <{}>{hint}", c.name, e.name)))
+                }
+            })
             .collect()
     }
 
     /// The `type=` of `e`, matched case-insensitively against `types`.
-    pub(super) fn kind(
-        &self,
-        e: &Element,
-        what: &str,
-        types: &[&'static str],
-    ) -> Result<&'static str> {
+    pub(super) fn kind(&self, e: &Element, what: &str, types: &[&'static str]) -> Result<&'static str> {
         let Some(t) = e.attr("type") else {
-            return Err(self.error(
-                e,
-                format!("<{}> needs a type= (one of {})", e.name, types.join(", ")),
-            ));
+            return Err(self.error(e, format!("<{}> needs a type= (one of {})", e.name, types.join(", "))));
         };
-        types
-            .iter()
-            .find(|k| k.eq_ignore_ascii_case(t))
-            .copied()
-            .ok_or_else(|| {
-                let hint = suggest(t, types)
-                    .map(|s| format!("did you mean \"{s}\"? "))
-                    .unwrap_or_default();
-                self.error(
-                    e,
-                    format!(
-                        "unknown {what} type \"{t}\" ({hint}expected one of {})",
-                        types.join(", ")
-                    ),
-                )
-            })
+        types.iter().find(|k| k.eq_ignore_ascii_case(t)).copied().ok_or_else(|| {
+            let hint = suggest(t, types).map(|s| format!("did you mean \"{s}\"? ")).unwrap_or_default();
+            self.error(e, format!("unknown {what} type \"{t}\" ({hint}expected one of {})", types.join(", ")))
+        })
     }
 
     /// Follows `ref=` to the element it names, which must have been registered as `what`.
@@ -173,8 +141,7 @@ impl<'a> Loader<'a> {
     /// What `ref="name"` on `e` stands for; it must be a `what`.
     pub(super) fn lookup(&self, e: &Element, name: &str, what: &str) -> Result<Named<'a>> {
         let named = self.names.get(name).copied().ok_or_else(|| {
-            let message =
-                format!("undefined reference \"{name}\" (names must be defined before use)");
+            let message = format!("undefined reference \"{name}\" (names must be defined before use)");
             self.error(e, message)
         })?;
         let kind = match named {
@@ -208,10 +175,7 @@ impl<'a> Loader<'a> {
         }
         let text = target.text.trim();
         let v = parse(text).ok_or_else(|| {
-            self.error(
-                target,
-                format!("<{}> must be {expected}, found \"{text}\"", target.name),
-            )
+            self.error(target, format!("<{}> must be {expected}, found \"{text}\"", target.name))
         })?;
         self.register(e, "value");
         Ok(v)
@@ -314,10 +278,7 @@ impl<'a> Loader<'a> {
             "two whole numbers W H, each from 1 to {MAX_IMAGE_SIDE}, with W·H at most {MAX_IMAGE_PIXELS}"
         );
         self.value(e, &expected, |s| {
-            let v: Vec<u32> = s
-                .split_whitespace()
-                .map(|w| w.parse().ok())
-                .collect::<Option<_>>()?;
+            let v: Vec<u32> = s.split_whitespace().map(|w| w.parse().ok()).collect::<Option<_>>()?;
             let ok = v.len() == 2
                 && v.iter().all(|n| (1..=MAX_IMAGE_SIDE).contains(n))
                 && u64::from(v[0]) * u64::from(v[1]) <= MAX_IMAGE_PIXELS;
@@ -388,17 +349,11 @@ impl<'a> Loader<'a> {
         }
         self.register(e, "light");
         Ok(match kind {
-            "PointLight" => Light::Point {
-                position: point,
-                intensity,
-            },
+            "PointLight" => Light::Point { position: point, intensity },
             _ if point.length_squared() == 0.0 => {
                 return Err(self.error(e, "a DirectionalLight needs a non-zero <direction>"))
             }
-            _ => Light::Directional {
-                direction: point,
-                intensity,
-            },
+            _ => Light::Directional { direction: point, intensity },
         })
     }
 }

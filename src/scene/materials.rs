@@ -25,13 +25,7 @@ impl<'a> Loader<'a> {
         let known: &[&str] = match kind {
             "Lambertian" => &["diffuseColor", "texture"],
             "Phong" => &["diffuseColor", "specularColor", "exponent", "texture"],
-            "CookTorrance" => &[
-                "diffuseColor",
-                "specularColor",
-                "roughness",
-                "refractiveIndex",
-                "texture",
-            ],
+            "CookTorrance" => &["diffuseColor", "specularColor", "roughness", "refractiveIndex", "texture"],
             "Glass" => &["refractiveIndex"],
             "Glazed" => &["refractiveIndex", "substrate"],
             _ => &[],
@@ -56,24 +50,13 @@ impl<'a> Loader<'a> {
         }
         let model = match kind {
             "Lambertian" => Model::Lambertian(Lambertian { diffuse }),
-            "Phong" => Model::Phong(Phong {
-                diffuse,
-                specular,
-                exponent,
-            }),
-            "CookTorrance" => Model::CookTorrance(CookTorrance {
-                diffuse,
-                specular,
-                roughness,
-                ior,
-            }),
-            "Glass" if ior == 0.0 => {
-                return Err(self.error(e, "a Glass needs a positive <refractiveIndex>"))
-            }
+            "Phong" => Model::Phong(Phong { diffuse, specular, exponent }),
+            "CookTorrance" => Model::CookTorrance(CookTorrance { diffuse, specular, roughness, ior }),
+            "Glass" if ior == 0.0 => return Err(self.error(e, "a Glass needs a positive <refractiveIndex>")),
             "Glass" => Model::Glass(Glass { ior }),
             "Glazed" => {
-                let substrate = substrate
-                    .ok_or_else(|| self.error(e, "a Glazed shader needs a <substrate>"))?;
+                let substrate =
+                    substrate.ok_or_else(|| self.error(e, "a Glazed shader needs a <substrate>"))?;
                 let substrate = Box::new(self.shaders[substrate.0 as usize].clone());
                 Model::Glazed(Glazed { ior, substrate })
             }
@@ -90,9 +73,7 @@ impl<'a> Loader<'a> {
     /// The white Lambertian a surface without a shader gets.
     pub(super) fn default_shader(&mut self) -> ShaderId {
         *self.default_shader.get_or_insert_with(|| {
-            self.shaders.push(Shader::new(Model::Lambertian(Lambertian {
-                diffuse: Rgb::WHITE,
-            })));
+            self.shaders.push(Shader::new(Model::Lambertian(Lambertian { diffuse: Rgb::WHITE })));
             ShaderId(self.shaders.len() as u32 - 1)
         })
     }
@@ -114,8 +95,7 @@ impl<'a> Loader<'a> {
         for (_, c) in self.fields(e, &["image"])? {
             file = Some((c, self.file(c)?));
         }
-        let (at, path) =
-            file.ok_or_else(|| self.error(e, "a texture needs <image>file.png</image>"))?;
+        let (at, path) = file.ok_or_else(|| self.error(e, "a texture needs <image>file.png</image>"))?;
         let texture = Texture::load(&path, wrap).map_err(|err| self.error(at, err.to_string()))?;
         let id = TextureId(self.textures.len() as u32);
         self.textures.push(texture);
@@ -134,8 +114,7 @@ impl<'a> Loader<'a> {
         for (field, c) in self.fields(e, &["filename", "scaleFactor"])? {
             match field {
                 "filename" => {
-                    let name =
-                        self.value(c, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
+                    let name = self.value(c, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
                     file = Some((c, name));
                 }
                 "scaleFactor" => scale = self.non_negative(c)?,
@@ -145,11 +124,7 @@ impl<'a> Loader<'a> {
         let (at, name) =
             file.ok_or_else(|| self.error(e, "a cubemap needs <filename>file.pfm</filename>"))?;
         let beside = self.dir.join(&name);
-        let path = if beside.exists() {
-            beside
-        } else {
-            PathBuf::from(&name)
-        };
+        let path = if beside.exists() { beside } else { PathBuf::from(&name) };
         let pfm = read_pfm(&path).map_err(|err| self.error(at, err.to_string()))?;
         Cubemap::new(pfm, scale).map_err(|m| self.error(at, format!("{}: {m}", path.display())))
     }

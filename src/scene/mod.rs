@@ -73,8 +73,7 @@ impl Scene {
     /// Loads a scene file.
     pub fn load(path: &Path) -> Result<Scene, LoadError> {
         let bytes = crate::input::read(path).map_err(|m| LoadError::file(path, m))?;
-        let src =
-            String::from_utf8(bytes).map_err(|_| LoadError::file(path, "is not UTF-8 text"))?;
+        let src = String::from_utf8(bytes).map_err(|_| LoadError::file(path, "is not UTF-8 text"))?;
         Scene::parse(&src, path)
     }
 
@@ -115,25 +114,13 @@ impl Scene {
                 let p = ray.at(hit.t);
                 let n = s.normal(p);
                 let uv = Some(Sphere::uv(s.object_normal(p)));
-                SurfacePoint {
-                    p,
-                    n,
-                    ng: n,
-                    uv,
-                    shader: s.shader,
-                }
+                SurfacePoint { p, n, ng: n, uv, shader: s.shader }
             }
             Shape::Cylinders(c) => {
                 let c = &c[prim];
                 let p = ray.at(hit.t);
                 let n = c.normal(p);
-                SurfacePoint {
-                    p,
-                    n,
-                    ng: n,
-                    uv: None,
-                    shader: c.shader,
-                }
+                SurfacePoint { p, n, ng: n, uv: None, shader: c.shader }
             }
         }
     }

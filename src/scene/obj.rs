@@ -10,36 +10,21 @@ use std::path::Path;
 /// Vertex normals and texture coordinates are kept only when every object has them.
 pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
     crate::input::check_file(path).map_err(|m| LoadError::file(path, m))?;
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, _materials) = tobj::load_obj(path, &options)
-        .map_err(|e| LoadError::file(path, format!("cannot read OBJ: {e}")))?;
+    let options =
+        tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
+    let (models, _materials) =
+        tobj::load_obj(path, &options).map_err(|e| LoadError::file(path, format!("cannot read OBJ: {e}")))?;
     let with_normals = models.iter().all(|m| !m.mesh.normals.is_empty());
     let with_uvs = models.iter().all(|m| !m.mesh.texcoords.is_empty());
-    let mut mesh = Mesh {
-        normals: with_normals.then(Vec::new),
-        uvs: with_uvs.then(Vec::new),
-        ..Mesh::default()
-    };
+    let mut mesh =
+        Mesh { normals: with_normals.then(Vec::new), uvs: with_uvs.then(Vec::new), ..Mesh::default() };
     for m in &models {
         let m = &m.mesh;
         let base = mesh.positions.len() as u32;
         let count = m.positions.len() / 3;
-        mesh.positions.extend(
-            m.positions
-                .chunks_exact(3)
-                .map(|p| Vec3::new(p[0], p[1], p[2])),
-        );
+        mesh.positions.extend(m.positions.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
         if let Some(n) = &mut mesh.normals {
-            n.extend(
-                m.normals
-                    .chunks_exact(3)
-                    .map(|p| Vec3::new(p[0], p[1], p[2])),
-            );
+            n.extend(m.normals.chunks_exact(3).map(|p| Vec3::new(p[0], p[1], p[2])));
         }
         if let Some(t) = &mut mesh.uvs {
             t.extend(m.texcoords.chunks_exact(2).map(|p| Vec2::new(p[0], p[1])));
@@ -55,16 +40,12 @@ pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
         }
     }
     let n = mesh.positions.len();
-    if mesh.normals.as_ref().is_some_and(|v| v.len() != n)
-        || mesh.uvs.as_ref().is_some_and(|v| v.len() != n)
+    if mesh.normals.as_ref().is_some_and(|v| v.len() != n) || mesh.uvs.as_ref().is_some_and(|v| v.len() != n)
     {
         return Err(LoadError::file(path, "inconsistent vertex attributes"));
     }
     if mesh.positions.iter().any(|p| !p.is_finite()) {
-        return Err(LoadError::file(
-            path,
-            "vertex position is not a finite number",
-        ));
+        return Err(LoadError::file(path, "vertex position is not a finite number"));
     }
     if mesh.triangles.is_empty() {
         return Err(LoadError::file(path, "no faces"));

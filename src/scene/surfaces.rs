@@ -43,30 +43,16 @@ impl<'a> Loader<'a> {
         };
         let transform = Transform::new(*world_from_parent);
         match kind {
-            "Sphere" => self.spheres.push(Sphere {
-                center: a,
-                radius,
-                transform,
-                shader,
-            }),
-            "Cylinder" => self.cylinders.push(Cylinder {
-                center: a,
-                radius,
-                height,
-                transform,
-                shader,
-            }),
+            "Sphere" => self.spheres.push(Sphere { center: a, radius, transform, shader }),
+            "Cylinder" => self.cylinders.push(Cylinder { center: a, radius, height, transform, shader }),
             "Box" => {
                 if a.cmpgt(b).any() {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
-                self.meshes.push(Shape::Mesh(
-                    cuboid_mesh(a, b, shader).transformed(&transform),
-                ));
+                self.meshes.push(Shape::Mesh(cuboid_mesh(a, b, shader).transformed(&transform)));
             }
             _ => {
-                let (at, path) =
-                    data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
+                let (at, path) = data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
                 let mut mesh = load_obj(&path).map_err(|err| self.error(at, err.to_string()))?;
                 mesh.shader = shader;
                 self.meshes.push(Shape::Mesh(mesh.transformed(&transform)));

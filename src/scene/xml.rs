@@ -22,10 +22,7 @@ pub struct Element {
 impl Element {
     /// The value of attribute `name` (case-insensitive).
     pub fn attr(&self, name: &str) -> Option<&str> {
-        self.attrs
-            .iter()
-            .find(|(k, _)| k.eq_ignore_ascii_case(name))
-            .map(|(_, v)| v.as_str())
+        self.attrs.iter().find(|(k, _)| k.eq_ignore_ascii_case(name)).map(|(_, v)| v.as_str())
     }
 }
 
@@ -37,9 +34,7 @@ struct Lines<'a> {
 
 impl<'a> Lines<'a> {
     fn new(src: &'a str) -> Lines<'a> {
-        let starts = std::iter::once(0)
-            .chain(src.match_indices('\n').map(|(i, _)| i + 1))
-            .collect();
+        let starts = std::iter::once(0).chain(src.match_indices('\n').map(|(i, _)| i + 1)).collect();
         Lines { src, starts }
     }
 
@@ -47,10 +42,7 @@ impl<'a> Lines<'a> {
         let offset = offset.min(self.src.len());
         let line = self.starts.partition_point(|&s| s <= offset) - 1;
         let start = self.starts[line];
-        let col = self
-            .src
-            .get(start..offset)
-            .map_or(offset - start, |s| s.chars().count());
+        let col = self.src.get(start..offset).map_or(offset - start, |s| s.chars().count());
         (line as u32 + 1, col as u32 + 1)
     }
 }
@@ -64,17 +56,10 @@ fn element(start: &BytesStart, pos: (u32, u32)) -> Result<Element, String> {
     for a in start.attributes() {
         let a = a.map_err(|e| format!("bad attribute in <{name}>: {e}"))?;
         let key = String::from_utf8_lossy(a.key.as_ref()).into_owned();
-        let value = a
-            .unescape_value()
-            .map_err(|e| format!("bad attribute value in <{name}>: {e}"))?;
+        let value = a.unescape_value().map_err(|e| format!("bad attribute value in <{name}>: {e}"))?;
         attrs.push((key, value.into_owned()));
     }
-    Ok(Element {
-        name,
-        attrs,
-        pos,
-        ..Element::default()
-    })
+    Ok(Element { name, attrs, pos, ..Element::default() })
 }
 
 /// Parses a whole document and returns its root element.
@@ -86,12 +71,9 @@ pub fn parse(src: &str) -> Result<Element, SyntaxError> {
     let mut root: Option<Element> = None;
     loop {
         let before = reader.buffer_position() as usize;
-        let event = reader.read_event().map_err(|e| {
-            (
-                lines.pos(reader.error_position() as usize),
-                format!("malformed XML: {e}"),
-            )
-        })?;
+        let event = reader
+            .read_event()
+            .map_err(|e| (lines.pos(reader.error_position() as usize), format!("malformed XML: {e}")))?;
         let here = lines.pos(before);
         match event {
             Event::Start(_) | Event::Empty(_) if root.is_some() => {
@@ -106,18 +88,14 @@ pub fn parse(src: &str) -> Result<Element, SyntaxError> {
                 }
             }
             Event::End(_) => {
-                let done = stack
-                    .pop()
-                    .expect("quick-xml checks end tags against start tags");
+                let done = stack.pop().expect("quick-xml checks end tags against start tags");
                 match stack.last_mut() {
                     Some(parent) => parent.children.push(done),
                     None => root = Some(done),
                 }
             }
             Event::Text(t) => {
-                let text = t
-                    .unescape()
-                    .map_err(|e| (here, format!("malformed XML: {e}")))?;
+                let text = t.unescape().map_err(|e| (here, format!("malformed XML: {e}")))?;
                 match stack.last_mut() {
                     Some(e) => e.text.push_str(&text),
                     None if text.trim().is_empty() => {}
@@ -134,17 +112,9 @@ pub fn parse(src: &str) -> Result<Element, SyntaxError> {
     }
     if let Some(open) = stack.last() {
         let end = lines.pos(src.len());
-        return Err((
-            end,
-            format!("unexpected end of file: <{}> is not closed", open.name),
-        ));
+        return Err((end, format!("unexpected end of file: <{}> is not closed", open.name)));
     }
-    root.ok_or_else(|| {
-        (
-            lines.pos(src.len()),
-            "no root element (empty document?)".to_string(),
-        )
-    })
+    root.ok_or_else(|| (lines.pos(src.len()), "no root element (empty document?)".to_string()))
 }
 
 #[cfg(test)]
@@ -164,17 +134,11 @@ mod tests {
 
     #[test]
     fn reports_unclosed_and_mismatched() {
-        assert!(parse("<scene><a></scene>")
-            .unwrap_err()
-            .1
-            .contains("malformed"));
+        assert!(parse("<scene><a></scene>").unwrap_err().1.contains("malformed"));
         let (pos, msg) = parse("<scene>\n<a>").unwrap_err();
         assert!(msg.contains("not closed"), "{msg}");
         assert_eq!(pos.0, 2);
         assert!(parse("").unwrap_err().1.contains("no root"));
-        assert!(parse("<a/><b/>")
-            .unwrap_err()
-            .1
-            .contains("more than one root"));
+        assert!(parse("<a/><b/>").unwrap_err().1.contains("more than one root"));
     }
 }

@@ -47,12 +47,7 @@ mod tests {
 
     /// The spec's configuration: hit (0,0,1) on a unit sphere, eye (0,0,2), light (1,1,3).
     fn shade(kd: Rgb, roughness: f32) -> Rgb {
-        let s = CookTorrance {
-            diffuse: kd,
-            specular: Rgb::WHITE,
-            roughness,
-            ior: 2.0,
-        };
+        let s = CookTorrance { diffuse: kd, specular: Rgb::WHITE, roughness, ior: 2.0 };
         let p = Vec3::Z;
         let to_light = Vec3::new(1.0, 1.0, 3.0) - p;
         let e = Rgb::WHITE * (1.0 / to_light.length_squared());

@@ -36,11 +36,7 @@ mod tests {
 
     #[test]
     fn spec_test_values() {
-        assert_relative_eq!(
-            fresnel(Vec3::ONE, Vec3::ONE, 2.0),
-            0.1549192,
-            epsilon = 1e-6
-        );
+        assert_relative_eq!(fresnel(Vec3::ONE, Vec3::ONE, 2.0), 0.1549192, epsilon = 1e-6);
         let (n, v) = (Vec3::new(1.0, 2.0, 0.0), Vec3::new(-1.0, 1.0, 0.0));
         assert_relative_eq!(fresnel(n, v, 2.0), 1.0 / 9.0, epsilon = 1e-6);
         assert_relative_eq!(fresnel(n, v, 5.0), 4.0 / 9.0, epsilon = 1e-6);

@@ -20,31 +20,18 @@ impl Glass {
     /// `k = 1 − η²(1 − (v·N)²)`: `k < 0` is total internal reflection (only `refl`,
     /// weight 1), else `refr = −ηv + (η(v·N) − √k)N` with weight `1 − R`.
     pub fn continuations(&self, n: Vec3, v: Vec3, out: &mut dyn FnMut(Continuation)) {
-        let (nn, n1, n2) = if v.dot(n) > 0.0 {
-            (n, 1.0, self.ior)
-        } else {
-            (-n, self.ior, 1.0)
-        };
+        let (nn, n1, n2) = if v.dot(n) > 0.0 { (n, 1.0, self.ior) } else { (-n, self.ior, 1.0) };
         let c1 = v.dot(nn);
         let refl = reflect(v, nn);
         let eta = n1 / n2;
         let k = 1.0 - eta * eta * (1.0 - c1 * c1);
         if k < 0.0 {
-            out(Continuation {
-                dir: refl,
-                weight: 1.0,
-            });
+            out(Continuation { dir: refl, weight: 1.0 });
             return;
         }
         let r = fresnel(nn, v, n2 / n1);
-        out(Continuation {
-            dir: refl,
-            weight: r,
-        });
-        out(Continuation {
-            dir: -eta * v + (eta * c1 - k.sqrt()) * nn,
-            weight: 1.0 - r,
-        });
+        out(Continuation { dir: refl, weight: r });
+        out(Continuation { dir: -eta * v + (eta * c1 - k.sqrt()) * nn, weight: 1.0 - r });
     }
 }
 

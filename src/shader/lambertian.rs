@@ -26,16 +26,10 @@ mod tests {
 
     #[test]
     fn cosine_falloff_without_pi() {
-        let s = Lambertian {
-            diffuse: Rgb::new(0.5, 1.0, 0.25),
-        };
+        let s = Lambertian { diffuse: Rgb::new(0.5, 1.0, 0.25) };
         let wi = Vec3::new(1.0, 1.0, 0.0).normalize();
         let l = s.direct(s.diffuse, Vec3::Y, wi, Rgb::new(2.0, 2.0, 2.0));
-        assert_relative_eq!(
-            l.r,
-            0.5 * 2.0 * std::f32::consts::FRAC_1_SQRT_2,
-            epsilon = 1e-6
-        );
+        assert_relative_eq!(l.r, 0.5 * 2.0 * std::f32::consts::FRAC_1_SQRT_2, epsilon = 1e-6);
         assert_relative_eq!(l.g, 2.0 * std::f32::consts::FRAC_1_SQRT_2, epsilon = 1e-6);
     }
 }

@@ -72,21 +72,12 @@ pub struct Shader {
 
 impl Shader {
     /// The scene format's `type=` names, for error messages.
-    pub const TYPES: &'static [&'static str] = &[
-        "Lambertian",
-        "Phong",
-        "CookTorrance",
-        "Glass",
-        "Glazed",
-        "RGBNormals",
-    ];
+    pub const TYPES: &'static [&'static str] =
+        &["Lambertian", "Phong", "CookTorrance", "Glass", "Glazed", "RGBNormals"];
 
     /// An untextured shader.
     pub fn new(model: Model) -> Shader {
-        Shader {
-            model,
-            texture: None,
-        }
+        Shader { model, texture: None }
     }
 
     /// The diffuse colour: the texel at the hit's texture coordinates, else `base`.
@@ -135,16 +126,9 @@ impl Shader {
             Model::Glass(g) => g.continuations(local.n, local.wo, out),
             Model::Glazed(g) => {
                 let r = fresnel(local.n, local.wo, g.ior);
-                out(Continuation {
-                    dir: reflect(local.wo, local.n),
-                    weight: r,
-                });
-                g.substrate.continuations(local, &mut |c| {
-                    out(Continuation {
-                        weight: c.weight * (1.0 - r),
-                        ..c
-                    })
-                });
+                out(Continuation { dir: reflect(local.wo, local.n), weight: r });
+                g.substrate
+                    .continuations(local, &mut |c| out(Continuation { weight: c.weight * (1.0 - r), ..c }));
             }
             _ => {}
         }
@@ -157,23 +141,13 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn local(n: Vec3, wo: Vec3) -> Local<'static> {
-        Local {
-            n,
-            wo,
-            uv: None,
-            textures: &[],
-        }
+        Local { n, wo, uv: None, textures: &[] }
     }
 
     #[test]
     fn glazed_splits_between_mirror_and_substrate() {
-        let substrate = Shader::new(Model::Lambertian(Lambertian {
-            diffuse: Rgb::WHITE,
-        }));
-        let glazed = Shader::new(Model::Glazed(Glazed {
-            ior: 1.5,
-            substrate: Box::new(substrate.clone()),
-        }));
+        let substrate = Shader::new(Model::Lambertian(Lambertian { diffuse: Rgb::WHITE }));
+        let glazed = Shader::new(Model::Glazed(Glazed { ior: 1.5, substrate: Box::new(substrate.clone()) }));
         let l = local(Vec3::Z, Vec3::Z);
         let r = 0.04; // ((1.5 − 1)/(1.5 + 1))²
         let mut rays = Vec::new();

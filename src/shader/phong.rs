@@ -34,11 +34,7 @@ mod tests {
 
     #[test]
     fn mirror_configuration_gives_full_highlight() {
-        let s = Phong {
-            diffuse: Rgb::new(0.2, 0.3, 0.8),
-            specular: Rgb::new(1.0, 1.0, 0.0),
-            exponent: 50.0,
-        };
+        let s = Phong { diffuse: Rgb::new(0.2, 0.3, 0.8), specular: Rgb::new(1.0, 1.0, 0.0), exponent: 50.0 };
         let w = Vec3::new(1.0, 1.0, 0.0).normalize();
         let wo = Vec3::new(-1.0, 1.0, 0.0).normalize();
         let l = s.direct(s.diffuse, Vec3::Y, wo, w, Rgb::WHITE);
@@ -49,11 +45,7 @@ mod tests {
 
     #[test]
     fn highlight_falls_with_exponent() {
-        let s = Phong {
-            diffuse: Rgb::BLACK,
-            specular: Rgb::WHITE,
-            exponent: 10.0,
-        };
+        let s = Phong { diffuse: Rgb::BLACK, specular: Rgb::WHITE, exponent: 10.0 };
         // wo = wi tilted 60° from n: h = wi, n·h = 0.5.
         let wi = Vec3::new(3f32.sqrt() / 2.0, 0.5, 0.0);
         let l = s.direct(s.diffuse, Vec3::Y, wi, wi, Rgb::WHITE);

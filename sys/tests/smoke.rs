@@ -8,11 +8,7 @@ fn device_is_created_and_released() {
     // SAFETY: a null config string is allowed; the device is released exactly once.
     unsafe {
         let device = rtcNewDevice(std::ptr::null());
-        assert!(
-            !device.is_null(),
-            "rtcNewDevice failed: {:?}",
-            rtcGetDeviceError(device)
-        );
+        assert!(!device.is_null(), "rtcNewDevice failed: {:?}", rtcGetDeviceError(device));
         let version = rtcGetDeviceProperty(device, RTCDeviceProperty::RTC_DEVICE_PROPERTY_VERSION);
         assert_eq!(version, RTC_VERSION as isize);
         assert_eq!(rtcGetDeviceError(device), RTCError::RTC_ERROR_NONE);
@@ -25,10 +21,7 @@ fn struct_sizes_match_the_c_compiler() {
     // SAFETY: the shim functions only return sizeof values.
     unsafe {
         assert_eq!(size_of::<RTCRayHit>(), ray2_shim_sizeof_rayhit());
-        assert_eq!(
-            size_of::<RTCIntersectContext>(),
-            ray2_shim_sizeof_intersect_context()
-        );
+        assert_eq!(size_of::<RTCIntersectContext>(), ray2_shim_sizeof_intersect_context());
     }
     assert_eq!(size_of::<RTCRayHit>(), 80);
 }

@@ -33,12 +33,7 @@ struct BuildNode {
 }
 
 impl BuildNode {
-    const EMPTY: BuildNode = BuildNode {
-        bounds: Aabb::EMPTY,
-        children: [0, 0],
-        first: 0,
-        count: 0,
-    };
+    const EMPTY: BuildNode = BuildNode { bounds: Aabb::EMPTY, children: [0, 0], first: 0, count: 0 };
 }
 
 fn area(b: &Aabb) -> f32 {
@@ -69,23 +64,9 @@ pub fn build(input: &Input) -> (Vec<Node>, Vec<u32>) {
 /// Builds the subtree over `order` (whose first element is primitive position `offset`)
 /// into `nodes[0]` and the following slots; `base` is `nodes[0]`'s index in the whole
 /// build array.
-fn subtree(
-    input: &Input,
-    order: &mut [u32],
-    offset: u32,
-    nodes: &mut [BuildNode],
-    base: u32,
-    depth: usize,
-) {
-    let bounds = order
-        .iter()
-        .fold(Aabb::EMPTY, |b, &i| b.union(input.bounds[i as usize]));
-    let leaf = BuildNode {
-        bounds,
-        children: [0, 0],
-        first: offset,
-        count: order.len() as u32,
-    };
+fn subtree(input: &Input, order: &mut [u32], offset: u32, nodes: &mut [BuildNode], base: u32, depth: usize) {
+    let bounds = order.iter().fold(Aabb::EMPTY, |b, &i| b.union(input.bounds[i as usize]));
+    let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: order.len() as u32 };
     let mid = if depth < MAX_SAH_DEPTH {
         split(input, order, &bounds)
     } else {
@@ -101,37 +82,16 @@ fn subtree(
     let (left_nodes, right_nodes) = rest.split_at_mut(left_slots);
     let left_base = base + 1;
     let right_base = left_base + left_slots as u32;
-    head[0] = BuildNode {
-        bounds,
-        children: [left_base, right_base],
-        first: 0,
-        count: 0,
-    };
+    head[0] = BuildNode { bounds, children: [left_base, right_base], first: 0, count: 0 };
     let right_offset = offset + mid as u32;
     if left.len() + right.len() >= PARALLEL_MIN {
         rayon::join(
             || subtree(input, left, offset, left_nodes, left_base, depth + 1),
-            || {
-                subtree(
-                    input,
-                    right,
-                    right_offset,
-                    right_nodes,
-                    right_base,
-                    depth + 1,
-                )
-            },
+            || subtree(input, right, right_offset, right_nodes, right_base, depth + 1),
         );
     } else {
         subtree(input, left, offset, left_nodes, left_base, depth + 1);
-        subtree(
-            input,
-            right,
-            right_offset,
-            right_nodes,
-            right_base,
-            depth + 1,
-        );
+        subtree(input, right, right_offset, right_nodes, right_base, depth + 1);
     }
 }
 
@@ -141,9 +101,7 @@ fn split(input: &Input, order: &mut [u32], bounds: &Aabb) -> Option<usize> {
     if n <= 1 {
         return None;
     }
-    let centre_bounds = order
-        .iter()
-        .fold(Aabb::EMPTY, |b, &i| b.grow(input.centroids[i as usize]));
+    let centre_bounds = order.iter().fold(Aabb::EMPTY, |b, &i| b.grow(input.centroids[i as usize]));
     let extent = centre_bounds.max - centre_bounds.min;
     let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
     for axis in 0..3 {

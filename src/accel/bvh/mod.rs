@@ -29,19 +29,11 @@ const _: () = assert!(std::mem::size_of::<Node>() == 32);
 
 impl Node {
     fn leaf(b: Aabb, first: u32, count: u32) -> Node {
-        Node {
-            min: b.min.to_array(),
-            index: first,
-            max: b.max.to_array(),
-            count,
-        }
+        Node { min: b.min.to_array(), index: first, max: b.max.to_array(), count }
     }
 
     fn interior(b: Aabb, left: u32) -> Node {
-        Node {
-            count: 0,
-            ..Node::leaf(b, left, 0)
-        }
+        Node { count: 0, ..Node::leaf(b, left, 0) }
     }
 }
 
@@ -92,29 +84,26 @@ struct SlabRay {
 
 impl SlabRay {
     fn new(ray: &Ray) -> SlabRay {
-        // A zero component becomes a tiny one so that no 0·∞ = NaN appears.
-        let safe = ray.dir.map(|d| {
-            if d.abs() < 1e-30 {
-                1e-30f32.copysign(d)
-            } else {
-                d
-            }
-        });
-        SlabRay {
-            origin: ray.origin.into(),
-            inv_dir: Vec3A::ONE / Vec3A::from(safe),
-            t_min: ray.t_min,
-        }
+        SlabRay { origin: ray.origin.into(), inv_dir: Vec3A::ONE / Vec3A::from(ray.dir), t_min: ray.t_min }
     }
 
-    /// The entry distance into `n`'s box if the ray meets it within `[t_min, t_max]`.
+    /// The entry distance into `n`'s (closed) box if the ray meets it within
+    /// `[t_min, t_max]`: the slabs `tᵢ = (boundᵢ − oᵢ)/dᵢ` intersected. A zero direction
+    /// component gives ±∞, or NaN (0·∞) when the origin lies on that slab's boundary: the
+    /// ray then runs inside the slab's closed plane, and the slab does not constrain it.
     /// The exit distance is widened by 2γ₃ (Ize 2013) so rounding never loses a hit.
     #[inline(always)]
     fn enter(&self, n: &Node, t_max: f32) -> Option<f32> {
         let t0 = (Vec3A::from(n.min) - self.origin) * self.inv_dir;
         let t1 = (Vec3A::from(n.max) - self.origin) * self.inv_dir;
-        let near = t0.min(t1).max_element().max(self.t_min);
-        let far = (t0.max(t1).min_element() * (1.0 + 2.0 * 3.0 * f32::EPSILON)).min(t_max);
+        let (mut lo, mut hi) = (t0.min(t1), t0.max(t1));
+        let on_boundary = t0.is_nan_mask() | t1.is_nan_mask();
+        if on_boundary.any() {
+            lo = Vec3A::select(on_boundary, Vec3A::NEG_INFINITY, lo);
+            hi = Vec3A::select(on_boundary, Vec3A::INFINITY, hi);
+        }
+        let near = lo.max_element().max(self.t_min);
+        let far = (hi.min_element() * (1.0 + 2.0 * 3.0 * f32::EPSILON)).min(t_max);
         (near <= far).then_some(near)
     }
 }
@@ -125,63 +114,35 @@ impl Bvh {
         let mut prims = Vec::new();
         let mut bounds = Vec::new();
         let mut quadrics = Vec::new();
-        let mut add_quadric =
-            |prims: &mut Vec<Prim>, bounds: &mut Vec<Aabb>, g, p, q: Quadric, b| {
-                prims.push(Prim {
-                    geom: g,
-                    prim: p,
-                    slot: QUADRIC | quadrics.len() as u32,
-                });
-                bounds.push(b);
-                quadrics.push(q);
-            };
+        let mut add_quadric = |prims: &mut Vec<Prim>, bounds: &mut Vec<Aabb>, g, p, q: Quadric, b| {
+            prims.push(Prim { geom: g, prim: p, slot: QUADRIC | quadrics.len() as u32 });
+            bounds.push(b);
+            quadrics.push(q);
+        };
         for (g, shape) in geometry.shapes.iter().enumerate() {
             let g = g as u32;
             match shape {
                 Shape::Mesh(m) => {
                     for (p, tri) in m.triangles.iter().enumerate() {
-                        let b = tri
-                            .iter()
-                            .fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
-                        prims.push(Prim {
-                            geom: g,
-                            prim: p as u32,
-                            slot: 0,
-                        });
+                        let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
+                        prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
                         bounds.push(b);
                     }
                 }
                 Shape::Spheres(s) => {
                     for (p, s) in s.iter().enumerate() {
-                        add_quadric(
-                            &mut prims,
-                            &mut bounds,
-                            g,
-                            p as u32,
-                            Quadric::Sphere(*s),
-                            s.bounds(),
-                        );
+                        add_quadric(&mut prims, &mut bounds, g, p as u32, Quadric::Sphere(*s), s.bounds());
                     }
                 }
                 Shape::Cylinders(c) => {
                     for (p, c) in c.iter().enumerate() {
-                        add_quadric(
-                            &mut prims,
-                            &mut bounds,
-                            g,
-                            p as u32,
-                            Quadric::Cylinder(*c),
-                            c.bounds(),
-                        );
+                        add_quadric(&mut prims, &mut bounds, g, p as u32, Quadric::Cylinder(*c), c.bounds());
                     }
                 }
             }
         }
         let centroids: Vec<Vec3> = bounds.iter().map(|b| (b.min + b.max) * 0.5).collect();
-        let (nodes, order) = build::build(&build::Input {
-            bounds: &bounds,
-            centroids: &centroids,
-        });
+        let (nodes, order) = build::build(&build::Input { bounds: &bounds, centroids: &centroids });
         let prims: Vec<Prim> = order.iter().map(|&i| prims[i as usize]).collect();
         let corners = prims
             .iter()
@@ -190,12 +151,7 @@ impl Bvh {
                 _ => [Vec3::ZERO; 3],
             })
             .collect();
-        Bvh {
-            nodes,
-            prims,
-            corners,
-            quadrics,
-        }
+        Bvh { nodes, prims, corners, quadrics }
     }
 
     /// Number of nodes (for statistics).
@@ -224,9 +180,7 @@ impl Bvh {
                         tri.intersect(a, b, c).map(|(t, u, v)| (t, [u, v]))
                     } else {
                         let r = Ray { t_max, ..*ray };
-                        self.quadrics[(p.slot & !QUADRIC) as usize]
-                            .intersect(&r)
-                            .map(|t| (t, [0.0; 2]))
+                        self.quadrics[(p.slot & !QUADRIC) as usize].intersect(&r).map(|t| (t, [0.0; 2]))
                     };
                     if let Some((t, uv)) = hit {
                         if ANY {
@@ -272,12 +226,7 @@ impl Accel for Bvh {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
         self.traverse::<false>(ray).map(|(i, t, uv)| {
             let p = self.prims[i];
-            Hit {
-                t,
-                geom: p.geom,
-                prim: p.prim,
-                uv,
-            }
+            Hit { t, geom: p.geom, prim: p.prim, uv }
         })
     }
 

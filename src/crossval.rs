@@ -1,0 +1,182 @@
+//! Cross-validation of accelerators: the same rays through several of them, every answer
+//! compared (`ray2 crossval`).
+//!
+//! Ray sets: camera rays through random image points; random rays through the scene's
+//! bounds; and the secondary rays of a render — from each camera hit a mirror ray and a
+//! shadow ray to every light — started the way the renderer starts them.
+//!
+//! Agreement: both hit or both miss; the `t` values agree within
+//! `T_TOLERANCE·max(1, |t|, ‖o‖∞/‖d‖)`; the same geometry and primitive, unless both `t`
+//! agree (a tie: the ray meets a shared edge, or two surfaces at one point); and
+//! `occluded` answers the same.
+//!
+//! The tolerance: both sides compute `t` in `f32` with different formulas (Embree's vs
+//! ray2's watertight test with a plane-equation `t`). Each places the hit to within a
+//! few ulps of the coordinates involved — the origin's as much as the hit's — so `t`
+//! carries an absolute error of about `ε·max(‖o‖, ‖p‖)/‖d‖`, growing like `1/cos θ` at
+//! grazing angles. On the conformance scenes the worst relative difference measured is
+//! 1e-5 (ray2/overlap, 100k rays of each kind); `T_TOLERANCE` = 1e-4 of that scale leaves
+//! a margin of 10, while a wrong primitive is off by far more. (An earlier ray2 that took
+//! `t` from the sheared edge functions was off by up to 6e-5 at ‖o‖ ≈ 1 and produced
+//! false self-hits; this comparison found it.)
+
+use crate::accel::Accel;
+use crate::geometry::Aabb;
+use crate::math::Vec3;
+use crate::ray::{Hit, Ray};
+use crate::render::spawn_origin;
+use crate::scene::Scene;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+/// Relative tolerance on `t` (see the module docs).
+pub const T_TOLERANCE: f32 = 1e-4;
+
+/// Where a ray came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayKind {
+    Camera,
+    Random,
+    Secondary,
+    Shadow,
+}
+
+impl RayKind {
+    pub const ALL: [RayKind; 4] = [RayKind::Camera, RayKind::Random, RayKind::Secondary, RayKind::Shadow];
+}
+
+/// The scene's bounds over all shapes.
+pub fn scene_bounds(scene: &Scene) -> Aabb {
+    use crate::geometry::Shape;
+    scene.geometry.shapes.iter().fold(Aabb::EMPTY, |b, s| match s {
+        Shape::Mesh(m) => b.union(m.bounds()),
+        Shape::Spheres(s) => s.iter().fold(b, |b, s| b.union(s.bounds())),
+        Shape::Cylinders(c) => c.iter().fold(b, |b, c| b.union(c.bounds())),
+    })
+}
+
+/// A uniformly random unit vector.
+fn unit(rng: &mut Pcg64Mcg) -> Vec3 {
+    let z: f32 = rng.gen_range(-1.0..=1.0);
+    let phi: f32 = rng.gen_range(0.0..std::f32::consts::TAU);
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+}
+
+/// About `n` rays of each kind, reproducible from `seed`. Secondary and shadow rays start
+/// at the hits `guide` finds for the camera rays.
+pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(RayKind, Ray)> {
+    let mut rng = Pcg64Mcg::seed_from_u64(seed);
+    let mut rays = Vec::with_capacity(4 * n);
+    let camera: Vec<Ray> = (0..n).map(|_| scene.camera.ray(rng.gen(), rng.gen())).collect();
+    let bounds = scene_bounds(scene);
+    let (lo, hi) = if bounds.min.cmple(bounds.max).all() {
+        let pad = (bounds.max - bounds.min) * 0.1 + 1e-3;
+        (bounds.min - pad, bounds.max + pad)
+    } else {
+        (Vec3::splat(-1.0), Vec3::splat(1.0))
+    };
+    for _ in 0..n {
+        let origin =
+            Vec3::new(rng.gen_range(lo.x..=hi.x), rng.gen_range(lo.y..=hi.y), rng.gen_range(lo.z..=hi.z));
+        rays.push((RayKind::Random, Ray::new(origin, unit(&mut rng))));
+    }
+    for ray in &camera {
+        rays.push((RayKind::Camera, *ray));
+        let Some(hit) = guide.intersect(ray) else { continue };
+        let sp = scene.surface_point(ray, &hit);
+        let wo = -ray.dir.normalize();
+        let mirror = crate::math::reflect(wo, sp.n);
+        rays.push((RayKind::Secondary, Ray::new(spawn_origin(sp.p, sp.ng, mirror), mirror)));
+        for light in &scene.lights {
+            let s = light.sample(sp.p);
+            let origin = spawn_origin(sp.p, sp.ng, s.wi);
+            let ray = Ray { t_max: s.distance - (origin - sp.p).length(), ..Ray::new(origin, s.wi) };
+            rays.push((RayKind::Shadow, ray));
+        }
+    }
+    rays
+}
+
+/// Disagreements between an accelerator and the reference.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Report {
+    pub rays: usize,
+    /// One hit, the other missed.
+    pub hit_miss: usize,
+    /// Same primitive, `t` beyond the tolerance.
+    pub t: usize,
+    /// A different primitive at a different `t`.
+    pub primitive: usize,
+    /// `occluded` disagreed (with the reference, or with its own `intersect`).
+    pub occlusion: usize,
+    /// Different primitives at the same `t` (allowed).
+    pub ties: usize,
+    /// Largest relative `t` difference over rays where both hit the same primitive.
+    pub worst_t: f32,
+    /// A few of the rays that disagreed, for the report.
+    pub examples: Vec<(RayKind, Ray, Option<Hit>, Option<Hit>)>,
+}
+
+impl Report {
+    pub fn mismatches(&self) -> usize {
+        self.hit_miss + self.t + self.primitive + self.occlusion
+    }
+}
+
+/// Whether two `t` values along `ray` agree within the tolerance.
+pub fn same_t(ray: &Ray, a: f32, b: f32) -> bool {
+    let scale = (ray.origin.abs().max_element() / ray.dir.length()).max(a.abs()).max(b.abs()).max(1.0);
+    (a - b).abs() <= T_TOLERANCE * scale
+}
+
+/// Traces every ray through `reference` and `other` and counts disagreements.
+pub fn compare(reference: &dyn Accel, other: &dyn Accel, rays: &[(RayKind, Ray)]) -> Report {
+    use rayon::prelude::*;
+    let one = |&(kind, ray): &(RayKind, Ray)| {
+        let mut r = Report { rays: 1, ..Report::default() };
+        let (a, b) = (reference.intersect(&ray), other.intersect(&ray));
+        let (oa, ob) = (reference.occluded(&ray), other.occluded(&ray));
+        let mut bad = false;
+        match (a, b) {
+            (Some(x), Some(y)) if (x.geom, x.prim) == (y.geom, y.prim) => {
+                let rel = (x.t - y.t).abs() / x.t.abs().max(1.0);
+                r.worst_t = rel;
+                if !same_t(&ray, x.t, y.t) {
+                    r.t = 1;
+                    bad = true;
+                }
+            }
+            (Some(x), Some(y)) if same_t(&ray, x.t, y.t) => r.ties = 1,
+            (Some(_), Some(_)) => {
+                r.primitive = 1;
+                bad = true;
+            }
+            (None, None) => {}
+            _ => {
+                r.hit_miss = 1;
+                bad = true;
+            }
+        }
+        if oa != ob || ob != b.is_some() {
+            r.occlusion = 1;
+            bad = true;
+        }
+        if bad {
+            r.examples.push((kind, ray, a, b));
+        }
+        r
+    };
+    rays.par_iter().map(one).reduce(Report::default, |mut x, y| {
+        x.rays += y.rays;
+        x.hit_miss += y.hit_miss;
+        x.t += y.t;
+        x.primitive += y.primitive;
+        x.occlusion += y.occlusion;
+        x.ties += y.ties;
+        x.worst_t = x.worst_t.max(y.worst_t);
+        x.examples.extend(y.examples);
+        x.examples.truncate(5);
+        x
+    })
+}

@@ -1,0 +1,125 @@
+//! Cross-validation: Embree, the BVH and the naive oracle agree on conformance scenes, a
+//! real mesh and adversarial rays.
+
+use crate::support::{conformance_dir, ray2_bin};
+use ray2::accel::{self, AccelKind};
+use ray2::crossval::{compare, RayKind};
+use ray2::geometry::{cuboid_mesh, Geometry, Mesh, Shape, Sphere, Transform};
+use ray2::math::Vec3;
+use ray2::ray::Ray;
+use ray2::shader::ShaderId;
+
+fn crossval_cli(scene: &std::path::Path, rays: &str) -> String {
+    let out = ray2_bin().args(["crossval", &scene.display().to_string(), "--rays", rays]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    stdout
+}
+
+#[test]
+fn conformance_scenes_agree_through_every_accelerator() {
+    for scene in ["ray1/wire-box", "ray1/bunny-norms", "ray2/groups", "ray2/glass-ball", "ray2/overlap"] {
+        let path = conformance_dir().join(format!("scenes/{scene}.xml"));
+        let out = crossval_cli(&path, "20000");
+        assert!(out.contains("through Naive, Embree, Bvh"), "{out}");
+        assert_eq!(out.matches(": 0 mismatches").count(), 2, "{scene}: {out}");
+    }
+}
+
+#[test]
+fn real_mesh_agrees() {
+    // The 10k-triangle bunny with vertex normals, in a scene of its own.
+    let dir = crate::support::scratch("crossval-bunny");
+    let mesh = conformance_dir().join("meshes/ray2/bunny10k_norms.obj");
+    let scene = format!(
+        "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 0.1 0.4</viewPoint>\
+         <viewDir>0 0 -1</viewDir><viewWidth>0.3</viewWidth><viewHeight>0.3</viewHeight></camera>\
+         <image>64 64</image><light><position>1 1 1</position></light>\
+         <surface type=\"Mesh\"><data>{}</data></surface></scene>",
+        mesh.display()
+    );
+    std::fs::write(dir.join("bunny.xml"), scene).unwrap();
+    let out = crossval_cli(&dir.join("bunny.xml"), "20000");
+    assert_eq!(out.matches(": 0 mismatches").count(), 2, "{out}");
+}
+
+/// Builds the accelerators over `geometry` and checks they agree on `rays`.
+fn agree(geometry: &Geometry, kinds: &[AccelKind], rays: &[Ray]) {
+    let rays: Vec<(RayKind, Ray)> = rays.iter().map(|r| (RayKind::Random, *r)).collect();
+    let naive = accel::build(AccelKind::Naive, geometry, None).unwrap();
+    for &kind in kinds {
+        let other = accel::build(kind, geometry, None).unwrap();
+        let report = compare(naive.as_ref(), other.as_ref(), &rays);
+        assert_eq!(report.mismatches(), 0, "{kind:?}: {report:?}");
+    }
+    // And the adversarial rays do hit something, so the agreement means something.
+    let hits = rays.iter().filter(|(_, r)| naive.intersect(r).is_some()).count();
+    assert!(hits * 2 > rays.len(), "only {hits} of {} rays hit", rays.len());
+}
+
+fn mesh(shape: Mesh) -> Shape {
+    Shape::Mesh(shape)
+}
+
+#[test]
+fn adversarial_rays_agree() {
+    let cube = cuboid_mesh(Vec3::splat(-1.0), Vec3::splat(1.0), ShaderId(0));
+    // A fan with degenerate (zero-area) triangles mixed in.
+    let mut fan = Mesh {
+        positions: vec![
+            Vec3::new(3.0, 0.0, 0.0),
+            Vec3::new(5.0, 0.0, 0.0),
+            Vec3::new(3.0, 2.0, 0.0),
+            Vec3::new(4.0, 0.0, 0.0),
+        ],
+        triangles: vec![[0, 1, 2], [0, 3, 1], [2, 2, 2], [0, 1, 3]],
+        ..Mesh::default()
+    };
+    fan.shader = ShaderId(0);
+    let sphere = Sphere {
+        center: Vec3::new(0.0, 4.0, 0.0),
+        radius: 1.0,
+        transform: Transform::IDENTITY,
+        shader: ShaderId(0),
+    };
+    let geometry = Geometry { shapes: vec![mesh(cube.clone()), mesh(fan), Shape::Spheres(vec![sphere])] };
+
+    let mut rays = Vec::new();
+    // Rays inside a face's plane meet the face along a segment and the adjacent face on
+    // its edge: a degenerate case where Embree reports a miss and ray2's watertight test
+    // (closed edges) a hit. Both readings are defensible, so these rays only check the BVH
+    // against the oracle that shares its triangle test.
+    let mut in_plane = Vec::new();
+    // Through the cube's edges and vertices, from all around.
+    for corner in cube.positions.iter() {
+        for &from in &[Vec3::new(5.0, 3.0, 7.0), Vec3::new(-6.0, 2.0, -1.0), Vec3::new(0.5, -8.0, 0.25)] {
+            rays.push(Ray::new(from, *corner * 0.999 - from));
+            rays.push(Ray::new(from, *corner * 0.5 - from)); // through a face's shared diagonal
+        }
+    }
+    for k in 0..3 {
+        for s in [-1.0f32, 1.0] {
+            // Axis-parallel rays, some exactly along a face plane.
+            let mut o = Vec3::splat(0.3);
+            o[k] = 10.0 * s;
+            let mut d = Vec3::ZERO;
+            d[k] = -s;
+            rays.push(Ray::new(o, d));
+            let mut on_plane = o;
+            on_plane[(k + 1) % 3] = 1.0;
+            in_plane.push(Ray::new(on_plane, d));
+        }
+    }
+    // Rays starting on a surface: the cube's top and the sphere's equator, outwards/inwards.
+    rays.push(Ray::new(Vec3::new(0.2, 1.0, 0.3), Vec3::new(0.1, 1.0, 0.0)));
+    rays.push(Ray::new(Vec3::new(0.2, 1.0, 0.3), Vec3::new(0.1, -1.0, 0.0)));
+    rays.push(Ray::new(Vec3::new(1.0, 4.0, 0.0), Vec3::X));
+    rays.push(Ray::new(Vec3::new(1.0, 4.0, 0.0), -Vec3::X));
+    // Through the fan's shared edge and the degenerate triangles' location.
+    for x in [3.0f32, 3.5, 4.0, 4.5] {
+        rays.push(Ray::new(Vec3::new(x, 0.0, 5.0), -Vec3::Z));
+        rays.push(Ray::new(Vec3::new(x, 1e-7, -5.0), Vec3::new(0.0, 0.0, 1.0)));
+    }
+    agree(&geometry, &[AccelKind::Bvh, AccelKind::Embree], &rays);
+    agree(&geometry, &[AccelKind::Bvh], &in_plane);
+}
