@@ -13,13 +13,15 @@
 mod error;
 mod loader;
 mod materials;
+mod mesh_file;
 mod obj;
+mod ply;
 mod surfaces;
 pub mod xml;
 
 pub use error::LoadError;
 pub use loader::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MAX_SAMPLES};
-pub use obj::load_obj;
+pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;

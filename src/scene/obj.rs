@@ -1,19 +1,19 @@
 //! Wavefront OBJ meshes (tobj): `v`, `vt`, `vn`, `f` in all four index forms; polygons are
 //! triangulated; negative (relative) indices are accepted; materials are ignored.
 
-use super::LoadError;
 use crate::geometry::Mesh;
 use crate::math::{Vec2, Vec3};
-use std::path::Path;
 
-/// Loads all objects of an OBJ file into one mesh (object space, default shader).
-/// Vertex normals and texture coordinates are kept only when every object has them.
-pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
-    crate::input::check_file(path).map_err(|m| LoadError::file(path, m))?;
+/// Parses OBJ text into one mesh (object space, default shader) over all its objects.
+/// Vertex normals and texture coordinates are kept only when every object has them;
+/// `mtllib` files are not read (shading comes from the scene).
+pub fn parse_obj(data: &[u8]) -> Result<Mesh, String> {
     let options =
         tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
-    let (models, _materials) =
-        tobj::load_obj(path, &options).map_err(|e| LoadError::file(path, format!("cannot read OBJ: {e}")))?;
+    let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(data), &options, |_| {
+        Err(tobj::LoadError::OpenFileFailed)
+    })
+    .map_err(|e| format!("cannot read OBJ: {e}"))?;
     let with_normals = models.iter().all(|m| !m.mesh.normals.is_empty());
     let with_uvs = models.iter().all(|m| !m.mesh.texcoords.is_empty());
     let mut mesh =
@@ -31,10 +31,7 @@ pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
         }
         for f in m.indices.chunks_exact(3) {
             if let Some(bad) = f.iter().find(|&&k| k as usize >= count) {
-                return Err(LoadError::file(
-                    path,
-                    format!("face refers to vertex {} but the file has {count}", bad + 1),
-                ));
+                return Err(format!("face refers to vertex {} but the file has {count}", bad + 1));
             }
             mesh.triangles.push([base + f[0], base + f[1], base + f[2]]);
         }
@@ -42,13 +39,13 @@ pub fn load_obj(path: &Path) -> Result<Mesh, LoadError> {
     let n = mesh.positions.len();
     if mesh.normals.as_ref().is_some_and(|v| v.len() != n) || mesh.uvs.as_ref().is_some_and(|v| v.len() != n)
     {
-        return Err(LoadError::file(path, "inconsistent vertex attributes"));
+        return Err("inconsistent vertex attributes".to_string());
     }
     if mesh.positions.iter().any(|p| !p.is_finite()) {
-        return Err(LoadError::file(path, "vertex position is not a finite number"));
+        return Err("vertex position is not a finite number".to_string());
     }
     if mesh.triangles.is_empty() {
-        return Err(LoadError::file(path, "no faces"));
+        return Err("no faces".to_string());
     }
     Ok(mesh)
 }

@@ -1,7 +1,7 @@
 //! The loader's surface part: spheres, boxes, cylinders, meshes and groups (spec §6, §9).
 
 use super::loader::{Loader, Result};
-use super::obj::load_obj;
+use super::mesh_file::load_mesh;
 use super::xml::Element;
 use crate::geometry::{cuboid_mesh, Cylinder, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
@@ -53,7 +53,8 @@ impl<'a> Loader<'a> {
             }
             _ => {
                 let (at, path) = data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
-                let mut mesh = load_obj(&path).map_err(|err| self.error(at, err.to_string()))?;
+                let mut mesh =
+                    load_mesh(&path).map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
                 mesh.shader = shader;
                 self.meshes.push(Shape::Mesh(mesh.transformed(&transform)));
             }

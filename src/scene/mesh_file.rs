@@ -1,0 +1,41 @@
+//! Mesh files by extension: `.obj` and `.ply`, each optionally gzip-compressed (`.gz`).
+
+use super::obj::parse_obj;
+use super::ply::parse_ply;
+use crate::geometry::Mesh;
+use std::io::Read;
+use std::path::Path;
+
+/// The largest decompressed mesh file read: 4 GiB.
+pub const MAX_MESH_BYTES: u64 = 4 << 30;
+
+/// Loads a mesh (object space, default shader); errors are plain messages.
+pub fn load_mesh(path: &Path) -> Result<Mesh, String> {
+    let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    let (inner, gz) = match name.strip_suffix(".gz") {
+        Some(inner) => (inner.to_string(), true),
+        None => (name.clone(), false),
+    };
+    let parse = if inner.ends_with(".obj") {
+        parse_obj
+    } else if inner.ends_with(".ply") {
+        parse_ply
+    } else {
+        return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
+    };
+    let raw = crate::input::read(path)?;
+    let data = if gz {
+        let mut out = Vec::new();
+        flate2::read::MultiGzDecoder::new(raw.as_slice())
+            .take(MAX_MESH_BYTES + 1)
+            .read_to_end(&mut out)
+            .map_err(|e| format!("cannot decompress: {e}"))?;
+        if out.len() as u64 > MAX_MESH_BYTES {
+            return Err(format!("decompresses to more than {MAX_MESH_BYTES} bytes"));
+        }
+        out
+    } else {
+        raw
+    };
+    parse(&data)
+}
