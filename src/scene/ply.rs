@@ -105,11 +105,12 @@ impl Body<'_> {
     }
 
     /// An upper bound on how many more records of at least `min_bytes` (binary) or
-    /// `min_words` (ASCII, estimated from the bytes left: a word and a separator take ≥ 2)
-    /// can follow: a header that claims more is refused before allocating.
-    fn room(&self, min_bytes: usize, left: usize) -> usize {
+    /// `words` values (ASCII, from the `ascii_len` bytes of the body: a word and its
+    /// separator take at least 2) can follow: a header that claims more is refused
+    /// before anything is allocated for it.
+    fn room(&self, min_bytes: usize, words: usize, ascii_len: usize) -> usize {
         match self {
-            Body::Ascii(_) => left / (2 * min_bytes.max(1)),
+            Body::Ascii(_) => ascii_len / (2 * words.max(1)),
             Body::Binary { bytes, at, .. } => (bytes.len() - at) / min_bytes.max(1),
         }
     }
@@ -195,8 +196,11 @@ pub fn parse_ply(data: &[u8]) -> Result<Mesh, String> {
                 Property::List(_, c, _) => c.size(),
             })
             .sum();
-        if e.count > body.room(min_bytes, rest.len()) {
-            return Err(format!("the header claims {} {}s, more than the data can hold", e.count, e.name));
+        if e.count > body.room(min_bytes, e.props.len(), rest.len()) {
+            return Err(format!(
+                "the header claims {} {} records, more than the data can hold",
+                e.count, e.name
+            ));
         }
         match e.name.as_str() {
             "vertex" => read_vertices(&mut body, e, &mut mesh)?,
@@ -380,6 +384,7 @@ mod tests {
         );
         let truncated = &binary(false)[..binary(false).len() - 3];
         assert!(err(truncated).contains("unexpected end of data"));
-        assert!(err(SQUARE_ASCII.replace("float x", "quaternion x").as_bytes()).contains("header line 4"));
+        assert!(err(SQUARE_ASCII.replace("float x", "quaternion x").as_bytes())
+            .contains("header line 5: unknown type \"quaternion\""));
     }
 }
