@@ -12,6 +12,7 @@
 #![deny(unsafe_code)]
 
 pub mod accel;
+pub mod bench;
 pub mod camera;
 pub mod crossval;
 #[cfg(feature = "embree")]

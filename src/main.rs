@@ -25,6 +25,17 @@ enum Command {
     Render(RenderArgs),
     /// Trace the same rays through every accelerator and compare the answers.
     Crossval(CrossvalArgs),
+    /// Benchmark the accelerators side by side: build, ray throughput, render.
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// The scene file (Ray2 XML).
+    scene: PathBuf,
+    /// Runs per measurement (the best is reported).
+    #[arg(long, default_value_t = 3)]
+    repeats: usize,
 }
 
 #[derive(Args)]
@@ -195,6 +206,64 @@ fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+fn bench(args: BenchArgs) -> Result<(), Failure> {
+    use ray2::bench::{measure, RaySets};
+    let t = Instant::now();
+    let scene = Scene::load(&args.scene).map_err(bad_input)?;
+    let load = t.elapsed();
+    let mut kinds = vec![AccelKind::Bvh];
+    if cfg!(feature = "embree") {
+        kinds.insert(0, AccelKind::Embree);
+    }
+    let guide = build(kinds[0], &scene, None)?;
+    let rays = RaySets::new(&scene, guide.as_ref(), 1);
+    drop(guide);
+    println!(
+        "bench {}: {} primitives, {}×{}, load {:.3} s, {} threads; rays: primary {}, shadow {}, diffuse {}, random {}; best of {}",
+        args.scene.display(),
+        scene.geometry.primitive_count(),
+        scene.width,
+        scene.height,
+        load.as_secs_f64(),
+        rayon::current_num_threads(),
+        rays.primary.len(),
+        rays.shadow.len(),
+        rays.diffuse.len(),
+        rays.random.len(),
+        args.repeats,
+    );
+    println!();
+    println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) |");
+    println!("|---|---|---|---|---|---|---|");
+    let mut all = Vec::new();
+    for kind in kinds {
+        let f = measure(kind, &scene, &rays, args.repeats).map_err(internal)?;
+        let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
+        println!(
+            "| {:?} | {:.3} | {} | {:.3} |",
+            f.kind,
+            f.build.as_secs_f64(),
+            m.join(" | "),
+            f.render.as_secs_f64()
+        );
+        all.push(f);
+    }
+    if let [e, b] = all.as_slice() {
+        let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
+        println!(
+            "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) |",
+            b.build.as_secs_f64() / e.build.as_secs_f64(),
+            (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
+            b.render.as_secs_f64() / e.render.as_secs_f64()
+        );
+        let hits = |f: &ray2::bench::Figures| f.throughput.map(|(_, h)| h);
+        if hits(e) != hits(b) {
+            println!("\nnote: hit counts differ (Embree {:?}, Bvh {:?})", hits(e), hits(b));
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -207,6 +276,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(args),
         Command::Crossval(args) => crossval(args),
+        Command::Bench(args) => bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

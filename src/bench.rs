@@ -1,0 +1,130 @@
+//! Side-by-side accelerator benchmarks (`ray2 bench`): build time, single-ray throughput
+//! on the same ray sets, and the end-to-end render, for every accelerator in one run.
+//!
+//! Ray sets, built once from the scene and shared by all accelerators:
+//! - primary: one camera ray through every pixel centre;
+//! - shadow: from each primary hit towards the first light (any-hit queries);
+//! - diffuse: from each primary hit, a cosine-distributed direction about the normal;
+//! - random: origins uniform in the scene bounds, directions uniform on the sphere.
+//!
+//! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
+
+use crate::accel::{self, Accel, AccelKind};
+use crate::crossval::scene_bounds;
+use crate::math::Vec3;
+use crate::ray::Ray;
+use crate::render::spawn_origin;
+use crate::scene::Scene;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use rayon::prelude::*;
+use std::time::{Duration, Instant};
+
+/// The four ray sets.
+pub struct RaySets {
+    pub primary: Vec<Ray>,
+    pub shadow: Vec<Ray>,
+    pub diffuse: Vec<Ray>,
+    pub random: Vec<Ray>,
+}
+
+/// An orthonormal basis around `n`, and a cosine-distributed direction in it.
+fn cosine_direction(n: Vec3, rng: &mut Pcg64Mcg) -> Vec3 {
+    let (u1, u2): (f32, f32) = (rng.gen(), rng.gen());
+    let r = u1.sqrt();
+    let phi = std::f32::consts::TAU * u2;
+    let (t, b) = n.any_orthonormal_pair();
+    (t * (r * phi.cos()) + b * (r * phi.sin()) + n * (1.0 - u1).max(0.0).sqrt()).normalize()
+}
+
+impl RaySets {
+    /// Builds the sets; primary hits come from `guide`.
+    pub fn new(scene: &Scene, guide: &dyn Accel, seed: u64) -> RaySets {
+        let (w, h) = (scene.width, scene.height);
+        let primary: Vec<Ray> = (0..h)
+            .flat_map(|y| (0..w).map(move |x| ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32)))
+            .map(|(u, v)| scene.camera.ray(u, v))
+            .collect();
+        let mut rng = Pcg64Mcg::seed_from_u64(seed);
+        let (mut shadow, mut diffuse) = (Vec::new(), Vec::new());
+        for ray in &primary {
+            let Some(hit) = guide.intersect(ray) else { continue };
+            let sp = scene.surface_point(ray, &hit);
+            if let Some(light) = scene.lights.first() {
+                let s = light.sample(sp.p);
+                let origin = spawn_origin(sp.p, sp.ng, s.wi);
+                shadow.push(Ray { t_max: s.distance - (origin - sp.p).length(), ..Ray::new(origin, s.wi) });
+            }
+            // Bounce off the side the ray arrived on.
+            let n = if sp.n.dot(ray.dir) > 0.0 { -sp.n } else { sp.n };
+            let d = cosine_direction(n, &mut rng);
+            diffuse.push(Ray::new(spawn_origin(sp.p, sp.ng, d), d));
+        }
+        let b = scene_bounds(scene);
+        let random = (0..primary.len())
+            .map(|_| {
+                let o = Vec3::new(
+                    rng.gen_range(b.min.x..=b.max.x),
+                    rng.gen_range(b.min.y..=b.max.y),
+                    rng.gen_range(b.min.z..=b.max.z),
+                );
+                let z: f32 = rng.gen_range(-1.0..=1.0);
+                let phi: f32 = rng.gen_range(0.0..std::f32::consts::TAU);
+                let r = (1.0 - z * z).sqrt();
+                Ray::new(o, Vec3::new(r * phi.cos(), r * phi.sin(), z))
+            })
+            .collect();
+        RaySets { primary, shadow, diffuse, random }
+    }
+}
+
+/// Best-of-`repeats` wall time of `f`.
+fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
+    let mut out = None;
+    let mut best = Duration::MAX;
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        let v = f();
+        best = best.min(t.elapsed());
+        out = Some(v);
+    }
+    (best, out.expect("at least one run"))
+}
+
+/// Rays per second of closest-hit queries over `rays`; also returns the hit count so the
+/// work cannot be optimised away and runs can be compared.
+fn closest(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
+    let (t, hits) = best(repeats, || rays.par_iter().filter(|r| accel.intersect(r).is_some()).count());
+    (rays.len() as f64 / t.as_secs_f64(), hits)
+}
+
+/// Rays per second of any-hit queries.
+fn any(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
+    let (t, hits) = best(repeats, || rays.par_iter().filter(|r| accel.occluded(r)).count());
+    (rays.len() as f64 / t.as_secs_f64(), hits)
+}
+
+/// One accelerator's figures.
+#[derive(Clone, Debug)]
+pub struct Figures {
+    pub kind: AccelKind,
+    pub build: Duration,
+    /// (rays/s, hits) for primary, shadow, diffuse, random.
+    pub throughput: [(f64, usize); 4],
+    pub render: Duration,
+}
+
+/// Measures `kind` on `scene` with the shared `rays`.
+pub fn measure(kind: AccelKind, scene: &Scene, rays: &RaySets, repeats: usize) -> Result<Figures, accel::BuildError> {
+    let (build, accel) = best(repeats, || accel::build(kind, &scene.geometry, None));
+    let accel = accel?;
+    let a = accel.as_ref();
+    let throughput = [
+        closest(a, &rays.primary, repeats),
+        any(a, &rays.shadow, repeats),
+        closest(a, &rays.diffuse, repeats),
+        closest(a, &rays.random, repeats),
+    ];
+    let (render, _) = best(repeats, || crate::render::render(scene, a, &|_| {}));
+    Ok(Figures { kind, build, throughput, render })
+}
