@@ -115,7 +115,12 @@ pub struct Figures {
 }
 
 /// Measures `kind` on `scene` with the shared `rays`.
-pub fn measure(kind: AccelKind, scene: &Scene, rays: &RaySets, repeats: usize) -> Result<Figures, accel::BuildError> {
+pub fn measure(
+    kind: AccelKind,
+    scene: &Scene,
+    rays: &RaySets,
+    repeats: usize,
+) -> Result<Figures, accel::BuildError> {
     let (build, accel) = best(repeats, || accel::build(kind, &scene.geometry, None));
     let accel = accel?;
     let a = accel.as_ref();

@@ -95,7 +95,7 @@ fn internal(e: impl ToString) -> Failure {
 
 fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<Box<dyn Accel>, Failure> {
     accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
-        BuildError::EmbreeNotBuilt => bad_input(e),
+        BuildError::EmbreeNotBuilt | BuildError::TooLarge(_) => bad_input(e),
         BuildError::Embree(_) => internal(e),
     })
 }

@@ -9,7 +9,7 @@
 
 mod bvh;
 mod naive;
-pub use bvh::{Bvh, Node};
+pub use bvh::{Bvh, Node, MAX_PRIMITIVES};
 pub use naive::Naive;
 
 #[cfg(feature = "embree")]
@@ -67,6 +67,8 @@ pub enum BuildError {
     EmbreeNotBuilt,
     #[error("{0}")]
     Embree(String),
+    #[error("{0} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})")]
+    TooLarge(usize),
 }
 
 /// Builds the accelerator `kind` over `geometry`, with at most `threads` build threads.
@@ -77,6 +79,9 @@ pub fn build(
 ) -> Result<Box<dyn Accel>, BuildError> {
     match kind {
         AccelKind::Naive => Ok(Box::new(Naive::new(geometry.clone()))),
+        AccelKind::Bvh if geometry.primitive_count() > MAX_PRIMITIVES => {
+            Err(BuildError::TooLarge(geometry.primitive_count()))
+        }
         AccelKind::Bvh => Ok(Box::new(Bvh::new(geometry))),
         #[cfg(feature = "embree")]
         AccelKind::Embree => {

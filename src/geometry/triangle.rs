@@ -21,8 +21,11 @@ use crate::ray::Ray;
 pub struct TriangleRay {
     origin: Vec3,
     dir: Vec3,
-    k: [usize; 3],
-    shear: [f32; 2],
+    /// The sheared x and y axes as row vectors: `Aₓ = mx·A = A[kx] − Sₓ·A[kz]`. The
+    /// other components are exactly 0 and 1, so the dot products round exactly as the
+    /// direct formula would (watertightness is kept) without indexing by `k` per triangle.
+    mx: Vec3,
+    my: Vec3,
     t_min: f32,
     t_max: f32,
 }
@@ -42,14 +45,12 @@ impl TriangleRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        TriangleRay {
-            origin: ray.origin,
-            dir: d,
-            k: [kx, ky, kz],
-            shear: [d[kx] / d[kz], d[ky] / d[kz]],
-            t_min: ray.t_min,
-            t_max: ray.t_max,
-        }
+        let (mut mx, mut my) = (Vec3::ZERO, Vec3::ZERO);
+        mx[kx] = 1.0;
+        mx[kz] = -(d[kx] / d[kz]);
+        my[ky] = 1.0;
+        my[kz] = -(d[ky] / d[kz]);
+        TriangleRay { origin: ray.origin, dir: d, mx, my, t_min: ray.t_min, t_max: ray.t_max }
     }
 
     /// Narrows the accepted interval's far end (after a closer hit).
@@ -66,12 +67,10 @@ impl TriangleRay {
     /// unless all three share a sign; `det = U + V + W`, `u = V/det`, `v = W/det`, and
     /// `t` from the plane (see the module docs).
     pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
-        let [kx, ky, kz] = self.k;
-        let [sx, sy] = self.shear;
         let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
-        let (ax, ay) = (a[kx] - sx * a[kz], a[ky] - sy * a[kz]);
-        let (bx, by) = (b[kx] - sx * b[kz], b[ky] - sy * b[kz]);
-        let (cx, cy) = (c[kx] - sx * c[kz], c[ky] - sy * c[kz]);
+        let (ax, ay) = (self.mx.dot(a), self.my.dot(a));
+        let (bx, by) = (self.mx.dot(b), self.my.dot(b));
+        let (cx, cy) = (self.mx.dot(c), self.my.dot(c));
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;

@@ -1,15 +1,18 @@
 //! Binned SAH construction (Wald 2007): at each node the primitive centroids are binned
 //! along each axis into [`BINS`] bins, and the split with the lowest surface-area cost
-//! `C = C_trav + (A_L·N_L + A_R·N_R)/A` is taken when it beats the leaf cost `N`. The two
-//! halves of a large node are built in parallel (rayon::join) into disjoint parts of one
-//! preallocated node array; a final pass lays the tree out depth-first with siblings
-//! adjacent.
+//! `C = C_trav + (A_L·N_L + A_R·N_R)/A` is taken when it beats the leaf cost `N`.
+//!
+//! Primitives travel as 32-byte references (bounds and index) that are partitioned in
+//! place, so every pass over a node reads memory in order: one pass bins all three axes,
+//! one pass partitions and gathers the children's centroid bounds; the children's boxes
+//! come from the bins. The two halves of a large node are built in parallel
+//! (rayon::join) into disjoint parts of one preallocated node array; [`super::wide`]
+//! then collapses the binary tree into 4-wide nodes.
 
-use super::Node;
 use crate::geometry::Aabb;
-use crate::math::Vec3;
+use crate::math::{Vec3, Vec4};
 
-/// Bins per axis.
+/// Bins per axis (small nodes use as many bins as they have primitives, at least 4).
 const BINS: usize = 16;
 /// Cost of one traversal step relative to one primitive test.
 const TRAVERSAL_COST: f32 = 1.0;
@@ -18,182 +21,227 @@ pub const MAX_LEAF: usize = 8;
 /// Nodes with fewer primitives than this are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
 /// Below this depth, nodes are split in half instead of by SAH, so the tree is never
-/// deeper than `MAX_SAH_DEPTH + 32` ([`super::STACK`] holds that).
+/// deeper than `MAX_SAH_DEPTH + 32`.
 pub const MAX_SAH_DEPTH: usize = 64;
 
-/// A node while building: explicit child indices into the build array.
+/// A binary node: explicit child indices into the build array.
 #[derive(Clone, Copy, Debug)]
-struct BuildNode {
-    bounds: Aabb,
+pub struct BuildNode {
+    pub bounds: Aabb,
     /// Children in the build array (interior nodes).
-    children: [u32; 2],
+    pub children: [u32; 2],
     /// First primitive and count (leaves; count 0 for interior nodes).
-    first: u32,
-    count: u32,
+    pub first: u32,
+    pub count: u32,
 }
 
 impl BuildNode {
     const EMPTY: BuildNode = BuildNode { bounds: Aabb::EMPTY, children: [0, 0], first: 0, count: 0 };
 }
 
-fn area(b: &Aabb) -> f32 {
+/// A box in SIMD registers; the `w` lane carries no meaning.
+#[derive(Clone, Copy, Debug)]
+struct Box4 {
+    min: Vec4,
+    max: Vec4,
+}
+
+impl Box4 {
+    const EMPTY: Box4 = Box4 { min: Vec4::INFINITY, max: Vec4::NEG_INFINITY };
+
+    fn union(self, o: Box4) -> Box4 {
+        Box4 { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+
+    fn grow(self, p: Vec4) -> Box4 {
+        Box4 { min: self.min.min(p), max: self.max.max(p) }
+    }
+
+    fn aabb(self) -> Aabb {
+        Aabb::new(self.min.truncate(), self.max.truncate())
+    }
+
+    fn area(self) -> f32 {
+        area(&self.aabb())
+    }
+}
+
+/// A primitive while building: its bounds, with its index in the `w` lane of `min`.
+#[derive(Clone, Copy, Debug)]
+pub struct PrimRef {
+    min: Vec4,
+    max: Vec4,
+}
+
+impl PrimRef {
+    pub fn new(b: &Aabb, index: u32) -> PrimRef {
+        PrimRef { min: b.min.extend(f32::from_bits(index)), max: b.max.extend(0.0) }
+    }
+
+    fn index(&self) -> u32 {
+        self.min.w.to_bits()
+    }
+
+    /// Twice the centroid (the factor cancels in the binning).
+    fn centre2(&self) -> Vec4 {
+        self.min + self.max
+    }
+
+    fn bounds(&self) -> Box4 {
+        Box4 { min: self.min, max: self.max }
+    }
+}
+
+/// Half the surface area of `b`.
+pub fn area(b: &Aabb) -> f32 {
     let d = (b.max - b.min).max(Vec3::ZERO);
     d.x * d.y + d.y * d.z + d.z * d.x
 }
 
-/// Per-primitive input: bounds and centroid.
-pub struct Input<'a> {
-    pub bounds: &'a [Aabb],
-    pub centroids: &'a [Vec3],
+/// A node's extent: its bounds and the bounds of its (doubled) centroids.
+#[derive(Clone, Copy)]
+struct Extent {
+    bounds: Box4,
+    centres: Box4,
 }
 
-/// Builds the tree over all primitives; returns the final nodes and the primitive order
-/// (leaf `first..first+count` indexes into it).
-pub fn build(input: &Input) -> (Vec<Node>, Vec<u32>) {
-    let n = input.bounds.len();
-    let mut order: Vec<u32> = (0..n as u32).collect();
-    if n == 0 {
-        return (vec![Node::leaf(Aabb::EMPTY, 0, 0)], order);
+impl Extent {
+    fn of(refs: &[PrimRef]) -> Extent {
+        refs.iter().fold(Extent { bounds: Box4::EMPTY, centres: Box4::EMPTY }, |e, r| Extent {
+            bounds: e.bounds.union(r.bounds()),
+            centres: e.centres.grow(r.centre2()),
+        })
     }
-    // A subtree over k primitives uses at most 2k − 1 nodes.
-    let mut nodes = vec![BuildNode::EMPTY; 2 * n - 1];
-    subtree(input, &mut order, 0, &mut nodes, 0, 0);
-    (flatten(&nodes), order)
 }
 
-/// Builds the subtree over `order` (whose first element is primitive position `offset`)
+/// Builds the binary tree over `refs` (at least one); returns its nodes (root first;
+/// unused slots stay empty) and the primitive order (leaf `first..first+count` indexes
+/// into it).
+pub fn build(mut refs: Vec<PrimRef>) -> (Vec<BuildNode>, Vec<u32>) {
+    let n = refs.len();
+    // A subtree over k primitives uses at most 2k − 1 nodes.
+    let mut nodes = vec![BuildNode::EMPTY; (2 * n).max(2) - 1];
+    let extent = Extent::of(&refs);
+    subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
+    (nodes, refs.iter().map(PrimRef::index).collect())
+}
+
+/// Builds the subtree over `refs` (whose first element is primitive position `offset`)
 /// into `nodes[0]` and the following slots; `base` is `nodes[0]`'s index in the whole
 /// build array.
-fn subtree(input: &Input, order: &mut [u32], offset: u32, nodes: &mut [BuildNode], base: u32, depth: usize) {
-    let bounds = order.iter().fold(Aabb::EMPTY, |b, &i| b.union(input.bounds[i as usize]));
-    let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: order.len() as u32 };
-    let mid = if depth < MAX_SAH_DEPTH {
-        split(input, order, &bounds)
-    } else {
-        (order.len() > 1).then_some(order.len() / 2)
-    };
-    let Some(mid) = mid else {
+fn subtree(
+    refs: &mut [PrimRef],
+    extent: Extent,
+    offset: u32,
+    nodes: &mut [BuildNode],
+    base: u32,
+    depth: usize,
+) {
+    let bounds = extent.bounds.aabb();
+    let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: refs.len() as u32 };
+    let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
+    let split = split.or_else(|| {
+        (refs.len() > MAX_LEAF || depth >= MAX_SAH_DEPTH && refs.len() > 1).then(|| {
+            // No useful SAH split but too many for a leaf: halve the list.
+            let mid = refs.len() / 2;
+            (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
+        })
+    });
+    let Some((mid, left_extent, right_extent)) = split else {
         nodes[0] = leaf;
         return;
     };
-    let (left, right) = order.split_at_mut(mid);
+    let (left, right) = refs.split_at_mut(mid);
     let left_slots = 2 * left.len() - 1;
     let (head, rest) = nodes.split_at_mut(1);
     let (left_nodes, right_nodes) = rest.split_at_mut(left_slots);
-    let left_base = base + 1;
-    let right_base = left_base + left_slots as u32;
+    let (left_base, right_base) = (base + 1, base + 1 + left_slots as u32);
     head[0] = BuildNode { bounds, children: [left_base, right_base], first: 0, count: 0 };
     let right_offset = offset + mid as u32;
-    if left.len() + right.len() >= PARALLEL_MIN {
-        rayon::join(
-            || subtree(input, left, offset, left_nodes, left_base, depth + 1),
-            || subtree(input, right, right_offset, right_nodes, right_base, depth + 1),
-        );
+    let parallel = left.len() + right.len() >= PARALLEL_MIN;
+    let mut build_left = move || subtree(left, left_extent, offset, left_nodes, left_base, depth + 1);
+    let mut build_right =
+        move || subtree(right, right_extent, right_offset, right_nodes, right_base, depth + 1);
+    if parallel {
+        rayon::join(build_left, build_right);
     } else {
-        subtree(input, left, offset, left_nodes, left_base, depth + 1);
-        subtree(input, right, right_offset, right_nodes, right_base, depth + 1);
+        build_left();
+        build_right();
     }
 }
 
-/// Chooses a split by binned SAH and partitions `order` around it; `None` makes a leaf.
-fn split(input: &Input, order: &mut [u32], bounds: &Aabb) -> Option<usize> {
-    let n = order.len();
+/// The best binned-SAH split of `refs`, applied: returns where the right half starts and
+/// both halves' extents; `None` when a leaf is cheaper (or the centroids coincide).
+fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
+    let n = refs.len();
     if n <= 1 {
         return None;
     }
-    let centre_bounds = order.iter().fold(Aabb::EMPTY, |b, &i| b.grow(input.centroids[i as usize]));
-    let extent = centre_bounds.max - centre_bounds.min;
-    let mut best: Option<(f32, usize, usize)> = None; // (cost, axis, bin boundary)
+    let bins = n.clamp(4, BINS);
+    let lo = extent.centres.min;
+    let size = extent.centres.max - lo;
+    let scale = Vec4::select(size.cmpgt(Vec4::ZERO), Vec4::splat(bins as f32 * 0.9999) / size, Vec4::ZERO);
+    let bin = |r: &PrimRef| -> [usize; 4] {
+        let b = ((r.centre2() - lo) * scale)
+            .as_ivec4()
+            .clamp(glam::IVec4::ZERO, glam::IVec4::splat(bins as i32 - 1));
+        b.to_array().map(|b| b as usize)
+    };
+    let mut counts = [[0u32; BINS]; 3];
+    let mut boxes = [[Box4::EMPTY; BINS]; 3];
+    for r in refs.iter() {
+        let b = bin(r);
+        let rb = r.bounds();
+        for axis in 0..3 {
+            counts[axis][b[axis]] += 1;
+            boxes[axis][b[axis]] = boxes[axis][b[axis]].union(rb);
+        }
+    }
+    // (cost, axis, first bin of the right side, left box, right box)
+    let mut best: Option<(f32, usize, usize, Box4, Box4)> = None;
     for axis in 0..3 {
-        if extent[axis] <= 0.0 {
+        if size[axis] <= 0.0 {
             continue;
         }
-        let scale = BINS as f32 / extent[axis];
-        let bin_of = |i: u32| -> usize {
-            let c = input.centroids[i as usize][axis];
-            (((c - centre_bounds.min[axis]) * scale) as usize).min(BINS - 1)
-        };
-        let mut counts = [0usize; BINS];
-        let mut boxes = [Aabb::EMPTY; BINS];
-        for &i in order.iter() {
-            let b = bin_of(i);
-            counts[b] += 1;
-            boxes[b] = boxes[b].union(input.bounds[i as usize]);
+        let (counts, boxes) = (&counts[axis], &boxes[axis]);
+        let mut right = [(Box4::EMPTY, 0u32); BINS];
+        let mut acc = (Box4::EMPTY, 0);
+        for b in (1..bins).rev() {
+            acc = (acc.0.union(boxes[b]), acc.1 + counts[b]);
+            right[b] = acc;
         }
-        // Sweep from the right to get the area and count right of each boundary.
-        let mut right_area = [0.0f32; BINS];
-        let mut right_count = [0usize; BINS];
-        let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
-        for b in (1..BINS).rev() {
-            acc = acc.union(boxes[b]);
-            cnt += counts[b];
-            right_area[b] = area(&acc);
-            right_count[b] = cnt;
-        }
-        let (mut acc, mut cnt) = (Aabb::EMPTY, 0);
-        for b in 1..BINS {
-            acc = acc.union(boxes[b - 1]);
-            cnt += counts[b - 1];
-            if cnt == 0 || right_count[b] == 0 {
+        let mut left = (Box4::EMPTY, 0);
+        for b in 1..bins {
+            left = (left.0.union(boxes[b - 1]), left.1 + counts[b - 1]);
+            if left.1 == 0 || right[b].1 == 0 {
                 continue;
             }
-            let cost = area(&acc) * cnt as f32 + right_area[b] * right_count[b] as f32;
-            if best.is_none_or(|(c, _, _)| cost < c) {
-                best = Some((cost, axis, b));
+            let cost = left.0.area() * left.1 as f32 + right[b].0.area() * right[b].1 as f32;
+            if best.is_none_or(|(c, ..)| cost < c) {
+                best = Some((cost, axis, b, left.0, right[b].0));
             }
         }
     }
-    let parent_area = area(bounds).max(f32::MIN_POSITIVE);
-    let mid = match best {
-        Some((cost, axis, boundary)) => {
-            let sah = TRAVERSAL_COST + cost / parent_area;
-            if sah >= n as f32 && n <= MAX_LEAF {
-                return None;
-            }
-            let scale = BINS as f32 / extent[axis];
-            let left_of = |i: &u32| {
-                let c = input.centroids[*i as usize][axis];
-                ((((c - centre_bounds.min[axis]) * scale) as usize).min(BINS - 1)) < boundary
-            };
-            partition(order, left_of)
-        }
-        // All centroids coincide: split the list in half once it is too long for a leaf.
-        None if n <= MAX_LEAF => return None,
-        None => n / 2,
-    };
-    Some(mid)
-}
-
-/// Moves the elements satisfying `left` to the front; returns how many there are.
-fn partition(order: &mut [u32], left: impl Fn(&u32) -> bool) -> usize {
-    let mut i = 0;
-    for j in 0..order.len() {
-        if left(&order[j]) {
-            order.swap(i, j);
+    let (cost, axis, boundary, left_box, right_box) = best?;
+    let sah = TRAVERSAL_COST + cost / extent.bounds.area().max(f32::MIN_POSITIVE);
+    if sah >= n as f32 && n <= MAX_LEAF {
+        return None;
+    }
+    // Partition, gathering each side's centroid bounds on the way.
+    let (mut i, mut left_centres, mut right_centres) = (0, Box4::EMPTY, Box4::EMPTY);
+    for j in 0..n {
+        let r = refs[j];
+        if bin(&r)[axis] < boundary {
+            left_centres = left_centres.grow(r.centre2());
+            refs.swap(i, j);
             i += 1;
-        }
-    }
-    i
-}
-
-/// Lays the build tree out depth-first with the two children of a node adjacent.
-fn flatten(build: &[BuildNode]) -> Vec<Node> {
-    let mut out = Vec::with_capacity(build.len());
-    out.push(Node::leaf(Aabb::EMPTY, 0, 0));
-    // (build index, output index) pairs still to emit.
-    let mut stack = vec![(0u32, 0u32)];
-    while let Some((b, o)) = stack.pop() {
-        let node = &build[b as usize];
-        if node.count > 0 {
-            out[o as usize] = Node::leaf(node.bounds, node.first, node.count);
         } else {
-            let left = out.len() as u32;
-            out.push(Node::leaf(Aabb::EMPTY, 0, 0));
-            out.push(Node::leaf(Aabb::EMPTY, 0, 0));
-            out[o as usize] = Node::interior(node.bounds, left);
-            stack.push((node.children[1], left + 1));
-            stack.push((node.children[0], left));
+            right_centres = right_centres.grow(r.centre2());
         }
     }
-    out
+    Some((
+        i,
+        Extent { bounds: left_box, centres: left_centres },
+        Extent { bounds: right_box, centres: right_centres },
+    ))
 }

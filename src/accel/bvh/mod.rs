@@ -1,41 +1,25 @@
 //! The in-house bounding volume hierarchy over all primitives of a scene.
 //!
-//! Triangles are copied into leaf order (three corners each, 36 bytes); spheres and
-//! cylinders keep their object-space definition and are tested by the same code as
-//! Embree's user callbacks. Nodes are 32 bytes in one `Vec`, children adjacent, built by
-//! binned SAH ([`build`]). Traversal keeps a fixed stack, tests both children of a node
-//! with SIMD slab tests (glam's `Vec3A`, SSE on x86-64), descends into the nearer one
-//! first and, for shadow rays, stops at the first hit.
+//! Built by binned SAH as a binary tree ([`build`]) and collapsed into 4-wide nodes
+//! ([`wide`], 128 bytes, child boxes in SoA form). Triangles are copied into leaf order
+//! (three corners each, 36 bytes); spheres and cylinders keep their object-space
+//! definition and are tested by the same code as Embree's user callbacks. Traversal
+//! slab-tests the four child boxes of a node at once (glam's `Vec4`, SSE on x86-64),
+//! visits the hit children nearest first from a fixed stack and, for shadow rays, stops
+//! at the first hit.
 
 mod build;
+mod wide;
 
 use super::Accel;
 use crate::geometry::{Aabb, Cylinder, Geometry, Shape, Sphere, TriangleRay};
-use crate::math::{Vec3, Vec3A};
+use crate::math::{BVec4A, Vec3, Vec4};
 use crate::ray::{Hit, Ray};
+pub use wide::Node;
+use wide::{leaf_range, EMPTY, LEAF, WIDTH};
 
-/// A node: its bounds and either its children (`count == 0`: children at `index` and
-/// `index + 1`) or its primitives (`index .. index + count` in leaf order).
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(32))]
-pub struct Node {
-    min: [f32; 3],
-    index: u32,
-    max: [f32; 3],
-    count: u32,
-}
-
-const _: () = assert!(std::mem::size_of::<Node>() == 32);
-
-impl Node {
-    fn leaf(b: Aabb, first: u32, count: u32) -> Node {
-        Node { min: b.min.to_array(), index: first, max: b.max.to_array(), count }
-    }
-
-    fn interior(b: Aabb, left: u32) -> Node {
-        Node { count: 0, ..Node::leaf(b, left, 0) }
-    }
-}
+/// The most primitives one BVH holds (leaf references keep 28 bits for the first).
+pub const MAX_PRIMITIVES: usize = wide::MAX_LEAF_FIRST as usize;
 
 /// A primitive in leaf order: where it came from, and (bit 31 of `slot`) whether it is a
 /// quadric, whose data then sits at `quadrics[slot & !QUADRIC]`.
@@ -48,9 +32,9 @@ struct Prim {
 
 const QUADRIC: u32 = 1 << 31;
 
-/// Traversal stack size: deeper than any tree the builder makes (MAX_SAH_DEPTH + 32).
-const STACK: usize = 128;
-const _: () = assert!(build::MAX_SAH_DEPTH + 32 < STACK);
+/// Traversal stack size: a node pushes at most `WIDTH − 1` entries more than it pops,
+/// and the tree is at most `MAX_SAH_DEPTH + 32` levels deep.
+const STACK: usize = (WIDTH - 1) * (build::MAX_SAH_DEPTH + 32) + WIDTH;
 
 #[derive(Clone, Debug)]
 enum Quadric {
@@ -70,55 +54,67 @@ impl Quadric {
 pub struct Bvh {
     nodes: Vec<Node>,
     prims: Vec<Prim>,
-    /// Corners of the triangle at each leaf-order position (unused for quadrics).
+    /// Corners of the triangle at each leaf-order position; NaN marks a quadric, so the
+    /// leaf loop reads only this array for triangles.
     corners: Vec<[Vec3; 3]>,
     quadrics: Vec<Quadric>,
 }
 
-/// The ray's constants for the slab tests.
+/// The ray's constants for the slab tests, splatted across the four lanes.
 struct SlabRay {
-    origin: Vec3A,
-    inv_dir: Vec3A,
-    t_min: f32,
+    origin: [Vec4; 3],
+    inv_dir: [Vec4; 3],
+    t_min: Vec4,
+    /// Whether a direction component is zero (then 0·∞ = NaN can appear).
+    axis_parallel: bool,
 }
 
 impl SlabRay {
     fn new(ray: &Ray) -> SlabRay {
-        SlabRay { origin: ray.origin.into(), inv_dir: Vec3A::ONE / Vec3A::from(ray.dir), t_min: ray.t_min }
+        let inv = ray.dir.recip();
+        SlabRay {
+            origin: ray.origin.to_array().map(Vec4::splat),
+            inv_dir: inv.to_array().map(Vec4::splat),
+            t_min: Vec4::splat(ray.t_min),
+            axis_parallel: ray.dir.cmpeq(Vec3::ZERO).any(),
+        }
     }
 
-    /// The entry distance into `n`'s (closed) box if the ray meets it within
-    /// `[t_min, t_max]`: the slabs `tᵢ = (boundᵢ − oᵢ)/dᵢ` intersected. A zero direction
-    /// component gives ±∞, or NaN (0·∞) when the origin lies on that slab's boundary: the
-    /// ray then runs inside the slab's closed plane, and the slab does not constrain it.
-    /// The exit distance is widened by 2γ₃ (Ize 2013) so rounding never loses a hit.
+    /// Which of `n`'s (closed) child boxes the ray meets within `[t_min, t_max]`, and
+    /// where it enters each: the slabs `t = (bound − o)/d` intersected per lane. A zero
+    /// direction component gives ±∞, or NaN (0·∞) when the origin lies on that slab's
+    /// boundary: the ray then runs inside the slab's closed plane, and that slab does not
+    /// constrain it. The exit distance is widened by 2γ₃ (Ize 2013) so rounding never
+    /// loses a hit.
     #[inline(always)]
-    fn enter(&self, n: &Node, t_max: f32) -> Option<f32> {
-        let t0 = (Vec3A::from(n.min) - self.origin) * self.inv_dir;
-        let t1 = (Vec3A::from(n.max) - self.origin) * self.inv_dir;
-        let (mut lo, mut hi) = (t0.min(t1), t0.max(t1));
-        let on_boundary = t0.is_nan_mask() | t1.is_nan_mask();
-        if on_boundary.any() {
-            lo = Vec3A::select(on_boundary, Vec3A::NEG_INFINITY, lo);
-            hi = Vec3A::select(on_boundary, Vec3A::INFINITY, hi);
+    fn enter(&self, n: &Node, t_max: f32) -> (BVec4A, Vec4) {
+        let mut near = self.t_min;
+        let mut far = Vec4::splat(t_max);
+        for k in 0..3 {
+            let t0 = (n.min[k] - self.origin[k]) * self.inv_dir[k];
+            let t1 = (n.max[k] - self.origin[k]) * self.inv_dir[k];
+            let (mut lo, mut hi) = (t0.min(t1), t0.max(t1));
+            if self.axis_parallel {
+                let nan = t0.is_nan_mask() | t1.is_nan_mask();
+                lo = Vec4::select(nan, Vec4::NEG_INFINITY, lo);
+                hi = Vec4::select(nan, Vec4::INFINITY, hi);
+            }
+            near = near.max(lo);
+            far = far.min(hi * (1.0 + 2.0 * 3.0 * f32::EPSILON));
         }
-        let near = lo.max_element().max(self.t_min);
-        let far = (hi.min_element() * (1.0 + 2.0 * 3.0 * f32::EPSILON)).min(t_max);
-        (near <= far).then_some(near)
+        (near.cmple(far), near)
     }
 }
 
 impl Bvh {
-    /// Builds the hierarchy over every primitive of `geometry`.
+    /// Builds the hierarchy over every primitive of `geometry` (at most
+    /// [`MAX_PRIMITIVES`]; `accel::build` checks).
     pub fn new(geometry: &Geometry) -> Bvh {
         let mut prims = Vec::new();
-        let mut bounds = Vec::new();
+        let mut refs = Vec::new();
         let mut quadrics = Vec::new();
-        let mut add_quadric = |prims: &mut Vec<Prim>, bounds: &mut Vec<Aabb>, g, p, q: Quadric, b| {
-            prims.push(Prim { geom: g, prim: p, slot: QUADRIC | quadrics.len() as u32 });
-            bounds.push(b);
-            quadrics.push(q);
-        };
+        let push =
+            |refs: &mut Vec<build::PrimRef>, b: Aabb| refs.push(build::PrimRef::new(&b, refs.len() as u32));
         for (g, shape) in geometry.shapes.iter().enumerate() {
             let g = g as u32;
             match shape {
@@ -126,63 +122,80 @@ impl Bvh {
                     for (p, tri) in m.triangles.iter().enumerate() {
                         let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
                         prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
-                        bounds.push(b);
+                        push(&mut refs, b);
                     }
                 }
-                Shape::Spheres(s) => {
-                    for (p, s) in s.iter().enumerate() {
-                        add_quadric(&mut prims, &mut bounds, g, p as u32, Quadric::Sphere(*s), s.bounds());
-                    }
-                }
-                Shape::Cylinders(c) => {
-                    for (p, c) in c.iter().enumerate() {
-                        add_quadric(&mut prims, &mut bounds, g, p as u32, Quadric::Cylinder(*c), c.bounds());
+                Shape::Spheres(_) | Shape::Cylinders(_) => {
+                    for p in 0..shape.len() {
+                        let (q, b) = match shape {
+                            Shape::Spheres(s) => (Quadric::Sphere(s[p]), s[p].bounds()),
+                            Shape::Cylinders(c) => (Quadric::Cylinder(c[p]), c[p].bounds()),
+                            Shape::Mesh(_) => unreachable!(),
+                        };
+                        prims.push(Prim { geom: g, prim: p as u32, slot: QUADRIC | quadrics.len() as u32 });
+                        push(&mut refs, b);
+                        quadrics.push(q);
                     }
                 }
             }
         }
-        let centroids: Vec<Vec3> = bounds.iter().map(|b| (b.min + b.max) * 0.5).collect();
-        let (nodes, order) = build::build(&build::Input { bounds: &bounds, centroids: &centroids });
+        if prims.is_empty() {
+            return Bvh { nodes: Vec::new(), prims, corners: Vec::new(), quadrics };
+        }
+        let (tree, order) = build::build(refs);
+        let nodes = wide::collapse(&tree);
         let prims: Vec<Prim> = order.iter().map(|&i| prims[i as usize]).collect();
         let corners = prims
             .iter()
             .map(|p| match &geometry.shapes[p.geom as usize] {
                 Shape::Mesh(m) if p.slot & QUADRIC == 0 => m.corners(p.prim as usize),
-                _ => [Vec3::ZERO; 3],
+                _ => [Vec3::NAN; 3],
             })
             .collect();
         Bvh { nodes, prims, corners, quadrics }
     }
 
-    /// Number of nodes (for statistics).
+    /// Number of 4-wide nodes (for statistics).
     pub fn node_count(&self) -> usize {
         self.nodes.len()
     }
 
-    /// The closest hit (or, with `ANY`, the first found) as (leaf position, t, u, v).
+    /// Tests the primitive at leaf position `i` against `ray` with far end `t_max`.
+    #[inline(always)]
+    fn test(&self, i: usize, ray: &Ray, tri: &TriangleRay, t_max: f32) -> Option<(f32, [f32; 2])> {
+        let [a, b, c] = self.corners[i];
+        if !a.x.is_nan() {
+            tri.intersect(a, b, c).map(|(t, u, v)| (t, [u, v]))
+        } else {
+            let r = Ray { t_max, ..*ray };
+            self.quadrics[(self.prims[i].slot & !QUADRIC) as usize].intersect(&r).map(|t| (t, [0.0; 2]))
+        }
+    }
+
+    /// The closest hit (or, with `ANY`, the first found) as (leaf position, t, uv).
     #[inline(always)]
     fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, f32, [f32; 2])> {
+        if self.nodes.is_empty() {
+            return None;
+        }
         let slab = SlabRay::new(ray);
         let mut tri = TriangleRay::new(ray);
         let mut t_max = ray.t_max;
         let mut best = None;
-        let mut stack = [0u32; STACK];
-        let mut sp = 0;
-        let mut node = &self.nodes[0];
-        slab.enter(node, t_max)?;
-        loop {
-            if node.count > 0 {
-                let first = node.index as usize;
-                for i in first..first + node.count as usize {
-                    let p = self.prims[i];
-                    let hit = if p.slot & QUADRIC == 0 {
-                        let [a, b, c] = self.corners[i];
-                        tri.intersect(a, b, c).map(|(t, u, v)| (t, [u, v]))
-                    } else {
-                        let r = Ray { t_max, ..*ray };
-                        self.quadrics[(p.slot & !QUADRIC) as usize].intersect(&r).map(|t| (t, [0.0; 2]))
-                    };
-                    if let Some((t, uv)) = hit {
+        // (child reference, entry distance)
+        let mut stack = [(0u32, 0f32); STACK];
+        stack[0] = (0, ray.t_min);
+        let mut sp = 1;
+        while sp > 0 {
+            sp -= 1;
+            let (r, t_enter) = stack[sp];
+            if t_enter > t_max {
+                continue;
+            }
+            if r & LEAF != 0 {
+                let (first, count) = leaf_range(r);
+                for i in first..first + count {
+                    if let Some((t, uv)) = self.test(i, ray, &tri, t_max) {
                         if ANY {
                             return Some((i, t, uv));
                         }
@@ -191,34 +204,30 @@ impl Bvh {
                         best = Some((i, t, uv));
                     }
                 }
-            } else {
-                let left = node.index as usize;
-                let (l, r) = (&self.nodes[left], &self.nodes[left + 1]);
-                match (slab.enter(l, t_max), slab.enter(r, t_max)) {
-                    (Some(tl), Some(tr)) => {
-                        let (near, far) = if tl <= tr { (l, left + 1) } else { (r, left) };
-                        stack[sp] = far as u32;
-                        sp += 1;
-                        node = near;
-                        continue;
+                continue;
+            }
+            let node = &self.nodes[r as usize];
+            let (hit, near) = slab.enter(node, t_max);
+            let mask = hit.bitmask();
+            if mask == 0 {
+                continue;
+            }
+            // Push the hit children farthest first, so the nearest is popped next.
+            let base = sp;
+            for lane in 0..WIDTH {
+                if mask & (1 << lane) != 0 && node.child[lane] != EMPTY {
+                    let entry = (node.child[lane], near[lane]);
+                    let mut j = sp;
+                    while !ANY && j > base && stack[j - 1].1 < entry.1 {
+                        stack[j] = stack[j - 1];
+                        j -= 1;
                     }
-                    (Some(_), None) => {
-                        node = l;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = r;
-                        continue;
-                    }
-                    (None, None) => {}
+                    stack[j] = entry;
+                    sp += 1;
                 }
             }
-            if sp == 0 {
-                return best;
-            }
-            sp -= 1;
-            node = &self.nodes[stack[sp] as usize];
         }
+        best
     }
 }
 
