@@ -61,3 +61,20 @@ fn version_names_embree() {
     assert!(v.starts_with("ray2 0."), "{v}");
     assert!(v.contains("Embree 3."), "{v}");
 }
+
+#[test]
+fn bench_reports_both_accelerators_side_by_side() {
+    let dir = scratch("cli-bench");
+    std::fs::write(
+        dir.join("s.xml"),
+        scene_with("<surface type=\"Sphere\"/><surface type=\"Box\"><minPt>-3 -2 -3</minPt><maxPt>3 -1 3</maxPt></surface><light><position>0 4 5</position></light>"),
+    )
+    .unwrap();
+    let out = ray2_bin().args(["bench", "s.xml", "--repeats", "1"]).current_dir(&dir).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
+    for row in ["| Embree |", "| Bvh |", "| Bvh / Embree |"] {
+        assert!(stdout.contains(row), "{row} missing: {stdout}");
+    }
+    assert!(!stdout.contains("hit counts differ"), "{stdout}");
+}

@@ -107,6 +107,9 @@ fn bunny_shadow_scene_renders() {
     assert!(image.pixels.iter().any(|p| !p.is_black()), "the render is all black");
 }
 
+/// Every demo scene in `scenes/` loads and renders (at a quarter of its size and one
+/// sample per pixel, to keep the suite quick). The large-mesh demos need
+/// `scripts/fetch-assets`, which `scripts/test` runs first.
 #[test]
 fn demo_scenes_load_and_render() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
@@ -114,11 +117,15 @@ fn demo_scenes_load_and_render() {
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().is_some_and(|e| e == "xml") {
-            let image = render_file(&path, AccelKind::Embree);
+            let mut scene =
+                ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
+            (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 1);
+            let accel = ray2::accel::build(AccelKind::Embree, &scene.geometry, None).unwrap();
+            let (image, _) = ray2::render::render(&scene, accel.as_ref(), &|_| {});
             let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
             assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
             count += 1;
         }
     }
-    assert!(count >= 2, "the demo scenes are missing from {}", dir.display());
+    assert!(count >= 4, "the demo scenes are missing from {}", dir.display());
 }
