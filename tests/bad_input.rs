@@ -192,3 +192,111 @@ fn broken_textures_and_cubemaps() {
         "\"a\" names a shader, not a texture",
     );
 }
+
+/// `depth` groups nested inside each other around one sphere.
+fn nested_groups(depth: usize) -> String {
+    let mut s = String::with_capacity(depth * 40);
+    for _ in 0..depth {
+        s.push_str("<surface type=\"Group\"><translate>0.0001 0 0</translate>");
+    }
+    s.push_str("<surface type=\"Sphere\"/>");
+    for _ in 0..depth {
+        s.push_str("</surface>");
+    }
+    scene_with(&format!("{s}<light><position>0 0 5</position></light>"))
+}
+
+#[test]
+fn deeply_nested_groups_load_or_fail_cleanly() {
+    // Fifty thousand levels load and render (the loader runs on a thread of its own).
+    let dir = scratch("deep-groups");
+    std::fs::write(dir.join("deep.xml"), nested_groups(50_000)).unwrap();
+    let out = ray2_bin().args(["render", "deep.xml", "-q"]).current_dir(&dir).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(dir.join("deep.png").is_file());
+    // Beyond the nesting limit: a clean error, not a stack overflow.
+    fails_with("too-deep", &nested_groups(150_000), "elements nested deeper than 100000 levels");
+}
+
+#[test]
+fn stacked_glazed_coats_are_bounded() {
+    let mut s = String::from("<shader name=\"s0\" type=\"Phong\"/>");
+    for k in 1..=20 {
+        s.push_str(&format!(
+            "<shader name=\"s{k}\" type=\"Glazed\"><refractiveIndex>1.5</refractiveIndex><substrate ref=\"s{}\"/></shader>",
+            k - 1
+        ));
+    }
+    fails_with("coats", &scene_with(&s), "Glazed coats stacked deeper than 16");
+}
+
+#[test]
+fn entities_do_not_expand() {
+    let bomb = "<?xml version=\"1.0\"?><!DOCTYPE s [<!ENTITY a \"aaaaaaaaaa\"><!ENTITY b \"&a;&a;&a;&a;&a;\">]>\
+                <scene><camera type=\"PerspectiveCamera\"/><image>1 1</image><exposure>&b;</exposure></scene>";
+    fails_with("entity", bomb, "s.xml:1:");
+}
+
+#[test]
+fn broken_ply_meshes_and_directories() {
+    let dir = scratch("bad-input-ply-data");
+    let header =
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+                  element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    std::fs::write(dir.join("index.ply"), format!("{header}0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n")).unwrap();
+    std::fs::write(dir.join("short.ply"), format!("{header}0 0 0\n1 0 0\n0 1 0\n3 0 1")).unwrap();
+    std::fs::write(dir.join("huge.ply"), header.replace("vertex 3", "vertex 999999999999")).unwrap();
+    std::fs::create_dir_all(dir.join("folder.obj")).unwrap();
+    let mesh = |f: &str| {
+        scene_with(&format!("<surface type=\"Mesh\"><data>{}</data></surface>", dir.join(f).display()))
+    };
+    fails_with(
+        "ply-index",
+        &mesh("index.ply"),
+        "index.ply: face 0: vertex index 7 out of range (3 vertices)",
+    );
+    fails_with("ply-short", &mesh("short.ply"), "short.ply: face 0: unexpected end of data");
+    fails_with("ply-huge", &mesh("huge.ply"), "more than the data can hold");
+    fails_with("mesh-dir", &mesh("folder.obj"), "folder.obj: is a directory, expected a file");
+    fails_with("mesh-ext", &mesh("x.stl"), "unknown mesh format");
+}
+
+#[test]
+fn png_headers_claiming_absurd_sizes_are_refused_before_allocating() {
+    let dir = scratch("bad-input-png-data");
+    // A valid PNG signature and IHDR claiming 100000×100000 RGB, and no image data.
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(100_000u32.to_be_bytes());
+    ihdr.extend(100_000u32.to_be_bytes());
+    ihdr.extend([8, 2, 0, 0, 0]);
+    let mut crc = flate2::Crc::new();
+    crc.update(&ihdr);
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(13u32.to_be_bytes());
+    png.extend(&ihdr);
+    png.extend(crc.sum().to_be_bytes());
+    // An empty IDAT chunk, so the decoder's header reading completes.
+    let mut crc = flate2::Crc::new();
+    crc.update(b"IDAT");
+    png.extend(0u32.to_be_bytes());
+    png.extend(b"IDAT");
+    png.extend(crc.sum().to_be_bytes());
+    std::fs::write(dir.join("huge.png"), png).unwrap();
+    let scene = scene_with(&format!(
+        "<texture name=\"t\" type=\"RepeatTexture\"><image>{}</image></texture>",
+        dir.join("huge.png").display()
+    ));
+    fails_with("png-huge", &scene, "100000×100000 pixels is more than the 268435456 accepted");
+}
+
+#[test]
+fn non_finite_pixels_are_counted_and_written_black() {
+    let dir = scratch("non-finite");
+    let scene = scene_with("<exposure>3e38</exposure><surface type=\"Sphere\"/><light><position>0 0 5</position><intensity>1e30 1e30 1e30</intensity></light>");
+    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    let out = ray2_bin().args(["render", "s.xml", "-q"]).current_dir(&dir).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert_eq!(stderr.matches("warning").count(), 1, "{stderr}");
+    assert!(stderr.contains("pixels were NaN or infinite and were written as black"), "{stderr}");
+}

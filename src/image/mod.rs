@@ -10,7 +10,7 @@ mod pfm;
 mod png;
 
 pub use self::png::{read_png_rgb8, write_png};
-pub use pfm::{read_pfm, write_pfm, Pfm};
+pub use pfm::{parse_pfm, read_pfm, write_pfm, Pfm};
 
 use crate::math::Rgb;
 use std::fs::File;

@@ -40,6 +40,8 @@ pub(super) type Result<T> = std::result::Result<T, LoadError>;
 /// surface and shader parts.
 pub(super) struct Loader<'a> {
     pub(super) path: &'a Path,
+    /// The scene text, for error positions.
+    src: &'a str,
     pub(super) dir: PathBuf,
     pub(super) names: HashMap<String, Named<'a>>,
     pub(super) shaders: Vec<Shader>,
@@ -76,9 +78,10 @@ fn finite(word: &str) -> Option<f32> {
 }
 
 impl<'a> Loader<'a> {
-    pub(super) fn new(path: &'a Path) -> Loader<'a> {
+    pub(super) fn new(path: &'a Path, src: &'a str) -> Loader<'a> {
         Loader {
             path,
+            src,
             dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
             names: HashMap::new(),
             shaders: Vec::new(),
@@ -93,7 +96,7 @@ impl<'a> Loader<'a> {
     }
 
     pub(super) fn error(&self, e: &Element, message: impl Into<String>) -> LoadError {
-        LoadError::at(self.path, e.pos, message)
+        LoadError::at(self.path, super::xml::position(self.src, e.offset), message)
     }
 
     /// The children of `e` with their canonical field names; an unknown child is an error.

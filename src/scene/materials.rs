@@ -5,7 +5,7 @@ use super::xml::Element;
 use crate::environment::Cubemap;
 use crate::image::read_pfm;
 use crate::math::Rgb;
-use crate::shader::{CookTorrance, Glass, Glazed, Lambertian, Model, Phong, Shader, ShaderId};
+use crate::shader::{CookTorrance, Glass, Glazed, Lambertian, Model, Phong, Shader, ShaderId, MAX_COATS};
 use crate::texture::{Texture, TextureId, Wrap};
 use std::path::PathBuf;
 
@@ -58,6 +58,9 @@ impl<'a> Loader<'a> {
                 let substrate =
                     substrate.ok_or_else(|| self.error(e, "a Glazed shader needs a <substrate>"))?;
                 let substrate = Box::new(self.shaders[substrate.0 as usize].clone());
+                if substrate.coats() >= MAX_COATS {
+                    return Err(self.error(e, format!("Glazed coats stacked deeper than {MAX_COATS}")));
+                }
                 Model::Glazed(Glazed { ior, substrate })
             }
             _ => Model::RgbNormals,

@@ -22,6 +22,8 @@ pub mod xml;
 pub use error::LoadError;
 pub use loader::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MAX_SAMPLES};
 pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
+pub use obj::parse_obj;
+pub use ply::parse_ply;
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;
@@ -33,6 +35,9 @@ use crate::ray::{Hit, Ray};
 use crate::shader::{Shader, ShaderId};
 use crate::texture::Texture;
 use std::path::{Path, PathBuf};
+
+/// The loader thread's stack: 4 KiB per level of the deepest accepted nesting.
+pub const LOADER_STACK: usize = 4096 * xml::MAX_NESTING;
 
 /// Everything needed to render.
 #[derive(Clone, Debug)]
@@ -80,9 +85,20 @@ impl Scene {
     }
 
     /// Parses scene text; `path` names it in errors and anchors relative file names.
+    ///
+    /// The loader recurses once per nested group, so it runs on a thread of its own with
+    /// a stack of [`LOADER_STACK`] bytes (reserved, committed only as used): enough for
+    /// the deepest nesting the XML reader accepts.
     pub fn parse(src: &str, path: &Path) -> Result<Scene, LoadError> {
         let root = xml::parse(src).map_err(|(pos, msg)| LoadError::at(path, pos, msg))?;
-        loader::Loader::new(path).scene(&root)
+        std::thread::scope(|s| {
+            let loader = std::thread::Builder::new()
+                .name("ray2-loader".to_string())
+                .stack_size(LOADER_STACK)
+                .spawn_scoped(s, || loader::Loader::new(path, src).scene(&root))
+                .map_err(|e| LoadError::file(path, format!("cannot start the loader thread: {e}")))?;
+            loader.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })
     }
 
     /// `s = round(√n)` samples per axis for `<samples>n</samples>`, at least 1.

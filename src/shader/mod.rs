@@ -27,6 +27,9 @@ pub use phong::Phong;
 use crate::math::{reflect, Rgb, Vec2, Vec3};
 use crate::texture::{Texture, TextureId};
 
+/// The most Glazed coats one shader may stack.
+pub const MAX_COATS: usize = 16;
+
 /// Index of a shader in [`crate::scene::Scene::shaders`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct ShaderId(pub u32);
@@ -74,6 +77,17 @@ impl Shader {
     /// The scene format's `type=` names, for error messages.
     pub const TYPES: &'static [&'static str] =
         &["Lambertian", "Phong", "CookTorrance", "Glass", "Glazed", "RGBNormals"];
+
+    /// How many Glazed coats are stacked (0 for a plain shader); shading recurses once
+    /// per coat, so the loader bounds it by [`MAX_COATS`].
+    pub fn coats(&self) -> usize {
+        let (mut n, mut s) = (0, self);
+        while let Model::Glazed(g) = &s.model {
+            n += 1;
+            s = &g.substrate;
+        }
+        n
+    }
 
     /// An untextured shader.
     pub fn new(model: Model) -> Shader {

@@ -1,0 +1,5 @@
+//! The PFM reader on arbitrary bytes.
+#![no_main]
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = ray2::image::parse_pfm(data);
+});
