@@ -1,15 +1,46 @@
-//! The cubemap environment: the colour of rays that miss everything (spec §8).
+//! The environment: the colour of rays that miss everything (spec §8).
 //!
 //! ```xml
 //! <cubemap><filename>kitchen.pfm</filename><scaleFactor>2</scaleFactor></cubemap>
+//! <cubemap><filename>studio.hdr</filename></cubemap>   <!-- .hdr / .exr: equirectangular -->
 //! ```
+//! A `.pfm` file is the original 3×4 cross ([`Cubemap`], nearest lookup); an `.hdr` or
+//! `.exr` file is read as an equirectangular map ([`Equirect`], bilinear lookup).
 //! The PFM holds a vertical cross 3 faces wide and 4 tall (face size `bs = width/3`).
 //! Counting rows from the first row stored in the file (PFM stores bottom-up), the faces
 //! sit at (column, row): +X (2,2), −X (0,2), +Y (1,3), −Y (1,1), +Z (1,0), −Z (1,2).
 //! Seen top-down this is the usual cross: +Y on top; −X, −Z, +X; −Y; +Z upside down.
 
-use crate::image::Pfm;
+use crate::image::{Image, Pfm};
 use crate::math::{Rgb, Vec3};
+
+/// The six faces as (column, row in file order, direction at face coordinates `u, v` in
+/// [−1, 1]): the inverse of [`Cubemap::lookup`]'s projection.
+pub const FACES: [(usize, usize, fn(f32, f32) -> Vec3); 6] = [
+    (2, 2, |u, v| Vec3::new(1.0, v, u)),   // +X: u = z/x, v = y/|x|
+    (0, 2, |u, v| Vec3::new(-1.0, v, -u)), // −X
+    (1, 3, |u, v| Vec3::new(u, 1.0, v)),   // +Y: u = x/|y|, v = z/y
+    (1, 1, |u, v| Vec3::new(u, -1.0, -v)), // −Y
+    (1, 0, |u, v| Vec3::new(u, -v, 1.0)),  // +Z: u = x/|z|, v = −y/z
+    (1, 2, |u, v| Vec3::new(u, v, -1.0)),  // −Z
+];
+
+/// An environment map and the factor applied to every lookup.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Environment {
+    Cross(Cubemap),
+    Equirect(Equirect, f32),
+}
+
+impl Environment {
+    /// The radiance arriving from direction `d`.
+    pub fn lookup(&self, d: Vec3) -> Rgb {
+        match self {
+            Environment::Cross(c) => c.lookup(d),
+            Environment::Equirect(e, scale) => e.lookup(d) * *scale,
+        }
+    }
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cubemap {
@@ -57,6 +88,54 @@ impl Cubemap {
         };
         let (iu, iv) = (index(u), index(v));
         self.pfm.get(iu + self.face * col, iv + self.face * row) * self.scale
+    }
+}
+
+/// An equirectangular (latitude–longitude) environment: the top row looks up (+y), the
+/// left edge looks along −z and longitude grows towards +x: a direction `d` is at
+/// `u = (atan2(d.x, −d.z) + π)/(2π)`, `v = acos(d.y)/π` (the layout of Poly Haven's maps).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Equirect {
+    pub image: Image,
+}
+
+impl Equirect {
+    /// Bilinear lookup in direction `d` (wrapping in longitude, clamped at the poles).
+    pub fn lookup(&self, d: Vec3) -> Rgb {
+        use std::f32::consts::PI;
+        let d = d.normalize_or_zero();
+        let (w, h) = (self.image.width as usize, self.image.height as usize);
+        let u = (d.x.atan2(-d.z) + PI) / (2.0 * PI);
+        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+        let (x, y) = (u * w as f32 - 0.5, (v * h as f32 - 0.5).clamp(0.0, h as f32 - 1.0));
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = (x - x0, y - y0);
+        let px = |x: f32| (x as i64).rem_euclid(w as i64) as usize;
+        let (xa, xb) = (px(x0), px(x0 + 1.0));
+        let (ya, yb) = (y0 as usize, (y0 as usize + 1).min(h - 1));
+        let at = |x: usize, y: usize| self.image.pixels[y * w + x];
+        let top = at(xa, ya) * (1.0 - fx) + at(xb, ya) * fx;
+        let bottom = at(xa, yb) * (1.0 - fx) + at(xb, yb) * fx;
+        top * (1.0 - fy) + bottom * fy
+    }
+
+    /// The 3×4 cross (spec §8) with faces of `face` pixels, each pixel the map seen
+    /// through its centre. The unused cells of the cross stay black.
+    pub fn to_cross(&self, face: usize) -> Pfm {
+        let (w, h) = (3 * face, 4 * face);
+        let mut data = vec![0.0; 3 * w * h];
+        for (col, row, direction) in FACES {
+            for iv in 0..face {
+                for iu in 0..face {
+                    let u = (iu as f32 + 0.5) / face as f32 * 2.0 - 1.0;
+                    let v = (iv as f32 + 0.5) / face as f32 * 2.0 - 1.0;
+                    let c = self.lookup(direction(u, v));
+                    let k = 3 * ((iu + face * col) + w * (iv + face * row));
+                    data[k..k + 3].copy_from_slice(&c.to_array());
+                }
+            }
+        }
+        Pfm { width: w, height: h, data }
     }
 }
 
@@ -111,5 +190,47 @@ mod tests {
         let p = c.lookup(Vec3::new(1.0, 1.0, 0.0));
         assert_eq!((p.r as u32 / 2, p.g as u32 / 2), (1, 3));
         assert!(Cubemap::new(Pfm { width: 6, height: 6, data: vec![0.0; 108] }, 1.0).is_err());
+    }
+
+    /// An equirect map whose every pixel holds the direction through its centre.
+    fn direction_map(w: u32, h: u32) -> Equirect {
+        use std::f32::consts::PI;
+        let mut image = Image::new(w, h);
+        for y in 0..h {
+            for x in 0..w {
+                let (u, v) = ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                let (phi, theta) = (u * 2.0 * PI - PI, v * PI);
+                let d = Vec3::new(theta.sin() * phi.sin(), theta.cos(), -theta.sin() * phi.cos());
+                image.pixels[(y * w + x) as usize] = Rgb::from_array(d.to_array());
+            }
+        }
+        Equirect { image }
+    }
+
+    #[test]
+    fn converted_cross_looks_the_same_way() {
+        // Convert, then look directions up in the cross: each must find (nearly) itself.
+        let cross = Cubemap::new(direction_map(512, 256).to_cross(64), 1.0).unwrap();
+        let mut worst: f32 = 0.0;
+        for i in 0..2000 {
+            let z = 1.0 - 2.0 * (i as f32 + 0.5) / 2000.0;
+            let phi = i as f32 * 2.399_963; // golden-angle spiral over the sphere
+            let r = (1.0 - z * z).sqrt();
+            let d = Vec3::new(r * phi.cos(), r * phi.sin(), z);
+            let found = Vec3::from_array(cross.lookup(d).to_array()).normalize();
+            worst = worst.max(found.angle_between(d));
+        }
+        // A face pixel spans 2/64 in face coordinates: at most ~1.8° diagonally; the
+        // equirect's own pixels add ~0.5°.
+        assert!(worst.to_degrees() < 2.5, "worst angle {}°", worst.to_degrees());
+    }
+
+    #[test]
+    fn equirect_orientation() {
+        let m = direction_map(64, 32);
+        for d in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z] {
+            let c = Vec3::from_array(m.lookup(d).to_array());
+            assert!(c.normalize().dot(d) > 0.99, "{d} → {c}");
+        }
     }
 }

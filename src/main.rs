@@ -27,6 +27,20 @@ enum Command {
     Crossval(CrossvalArgs),
     /// Benchmark the accelerators side by side: build, ray throughput, render.
     Bench(BenchArgs),
+    /// Convert an equirectangular environment map (.hdr, .exr, .pfm) to the 3×4 cubemap cross.
+    Convert(ConvertArgs),
+}
+
+#[derive(Args)]
+struct ConvertArgs {
+    /// The equirectangular map (width = 2 × height).
+    input: PathBuf,
+    /// The cross to write (.pfm, or .exr).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Pixels per cube face (default: a quarter of the map's width).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=8192))]
+    face_size: Option<u32>,
 }
 
 #[derive(Args)]
@@ -109,24 +123,34 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         PathBuf::from(stem).with_extension("png")
     });
 
+    let show = !args.quiet && std::io::stderr().is_terminal();
+    // A spinner while loading and building (a million-triangle mesh takes a while).
+    let spinner = if show { ProgressBar::new_spinner() } else { ProgressBar::hidden() };
+    spinner.enable_steady_tick(std::time::Duration::from_millis(100));
+    spinner.set_message(format!("loading {}", args.scene.display()));
     let t0 = Instant::now();
     let mut scene = Scene::load(&args.scene).map_err(bad_input)?;
     if let Some(n) = args.samples {
         scene.samples = Scene::samples_per_axis(n);
     }
     let t1 = Instant::now();
+    spinner.set_message(format!(
+        "building the acceleration structure over {} primitives",
+        scene.geometry.primitive_count()
+    ));
     let accel = build(args.accel.unwrap_or(scene.accel), &scene, args.threads)?;
     let t2 = Instant::now();
+    spinner.finish_and_clear();
 
     let pixels = u64::from(scene.width) * u64::from(scene.height);
-    let bar = if args.quiet || !std::io::stderr().is_terminal() {
-        ProgressBar::hidden()
-    } else {
+    let bar = if show {
         ProgressBar::new(pixels).with_style(
             ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent:>3}% eta {eta}")
                 .expect("the template is valid")
                 .progress_chars("=> "),
         )
+    } else {
+        ProgressBar::hidden()
     };
     let (image, stats) = ray2::render::render(&scene, accel.as_ref(), &|n| bar.inc(n));
     bar.finish_and_clear();
@@ -264,6 +288,13 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+fn convert(args: ConvertArgs) -> Result<(), Failure> {
+    let image = ray2::image::read_float_image(&args.input).map_err(bad_input)?;
+    let face = args.face_size.unwrap_or((image.width / 4).max(1)) as usize;
+    let cross = ray2::environment::Equirect { image }.to_cross(face).to_image();
+    cross.save(&args.output).map_err(bad_input)
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -277,6 +308,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Crossval(args) => crossval(args),
         Command::Bench(args) => bench(args),
+        Command::Convert(args) => convert(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -89,3 +89,47 @@ fn missing_rays_see_the_cubemap_scaled() {
     // +Z is face (1, 0), scaled by ½.
     assert_eq!(img.pixels[0], Rgb::new(0.5, 0.0, 0.5));
 }
+
+#[test]
+fn convert_makes_a_cross_that_a_scene_can_use() {
+    let dir = scratch("convert");
+    // An equirect map: bright upper hemisphere, dark lower one.
+    let mut map = Image::new(64, 32);
+    for (k, p) in map.pixels.iter_mut().enumerate() {
+        *p = if k / 64 < 16 { Rgb::new(4.0, 4.0, 4.0) } else { Rgb::new(0.0, 0.0, 0.25) };
+    }
+    write_atomically(&dir.join("sky.pfm"), |f| write_pfm(f, &map)).unwrap();
+    map.save(&dir.join("sky.exr")).unwrap();
+    let out = crate::support::ray2_bin()
+        .args(["convert", "sky.pfm", "-o", "cross.pfm", "--face-size", "8"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let cross = ray2::image::read_pfm(&dir.join("cross.pfm")).unwrap();
+    assert_eq!((cross.width, cross.height), (24, 32));
+    // Looking up and down through the converted cross, and through the map directly
+    // (an .exr environment is equirectangular; a .pfm one is a cross).
+    for file in ["cross.pfm", "sky.exr"] {
+        for (dir_y, expected) in [(1.0, Rgb::new(4.0, 4.0, 4.0)), (-1.0, Rgb::new(0.0, 0.0, 0.25))] {
+            let scene = format!(
+                "<scene><camera type=\"PerspectiveCamera\"><viewDir>0.001 {dir_y} 0</viewDir><viewUp>1 0 0</viewUp></camera>\
+                 <image>1 1</image><cubemap><filename>{file}</filename></cubemap></scene>"
+            );
+            std::fs::write(dir.join("s.xml"), scene).unwrap();
+            let img = render_file(&dir.join("s.xml"), AccelKind::Bvh);
+            assert_eq!(img.pixels[0], expected, "{file} looking {dir_y}");
+        }
+    }
+}
+
+#[test]
+fn hdr_environment_from_the_registry_loads() {
+    // The real "colorful studio" map, fetched by scripts/fetch-assets.
+    let hdr = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/colorful_studio_2k.hdr");
+    let image =
+        ray2::image::read_float_image(&hdr).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets)"));
+    assert_eq!((image.width, image.height), (2048, 1024));
+    let peak = image.pixels.iter().map(|p| p.r.max(p.g).max(p.b)).fold(0.0, f32::max);
+    assert!(peak > 1000.0, "an HDR map has highlights far above 1: {peak}");
+}

@@ -1,4 +1,5 @@
-//! OpenEXR output: linear 32-bit float RGB, exposure applied, no gamma (spec §7).
+//! OpenEXR files: output in linear 32-bit float RGB, exposure applied, no gamma (spec §7);
+//! input of the first RGB(A) layer (environment maps).
 
 use super::Image;
 use exr::prelude::*;
@@ -24,7 +25,6 @@ pub fn write_exr(file: &mut File, img: &Image) -> std::result::Result<(), String
 }
 
 /// Reads the first RGB(A) layer of an EXR file (alpha is dropped).
-#[cfg(test)]
 pub fn read_exr(path: &std::path::Path) -> std::result::Result<Image, String> {
     let image = read_first_rgba_layer_from_file(
         path,

@@ -68,6 +68,36 @@ impl Image {
     }
 }
 
+/// Reads a linear float image by extension: `.hdr` (Radiance RGBE), `.exr` or `.pfm`.
+pub fn read_float_image(path: &Path) -> Result<Image, ImageError> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    crate::input::check_file(path).map_err(|m| ImageError::io(path, m))?;
+    match ext.as_str() {
+        "hdr" => {
+            let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
+            let loader =
+                radiant::Loader::new(std::io::BufReader::new(file)).map_err(|e| ImageError::io(path, e))?;
+            if (loader.width as u64) * (loader.height as u64) > pfm::MAX_PFM_PIXELS {
+                let message = format!(
+                    "{}×{} pixels is more than the {} accepted",
+                    loader.width,
+                    loader.height,
+                    pfm::MAX_PFM_PIXELS
+                );
+                return Err(ImageError::io(path, message));
+            }
+            let hdr = loader.load_image().map_err(|e| ImageError::io(path, e))?;
+            let pixels = hdr.data.iter().map(|p| Rgb::new(p.r, p.g, p.b)).collect();
+            Ok(Image { width: hdr.width as u32, height: hdr.height as u32, pixels })
+        }
+        "exr" => exr::read_exr(path).map_err(|e| ImageError::io(path, e)),
+        "pfm" => Ok(read_pfm(path)?.to_image()),
+        _ => {
+            Err(ImageError::io(path, format!("unknown image format \"{ext}\" (expected .hdr, .exr or .pfm)")))
+        }
+    }
+}
+
 /// Runs `write` on a temporary file in `path`'s folder, then renames it to `path`; on
 /// error the temporary file is removed.
 pub fn write_atomically(
@@ -85,6 +115,13 @@ pub fn write_atomically(
         tempfile::Builder::new().prefix(".ray2-").tempfile_in(dir).map_err(|e| ImageError::io(path, e))?;
     let mut tmp = tmp;
     write(tmp.as_file_mut()).map_err(|e| ImageError::io(path, e))?;
+    // The temporary file is created private (0600); the result is an ordinary file.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let readable = std::fs::Permissions::from_mode(0o644);
+        tmp.as_file().set_permissions(readable).map_err(|e| ImageError::io(path, e))?;
+    }
     tmp.persist(path).map_err(|e| ImageError::io(path, e.error))?;
     Ok(())
 }
@@ -115,6 +152,11 @@ mod tests {
         assert_eq!((w, h), (2, 1));
         assert_eq!(rgb, vec![0, 0, 0, 255, 186, 0]);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            assert_eq!(std::fs::metadata(&path).unwrap().permissions().mode() & 0o777, 0o644);
+        }
     }
 
     #[test]
@@ -130,6 +172,8 @@ mod tests {
         let exr = dir.path().join("x.exr");
         img.save(&exr).unwrap();
         assert_eq!(exr::read_exr(&exr).unwrap(), img);
+        assert_eq!(read_float_image(&exr).unwrap(), img);
+        assert_eq!(read_float_image(&pfm).unwrap(), img);
     }
 
     #[test]

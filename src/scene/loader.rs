@@ -10,7 +10,7 @@ use super::xml::Element;
 use super::{LoadError, Scene};
 use crate::accel::AccelKind;
 use crate::camera::{Camera, Projection, View};
-use crate::environment::Cubemap;
+use crate::environment::Environment;
 use crate::geometry::{Cylinder, Shape, Sphere};
 use crate::light::Light;
 use crate::math::{Affine3A, Rgb, Vec3};
@@ -47,7 +47,7 @@ pub(super) struct Loader<'a> {
     pub(super) shaders: Vec<Shader>,
     pub(super) default_shader: Option<ShaderId>,
     pub(super) textures: Vec<Texture>,
-    pub(super) environment: Option<Cubemap>,
+    pub(super) environment: Option<Environment>,
     pub(super) meshes: Vec<Shape>,
     pub(super) spheres: Vec<Sphere>,
     pub(super) cylinders: Vec<Cylinder>,

@@ -2,8 +2,8 @@
 
 use super::loader::{Loader, Named, Result};
 use super::xml::Element;
-use crate::environment::Cubemap;
-use crate::image::read_pfm;
+use crate::environment::{Cubemap, Environment, Equirect};
+use crate::image::{read_float_image, read_pfm};
 use crate::math::Rgb;
 use crate::shader::{CookTorrance, Glass, Glazed, Lambertian, Model, Phong, Shader, ShaderId, MAX_COATS};
 use crate::texture::{Texture, TextureId, Wrap};
@@ -108,10 +108,10 @@ impl<'a> Loader<'a> {
         Ok(id)
     }
 
-    /// Parses `<cubemap><filename>f.pfm</filename><scaleFactor>s</scaleFactor></cubemap>`.
-    /// The file is looked for beside the scene, then in the working directory (where
-    /// the original looked).
-    pub(super) fn cubemap(&mut self, e: &'a Element) -> Result<Cubemap> {
+    /// Parses `<cubemap><filename>f.pfm</filename><scaleFactor>s</scaleFactor></cubemap>`:
+    /// a `.pfm` cross, or an equirectangular `.hdr` / `.exr` map. The file is looked for
+    /// beside the scene, then in the working directory (where the original looked).
+    pub(super) fn cubemap(&mut self, e: &'a Element) -> Result<Environment> {
         let mut file = None;
         let mut scale = 1.0;
         for (field, c) in self.fields(e, &["filename", "scaleFactor"])? {
@@ -128,7 +128,14 @@ impl<'a> Loader<'a> {
             file.ok_or_else(|| self.error(e, "a cubemap needs <filename>file.pfm</filename>"))?;
         let beside = self.dir.join(&name);
         let path = if beside.exists() { beside } else { PathBuf::from(&name) };
+        let is_pfm = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("pfm"));
+        if !is_pfm {
+            let image = read_float_image(&path).map_err(|err| self.error(at, err.to_string()))?;
+            return Ok(Environment::Equirect(Equirect { image }, scale));
+        }
         let pfm = read_pfm(&path).map_err(|err| self.error(at, err.to_string()))?;
-        Cubemap::new(pfm, scale).map_err(|m| self.error(at, format!("{}: {m}", path.display())))
+        let cross =
+            Cubemap::new(pfm, scale).map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
+        Ok(Environment::Cross(cross))
     }
 }

@@ -27,7 +27,7 @@ pub use ply::parse_ply;
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;
-use crate::environment::Cubemap;
+use crate::environment::Environment;
 use crate::geometry::{Geometry, Shape, Sphere};
 use crate::light::Light;
 use crate::math::{Rgb, Vec2, Vec3};
@@ -54,7 +54,7 @@ pub struct Scene {
     /// The colour of rays that miss everything, when there is no environment.
     pub background: Rgb,
     /// The `<cubemap>` seen by rays that miss everything.
-    pub environment: Option<Cubemap>,
+    pub environment: Option<Environment>,
     pub lights: Vec<Light>,
     pub shaders: Vec<Shader>,
     pub textures: Vec<Texture>,
