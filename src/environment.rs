@@ -14,9 +14,12 @@
 use crate::image::{Image, Pfm};
 use crate::math::{Rgb, Vec3};
 
-/// The six faces as (column, row in file order, direction at face coordinates `u, v` in
-/// [−1, 1]): the inverse of [`Cubemap::lookup`]'s projection.
-pub const FACES: [(usize, usize, fn(f32, f32) -> Vec3); 6] = [
+/// A face of the cross: (column, row in file order, the direction at face coordinates
+/// `u, v` in [−1, 1]).
+pub type Face = (usize, usize, fn(f32, f32) -> Vec3);
+
+/// The six faces: the inverse of [`Cubemap::lookup`]'s projection.
+pub const FACES: [Face; 6] = [
     (2, 2, |u, v| Vec3::new(1.0, v, u)),   // +X: u = z/x, v = y/|x|
     (0, 2, |u, v| Vec3::new(-1.0, v, -u)), // −X
     (1, 3, |u, v| Vec3::new(u, 1.0, v)),   // +Y: u = x/|y|, v = z/y
