@@ -154,6 +154,9 @@ fn broken_textures_and_cubemaps() {
     std::fs::write(dir.join("short.pfm"), b"PF\n3 4\n-1\n\0\0\0\0").unwrap();
     std::fs::write(dir.join("square.pfm"), [b"PF\n2 2\n-1\n".as_slice(), &[0u8; 48]].concat()).unwrap();
     std::fs::write(dir.join("fake.png"), b"not a png").unwrap();
+    std::fs::write(dir.join("fake.exr"), b"v/1\x01\x02\0\0not an exr").unwrap();
+    std::fs::write(dir.join("fake.hdr"), b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 99999999 +X 99999999\n")
+        .unwrap();
     let at = |f: &str| dir.join(f).display().to_string();
     fails_with(
         "truncated-pfm",
@@ -178,6 +181,16 @@ fn broken_textures_and_cubemaps() {
             at("fake.png")
         )),
         "fake.png: ",
+    );
+    fails_with(
+        "fake-exr",
+        &scene_with(&format!("<cubemap><filename>{}</filename></cubemap>", at("fake.exr"))),
+        "fake.exr: ",
+    );
+    fails_with(
+        "absurd-hdr",
+        &scene_with(&format!("<cubemap><filename>{}</filename></cubemap>", at("fake.hdr"))),
+        "fake.hdr: 99999999×99999999 pixels is more than the 268435456 accepted",
     );
     fails_with(
         "glazed-without-substrate",
