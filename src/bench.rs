@@ -7,6 +7,10 @@
 //! - diffuse: from each primary hit, a cosine-distributed direction about the normal;
 //! - random: origins uniform in the scene bounds, directions uniform on the sphere.
 //!
+//! The shading overhead: every query a render makes is recorded (through [`Recorder`]),
+//! then replayed bare through the same accelerator; the render's rays per second over
+//! the replay's is the share of time the renderer spends tracing rather than shading.
+//!
 //! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
 
 use crate::accel::{self, Accel, AccelKind};
@@ -18,7 +22,33 @@ use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
+
+/// An accelerator that logs every query (`true` for any-hit) before answering it.
+pub struct Recorder<'a> {
+    inner: &'a dyn Accel,
+    log: Mutex<Vec<(bool, Ray)>>,
+}
+
+impl Accel for Recorder<'_> {
+    fn intersect(&self, ray: &Ray) -> Option<crate::ray::Hit> {
+        self.log.lock().expect("no panics while logging").push((false, *ray));
+        self.inner.intersect(ray)
+    }
+
+    fn occluded(&self, ray: &Ray) -> bool {
+        self.log.lock().expect("no panics while logging").push((true, *ray));
+        self.inner.occluded(ray)
+    }
+}
+
+/// Every query of one render of `scene` through `accel`.
+pub fn record(scene: &Scene, accel: &dyn Accel) -> Vec<(bool, Ray)> {
+    let recorder = Recorder { inner: accel, log: Mutex::new(Vec::new()) };
+    crate::render::render(scene, &recorder, &|_| {});
+    recorder.log.into_inner().expect("no panics while logging")
+}
 
 /// The four ray sets.
 pub struct RaySets {
@@ -112,6 +142,9 @@ pub struct Figures {
     /// (rays/s, hits) for primary, shadow, diffuse, random.
     pub throughput: [(f64, usize); 4],
     pub render: Duration,
+    /// The render's queries replayed bare (rays/s), and the render's own rays/s.
+    pub replay: f64,
+    pub render_rate: f64,
 }
 
 /// Measures `kind` on `scene` with the shared `rays`.
@@ -130,6 +163,15 @@ pub fn measure(
         closest(a, &rays.diffuse, repeats),
         closest(a, &rays.random, repeats),
     ];
-    let (render, _) = best(repeats, || crate::render::render(scene, a, &|_| {}));
-    Ok(Figures { kind, build, throughput, render })
+    let (render, (_, stats)) = best(repeats, || crate::render::render(scene, a, &|_| {}));
+    let queries = record(scene, a);
+    let (t, _) = best(repeats, || {
+        queries
+            .par_iter()
+            .filter(|(any, r)| if *any { a.occluded(r) } else { a.intersect(r).is_some() })
+            .count()
+    });
+    let replay = queries.len() as f64 / t.as_secs_f64();
+    let render_rate = stats.rays as f64 / render.as_secs_f64();
+    Ok(Figures { kind, build, throughput, render, replay, render_rate })
 }

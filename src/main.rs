@@ -257,25 +257,28 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
         args.repeats,
     );
     println!();
-    println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays |");
+    println!("|---|---|---|---|---|---|---|---|");
     let mut all = Vec::new();
     for kind in kinds {
         let f = measure(kind, &scene, &rays, args.repeats).map_err(internal)?;
         let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
         println!(
-            "| {:?} | {:.3} | {} | {:.3} |",
+            "| {:?} | {:.3} | {} | {:.3} | {:.2} ({:.2} / {:.2} Mrays/s) |",
             f.kind,
             f.build.as_secs_f64(),
             m.join(" | "),
-            f.render.as_secs_f64()
+            f.render.as_secs_f64(),
+            f.render_rate / f.replay,
+            f.render_rate / 1e6,
+            f.replay / 1e6,
         );
         all.push(f);
     }
     if let [e, b] = all.as_slice() {
         let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
         println!(
-            "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) |",
+            "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) | |",
             b.build.as_secs_f64() / e.build.as_secs_f64(),
             (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
             b.render.as_secs_f64() / e.render.as_secs_f64()
