@@ -14,7 +14,6 @@
 //! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
 
 use crate::accel::{self, Accel, AccelKind};
-use crate::crossval::scene_bounds;
 use crate::math::Vec3;
 use crate::ray::Ray;
 use crate::render::spawn_origin;
@@ -90,7 +89,7 @@ impl RaySets {
             let d = cosine_direction(n, &mut rng);
             diffuse.push(Ray::new(spawn_origin(sp.p, sp.ng, d), d));
         }
-        let b = scene_bounds(scene);
+        let b = scene.geometry.bounds();
         let random = (0..primary.len())
             .map(|_| {
                 let o = Vec3::new(

@@ -10,6 +10,14 @@
 //! agree (a tie: the ray meets a shared edge, or two surfaces at one point); and
 //! `occluded` answers the same.
 //!
+//! Grazing hits: an instanced mesh is intersected in object space, and Embree and ray2
+//! each invert the instance transform in their own `f32` arithmetic, so the object-space
+//! rays differ by a few ulps. A ray passing within that distance of a silhouette edge may
+//! then hit for one and miss for the other (measured: 1 camera ray in 50,000 on the
+//! 16-dragon scene, 5.7e-4 from the edge in barycentric terms). A disagreement whose
+//! nearer hit lies within [`GRAZE`] = 1e-3 of its triangle's edge is counted as a graze,
+//! not a mismatch; any other disagreement fails.
+//!
 //! The tolerance: both sides compute `t` in `f32` with different formulas (Embree's vs
 //! ray2's watertight test with a plane-equation `t`). Each places the hit to within a
 //! few ulps of the coordinates involved — the origin's as much as the hit's — so `t`
@@ -21,7 +29,7 @@
 //! false self-hits; this comparison found it.)
 
 use crate::accel::Accel;
-use crate::geometry::Aabb;
+use crate::geometry::{Geometry, Shape};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
 use crate::render::spawn_origin;
@@ -31,6 +39,10 @@ use rand_pcg::Pcg64Mcg;
 
 /// Relative tolerance on `t` (see the module docs).
 pub const T_TOLERANCE: f32 = 1e-4;
+
+/// How close to a triangle's edge, in barycentric terms, a hit may be before a
+/// disagreement about it is put down to rounding (see the module docs).
+pub const GRAZE: f32 = 1e-3;
 
 /// Where a ray came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,16 +55,6 @@ pub enum RayKind {
 
 impl RayKind {
     pub const ALL: [RayKind; 4] = [RayKind::Camera, RayKind::Random, RayKind::Secondary, RayKind::Shadow];
-}
-
-/// The scene's bounds over all shapes.
-pub fn scene_bounds(scene: &Scene) -> Aabb {
-    use crate::geometry::Shape;
-    scene.geometry.shapes.iter().fold(Aabb::EMPTY, |b, s| match s {
-        Shape::Mesh(m) => b.union(m.bounds()),
-        Shape::Spheres(s) => s.iter().fold(b, |b, s| b.union(s.bounds())),
-        Shape::Cylinders(c) => c.iter().fold(b, |b, c| b.union(c.bounds())),
-    })
 }
 
 /// A uniformly random unit vector.
@@ -69,7 +71,7 @@ pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(R
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     let mut rays = Vec::with_capacity(4 * n);
     let camera: Vec<Ray> = (0..n).map(|_| scene.camera.ray(rng.gen(), rng.gen())).collect();
-    let bounds = scene_bounds(scene);
+    let bounds = scene.geometry.bounds();
     let (lo, hi) = if bounds.min.cmple(bounds.max).all() {
         let pad = (bounds.max - bounds.min) * 0.1 + 1e-3;
         (bounds.min - pad, bounds.max + pad)
@@ -112,6 +114,9 @@ pub struct Report {
     pub occlusion: usize,
     /// Different primitives at the same `t` (allowed).
     pub ties: usize,
+    /// Disagreements where the nearer hit lies within [`GRAZE`] of a triangle's edge
+    /// (allowed: see the module docs).
+    pub grazes: usize,
     /// Largest relative `t` difference over rays where both hit the same primitive.
     pub worst_t: f32,
     /// A few of the rays that disagreed, for the report.
@@ -130,8 +135,22 @@ pub fn same_t(ray: &Ray, a: f32, b: f32) -> bool {
     (a - b).abs() <= T_TOLERANCE * scale
 }
 
-/// Traces every ray through `reference` and `other` and counts disagreements.
-pub fn compare(reference: &dyn Accel, other: &dyn Accel, rays: &[(RayKind, Ray)]) -> Report {
+/// Whether `hit` is on a triangle within [`GRAZE`] (in barycentric terms) of its edges.
+fn grazes(geometry: &Geometry, hit: Option<Hit>) -> bool {
+    let Some(h) = hit else { return false };
+    let triangle = matches!(geometry.shapes[h.geom as usize], Shape::Mesh(_) | Shape::Instance(_));
+    let [u, v] = h.uv;
+    triangle && u.min(v).min(1.0 - u - v) < GRAZE
+}
+
+/// Traces every ray through `reference` and `other` (both built over `geometry`) and
+/// counts disagreements.
+pub fn compare(
+    geometry: &Geometry,
+    reference: &dyn Accel,
+    other: &dyn Accel,
+    rays: &[(RayKind, Ray)],
+) -> Report {
     use rayon::prelude::*;
     let one = |&(kind, ray): &(RayKind, Ray)| {
         let mut r = Report { rays: 1, ..Report::default() };
@@ -162,6 +181,13 @@ pub fn compare(reference: &dyn Accel, other: &dyn Accel, rays: &[(RayKind, Ray)]
             r.occlusion = 1;
             bad = true;
         }
+        let nearer = match (a, b) {
+            (Some(x), Some(y)) => Some(if x.t <= y.t { x } else { y }),
+            (x, y) => x.or(y),
+        };
+        if bad && grazes(geometry, nearer) {
+            return Report { rays: 1, grazes: 1, ..Report::default() };
+        }
         if bad {
             r.examples.push((kind, ray, a, b));
         }
@@ -174,6 +200,7 @@ pub fn compare(reference: &dyn Accel, other: &dyn Accel, rays: &[(RayKind, Ray)]
         x.primitive += y.primitive;
         x.occlusion += y.occlusion;
         x.ties += y.ties;
+        x.grazes += y.grazes;
         x.worst_t = x.worst_t.max(y.worst_t);
         x.examples.extend(y.examples);
         x.examples.truncate(5);

@@ -206,9 +206,9 @@ fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
     );
     let mut failed = 0;
     for (accel, name) in accels.iter().zip(&names).skip(1) {
-        let r = crossval::compare(accels[0].as_ref(), accel.as_ref(), &rays);
+        let r = crossval::compare(&scene.geometry, accels[0].as_ref(), accel.as_ref(), &rays);
         println!(
-            "{name} vs {}: {} mismatches (hit/miss {}, t {}, primitive {}, occlusion {}); {} ties; worst relative t difference {:.2e}",
+            "{name} vs {}: {} mismatches (hit/miss {}, t {}, primitive {}, occlusion {}); {} ties; {} grazes; worst relative t difference {:.2e}",
             names[0],
             r.mismatches(),
             r.hit_miss,
@@ -216,6 +216,7 @@ fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
             r.primitive,
             r.occlusion,
             r.ties,
+            r.grazes,
             r.worst_t,
         );
         for (kind, ray, a, b) in &r.examples {

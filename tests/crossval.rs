@@ -49,7 +49,8 @@ fn agree(geometry: &Geometry, kinds: &[AccelKind], rays: &[Ray]) {
     let naive = accel::build(AccelKind::Naive, geometry, None).unwrap();
     for &kind in kinds {
         let other = accel::build(kind, geometry, None).unwrap();
-        let report = compare(naive.as_ref(), other.as_ref(), &rays);
+        let report = compare(geometry, naive.as_ref(), other.as_ref(), &rays);
+        assert_eq!(report.grazes, 0, "{kind:?}: no grazes on a scene without instances: {report:?}");
         assert_eq!(report.mismatches(), 0, "{kind:?}: {report:?}");
     }
     // And the adversarial rays do hit something, so the agreement means something.
@@ -122,4 +123,57 @@ fn adversarial_rays_agree() {
     }
     agree(&geometry, &[AccelKind::Bvh, AccelKind::Embree], &rays);
     agree(&geometry, &[AccelKind::Bvh], &in_plane);
+}
+
+/// A scene with the 5k-triangle bunny placed three times by groups.
+fn bunnies(mesh_b: &std::path::Path) -> String {
+    let a = conformance_dir().join("meshes/bunnyNV.obj");
+    let place = |t: &str, r: &str, m: &std::path::Path| {
+        format!(
+            "<surface type=\"Group\"><rotate>{r}</rotate><translate>{t}</translate>\
+             <surface type=\"Mesh\"><data>{}</data></surface></surface>",
+            m.display()
+        )
+    };
+    format!(
+        "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 0.5 4</viewPoint><viewDir>0 -0.1 -1</viewDir>\
+         <viewWidth>1.2</viewWidth><viewHeight>1.2</viewHeight></camera><image>64 64</image>\
+         <light><position>2 3 4</position><intensity>20 20 20</intensity></light>\
+         <surface type=\"Box\"><minPt>-3 -1.2 -3</minPt><maxPt>3 -1 3</maxPt></surface>{}{}{}</scene>",
+        place("-1.2 0 0", "0 30 0", &a),
+        place("0 0 -0.5", "10 0 0", &a),
+        place("1.2 0 0", "0 -60 5", mesh_b),
+    )
+}
+
+#[test]
+fn instances_agree_with_the_oracle_and_with_flattened_copies() {
+    let dir = crate::support::scratch("instances");
+    let bunny = conformance_dir().join("meshes/bunnyNV.obj");
+    // All three share one mesh file: three instances.
+    std::fs::write(dir.join("shared.xml"), bunnies(&bunny)).unwrap();
+    let shared = ray2::scene::Scene::load(&dir.join("shared.xml")).unwrap();
+    let instances: Vec<_> = shared
+        .geometry
+        .shapes
+        .iter()
+        .filter_map(|s| if let Shape::Instance(i) = s { Some(i) } else { None })
+        .collect();
+    assert_eq!(instances.len(), 3);
+    assert!(std::sync::Arc::ptr_eq(&instances[0].mesh, &instances[2].mesh), "one mesh in memory");
+    let out = crossval_cli(&dir.join("shared.xml"), "5000");
+    assert!(out.contains("through Naive, Embree, Bvh"), "{out}");
+    assert_eq!(out.matches(": 0 mismatches").count(), 2, "{out}");
+
+    // The third from a copy of the file: two instances and one world-space mesh. Renders agree.
+    std::fs::copy(&bunny, dir.join("copy.obj")).unwrap();
+    std::fs::write(dir.join("copied.xml"), bunnies(&dir.join("copy.obj"))).unwrap();
+    let copied = ray2::scene::Scene::load(&dir.join("copied.xml")).unwrap();
+    assert_eq!(copied.geometry.shapes.iter().filter(|s| matches!(s, Shape::Instance(_))).count(), 2);
+    for kind in [AccelKind::Embree, AccelKind::Bvh] {
+        let a = crate::support::render_file(&dir.join("shared.xml"), kind).to_rgb8();
+        let b = crate::support::render_file(&dir.join("copied.xml"), kind).to_rgb8();
+        let off = a.iter().zip(&b).filter(|(x, y)| x.abs_diff(**y) > 1).count();
+        assert!(off * 1000 < a.len(), "{kind:?}: {off} of {} channels differ", a.len());
+    }
 }

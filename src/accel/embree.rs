@@ -1,12 +1,16 @@
 //! Embree as an [`Accel`]: meshes become Embree triangle geometries; spheres and
 //! cylinders become user geometries whose callbacks run ray2's own ray tests (in object
-//! space). The one file that knows both ray2's geometry and the Embree wrapper.
+//! space); instances of a shared mesh become Embree instances of one child scene per mesh
+//! (two-level: the mesh's BVH is built once). The one file that knows both ray2's
+//! geometry and the Embree wrapper.
 
 use super::Accel;
 use crate::embree::{self, CommittedScene, Device, Query, SceneBuilder, UserGeometry};
-use crate::geometry::{Aabb, Cylinder, Geometry, Shape, Sphere};
+use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
+use std::collections::HashMap;
+use std::sync::Arc;
 
 pub struct EmbreeAccel {
     scene: CommittedScene,
@@ -70,6 +74,8 @@ impl EmbreeAccel {
     pub fn new(geometry: &Geometry, threads: Option<usize>) -> Result<EmbreeAccel, embree::Error> {
         let config = threads.map(|n| format!("threads={n}")).unwrap_or_default();
         let mut builder = SceneBuilder::new(Device::with_config(&config)?)?;
+        // One child scene per shared mesh, keyed by the mesh's address.
+        let mut children: HashMap<*const Mesh, Arc<CommittedScene>> = HashMap::new();
         for (id, shape) in geometry.shapes.iter().enumerate() {
             if shape.is_empty() {
                 continue;
@@ -81,6 +87,27 @@ impl EmbreeAccel {
                 }
                 Shape::Spheres(s) => builder.add_user(id, Box::new(Quadrics(s.clone())))?,
                 Shape::Cylinders(c) => builder.add_user(id, Box::new(Quadrics(c.clone())))?,
+                Shape::Instance(i) => {
+                    let key = Arc::as_ptr(&i.mesh);
+                    let child = match children.get(&key) {
+                        Some(c) => Arc::clone(c),
+                        None => {
+                            let mut child = builder.child()?;
+                            let m = &i.mesh;
+                            child.add_triangles(0, m.positions.iter().map(|p| p.to_array()), &m.triangles)?;
+                            let child = Arc::new(child.commit()?);
+                            children.insert(key, Arc::clone(&child));
+                            child
+                        }
+                    };
+                    let m = i.transform.world_from_object;
+                    let columns = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis, m.translation];
+                    let mut xfm = [0.0; 12];
+                    for (k, c) in columns.iter().enumerate() {
+                        xfm[3 * k..3 * k + 3].copy_from_slice(&c.to_array());
+                    }
+                    builder.add_instance(id, &child, &xfm)?;
+                }
             }
         }
         Ok(EmbreeAccel { scene: builder.commit()? })

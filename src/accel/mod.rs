@@ -104,5 +104,10 @@ pub fn intersect_primitive(shape: &Shape, prim: usize, ray: &Ray) -> Option<(f32
         }
         Shape::Spheres(s) => s[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
         Shape::Cylinders(c) => c[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
+        Shape::Instance(i) => {
+            let local = i.transform.object_ray(ray);
+            let [a, b, c] = i.mesh.corners(prim);
+            crate::geometry::intersect_triangle(&local, a, b, c).map(|(t, u, v)| (t, [u, v]))
+        }
     }
 }

@@ -6,8 +6,10 @@ use super::Query;
 use embree3_sys as sys;
 use std::ffi::c_void;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 /// The closest hit Embree found: geometry and primitive ids, `t`, and barycentrics.
+/// For a hit inside an instance, `geom` is the instance's id in this scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RawHit {
     pub t: f32,
@@ -25,7 +27,10 @@ pub struct SceneBuilder {
     // not move when the Vec grows.
     #[allow(clippy::vec_box)]
     users: Vec<Box<Holder>>,
-    device: Device,
+    /// Scenes placed by instances, kept alive as long as this one.
+    children: Vec<Arc<CommittedScene>>,
+    /// Shared with the scenes made by `child`.
+    device: Arc<Device>,
 }
 
 /// A committed scene, safe to query from many threads at once.
@@ -41,6 +46,10 @@ impl SceneBuilder {
     /// An empty scene on `device`, built robustly (no accuracy-reducing shortcuts) with
     /// Embree's medium build quality.
     pub fn new(device: Device) -> Result<SceneBuilder, Error> {
+        SceneBuilder::on(Arc::new(device))
+    }
+
+    fn on(device: Arc<Device>) -> Result<SceneBuilder, Error> {
         // SAFETY: the device is live.
         let raw = unsafe { sys::rtcNewScene(device.raw()) };
         device.check()?;
@@ -49,7 +58,7 @@ impl SceneBuilder {
             sys::rtcSetSceneFlags(raw, sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST);
             sys::rtcSetSceneBuildQuality(raw, sys::RTCBuildQuality::RTC_BUILD_QUALITY_MEDIUM);
         }
-        Ok(SceneBuilder { raw, users: Vec::new(), device })
+        Ok(SceneBuilder { raw, users: Vec::new(), children: Vec::new(), device })
     }
 
     /// Adds a triangle mesh under geometry id `id`, copying the data into Embree's buffers.
@@ -132,6 +141,42 @@ impl SceneBuilder {
         self.attach(geom, id)
     }
 
+    /// Adds an instance of `child` under id `id`, placed by `transform`: the 3×4
+    /// object-to-world matrix in column-major order (three axis columns, then the
+    /// translation). `child` must come from the same device (`SceneBuilder::child`).
+    pub fn add_instance(
+        &mut self,
+        id: u32,
+        child: &Arc<CommittedScene>,
+        transform: &[f32; 12],
+    ) -> Result<(), Error> {
+        // SAFETY: the device and the child scene are live; the child is kept alive in
+        // `children` for as long as this scene; `transform` holds the 12 floats the
+        // format names.
+        let geom = unsafe {
+            let geom =
+                sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_INSTANCE);
+            if !geom.is_null() {
+                sys::rtcSetGeometryInstancedScene(geom, child.0.raw);
+                sys::rtcSetGeometryTransform(
+                    geom,
+                    0,
+                    sys::RTCFormat::RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR,
+                    transform.as_ptr() as *const c_void,
+                );
+            }
+            geom
+        };
+        self.device.check()?;
+        self.children.push(Arc::clone(child));
+        self.attach(geom, id)
+    }
+
+    /// A new, empty scene on the same device (for instancing into this one).
+    pub fn child(&self) -> Result<SceneBuilder, Error> {
+        SceneBuilder::on(Arc::clone(&self.device))
+    }
+
     /// Commits `geom`, attaches it under `id` and drops our reference to it.
     fn attach(&mut self, geom: sys::RTCGeometry, id: u32) -> Result<(), Error> {
         // SAFETY: `geom` and the scene are live; the scene keeps its own reference.
@@ -199,11 +244,13 @@ impl CommittedScene {
         let mut ctx = context();
         // SAFETY: the scene is committed; `ctx` and `rh` are valid for the call.
         unsafe { sys::rtcIntersect1(self.0.raw, &mut ctx, &mut rh) };
+        let instance = rh.hit.instID[0];
+        let geom = if instance != sys::RTC_INVALID_GEOMETRY_ID { instance } else { rh.hit.geomID };
         (rh.hit.geomID != sys::RTC_INVALID_GEOMETRY_ID).then_some(RawHit {
             t: rh.ray.tfar,
             u: rh.hit.u,
             v: rh.hit.v,
-            geom: rh.hit.geomID,
+            geom,
             prim: rh.hit.primID,
         })
     }

@@ -4,7 +4,9 @@
 //! A [`Geometry`] is a list of [`Shape`]s; a shape's index is the `geom` of a
 //! [`Hit`](crate::ray::Hit) and the position inside it is the `prim`. Triangles (meshes,
 //! boxes) are stored in world space; quadrics keep their object-space definition and a
-//! [`Transform`], and are intersected in object space as the original framework did.
+//! [`Transform`], and are intersected in object space as the original framework did. A
+//! mesh file used by several surfaces is loaded once and shared by [`Instance`]s, each
+//! placing the object-space mesh with its own transform.
 
 mod aabb;
 mod cuboid;
@@ -20,6 +22,24 @@ pub use cylinder::Cylinder;
 pub use mesh::Mesh;
 pub use sphere::Sphere;
 pub use transform::Transform;
+
+use crate::shader::ShaderId;
+use std::sync::Arc;
+
+/// One placement of a shared object-space mesh.
+#[derive(Clone, Debug)]
+pub struct Instance {
+    pub mesh: Arc<Mesh>,
+    pub transform: Transform,
+    pub shader: ShaderId,
+}
+
+impl Instance {
+    /// World-space bounds: the mesh's object box through the transform.
+    pub fn bounds(&self) -> Aabb {
+        self.mesh.bounds().transformed(&self.transform.world_from_object)
+    }
+}
 pub use triangle::{intersect_triangle, TriangleRay};
 
 /// One entry of the scene's geometry list.
@@ -31,6 +51,8 @@ pub enum Shape {
     Spheres(Vec<Sphere>),
     /// All cylinders of the scene.
     Cylinders(Vec<Cylinder>),
+    /// A shared mesh placed by a transform; its primitives are the mesh's triangles.
+    Instance(Instance),
 }
 
 impl Shape {
@@ -40,6 +62,7 @@ impl Shape {
             Shape::Mesh(m) => m.triangles.len(),
             Shape::Spheres(s) => s.len(),
             Shape::Cylinders(c) => c.len(),
+            Shape::Instance(i) => i.mesh.triangles.len(),
         }
     }
 
@@ -55,7 +78,17 @@ pub struct Geometry {
 }
 
 impl Geometry {
-    /// Total number of primitives over all shapes.
+    /// World-space bounds of everything.
+    pub fn bounds(&self) -> Aabb {
+        self.shapes.iter().fold(Aabb::EMPTY, |b, s| match s {
+            Shape::Mesh(m) => b.union(m.bounds()),
+            Shape::Spheres(s) => s.iter().fold(b, |b, s| b.union(s.bounds())),
+            Shape::Cylinders(c) => c.iter().fold(b, |b, c| b.union(c.bounds())),
+            Shape::Instance(i) => b.union(i.bounds()),
+        })
+    }
+
+    /// Total number of primitives over all shapes (instanced triangles counted per instance).
     pub fn primitive_count(&self) -> usize {
         self.shapes.iter().map(Shape::len).sum()
     }

@@ -33,6 +33,16 @@ impl Transform {
         det.is_finite() && det.abs() > 1e-12
     }
 
+    /// The world ray in object space: `o' = M⁻¹o`, `d' = M⁻¹d` (not renormalized, so the
+    /// ray parameter `t` means the same point in both spaces).
+    pub fn object_ray(&self, ray: &crate::ray::Ray) -> crate::ray::Ray {
+        crate::ray::Ray {
+            origin: self.object_from_world.transform_point3(ray.origin),
+            dir: self.object_from_world.transform_vector3(ray.dir),
+            ..*ray
+        }
+    }
+
     pub fn point(&self, p: Vec3) -> Vec3 {
         self.world_from_object.transform_point3(p)
     }

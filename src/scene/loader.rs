@@ -11,13 +11,14 @@ use super::{LoadError, Scene};
 use crate::accel::AccelKind;
 use crate::camera::{Camera, Projection, View};
 use crate::environment::Environment;
-use crate::geometry::{Cylinder, Shape, Sphere};
+use crate::geometry::{Cylinder, Instance, Mesh, Shape, Sphere};
 use crate::light::Light;
 use crate::math::{Affine3A, Rgb, Vec3};
 use crate::shader::{Shader, ShaderId};
 use crate::texture::{Texture, TextureId};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// Largest image accepted: 65,536 pixels a side and 2^28 pixels in all (3 GiB of f32 RGB).
 pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
@@ -51,6 +52,10 @@ pub(super) struct Loader<'a> {
     pub(super) meshes: Vec<Shape>,
     pub(super) spheres: Vec<Sphere>,
     pub(super) cylinders: Vec<Cylinder>,
+    /// Every `<surface type="Mesh">`, sharing one loaded mesh per file.
+    pub(super) instances: Vec<Instance>,
+    /// The meshes loaded so far, by path.
+    pub(super) mesh_files: HashMap<PathBuf, Arc<Mesh>>,
     lights: Vec<Light>,
 }
 
@@ -91,6 +96,8 @@ impl<'a> Loader<'a> {
             meshes: Vec::new(),
             spheres: Vec::new(),
             cylinders: Vec::new(),
+            instances: Vec::new(),
+            mesh_files: HashMap::new(),
             lights: Vec::new(),
         }
     }
@@ -253,6 +260,17 @@ impl<'a> Loader<'a> {
         let camera = camera.ok_or_else(|| self.error(root, "the scene has no <camera>"))?;
         let (width, height) = image.ok_or_else(|| self.error(root, "the scene has no <image>"))?;
         let mut shapes = self.meshes;
+        // A mesh file used once is moved to world space; shared ones stay instances.
+        drop(self.mesh_files);
+        for i in self.instances {
+            shapes.push(match Arc::try_unwrap(i.mesh) {
+                Ok(mut mesh) => {
+                    mesh.shader = i.shader;
+                    Shape::Mesh(mesh.transformed(&i.transform))
+                }
+                Err(mesh) => Shape::Instance(Instance { mesh, ..i }),
+            });
+        }
         if !self.spheres.is_empty() {
             shapes.push(Shape::Spheres(self.spheres));
         }

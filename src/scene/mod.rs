@@ -134,6 +134,16 @@ impl Scene {
                 let uv = Some(Sphere::uv(s.object_normal(p)));
                 SurfacePoint { p, n, ng: n, uv, shader: s.shader }
             }
+            Shape::Instance(i) => {
+                let t = &i.transform;
+                SurfacePoint {
+                    p: t.point(i.mesh.point(prim, u, v)),
+                    n: t.normal(i.mesh.shading_normal(prim, u, v)),
+                    ng: t.normal(i.mesh.face_normal(prim)),
+                    uv: i.mesh.uv(prim, u, v),
+                    shader: i.shader,
+                }
+            }
             Shape::Cylinders(c) => {
                 let c = &c[prim];
                 let p = ray.at(hit.t);

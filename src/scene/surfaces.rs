@@ -3,8 +3,9 @@
 use super::loader::{Loader, Result};
 use super::mesh_file::load_mesh;
 use super::xml::Element;
-use crate::geometry::{cuboid_mesh, Cylinder, Shape, Sphere, Transform};
+use crate::geometry::{cuboid_mesh, Cylinder, Instance, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
+use std::sync::Arc;
 
 const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
 
@@ -53,10 +54,17 @@ impl<'a> Loader<'a> {
             }
             _ => {
                 let (at, path) = data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
-                let mut mesh =
-                    load_mesh(&path).map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
-                mesh.shader = shader;
-                self.meshes.push(Shape::Mesh(mesh.transformed(&transform)));
+                let mesh = match self.mesh_files.get(&path) {
+                    Some(m) => Arc::clone(m),
+                    None => {
+                        let m = load_mesh(&path)
+                            .map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
+                        let m = Arc::new(m);
+                        self.mesh_files.insert(path, Arc::clone(&m));
+                        m
+                    }
+                };
+                self.instances.push(Instance { mesh, transform, shader });
             }
         }
         self.register(e, "surface");

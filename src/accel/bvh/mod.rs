@@ -12,9 +12,11 @@ mod build;
 mod wide;
 
 use super::Accel;
-use crate::geometry::{Aabb, Cylinder, Geometry, Shape, Sphere, TriangleRay};
+use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere, Transform, TriangleRay};
 use crate::math::{BVec4A, Vec3, Vec4};
 use crate::ray::{Hit, Ray};
+use std::collections::HashMap;
+use std::sync::Arc;
 pub use wide::Node;
 use wide::{leaf_range, EMPTY, LEAF, WIDTH};
 
@@ -32,23 +34,19 @@ struct Prim {
 
 const QUADRIC: u32 = 1 << 31;
 
+/// A primitive test's answer: `t`, uv, and the instanced mesh's primitive if any.
+type Found = (f32, [f32; 2], Option<u32>);
+
 /// Traversal stack size: a node pushes at most `WIDTH − 1` entries more than it pops,
 /// and the tree is at most `MAX_SAH_DEPTH + 32` levels deep.
 const STACK: usize = (WIDTH - 1) * (build::MAX_SAH_DEPTH + 32) + WIDTH;
 
-#[derive(Clone, Debug)]
+/// A primitive that is not a triangle of this level: a quadric, or an instance whose
+/// mesh has its own bottom-level BVH.
 enum Quadric {
     Sphere(Sphere),
     Cylinder(Cylinder),
-}
-
-impl Quadric {
-    fn intersect(&self, ray: &Ray) -> Option<f32> {
-        match self {
-            Quadric::Sphere(s) => s.intersect(ray),
-            Quadric::Cylinder(c) => c.intersect(ray),
-        }
-    }
+    Instance(Arc<Bvh>, Transform),
 }
 
 pub struct Bvh {
@@ -58,6 +56,45 @@ pub struct Bvh {
     /// leaf loop reads only this array for triangles.
     corners: Vec<[Vec3; 3]>,
     quadrics: Vec<Quadric>,
+}
+
+/// The primitives of one level before building.
+#[derive(Default)]
+struct Input {
+    prims: Vec<Prim>,
+    refs: Vec<build::PrimRef>,
+    quadrics: Vec<Quadric>,
+}
+
+impl Input {
+    fn add_mesh(&mut self, g: u32, m: &Mesh) {
+        for (p, tri) in m.triangles.iter().enumerate() {
+            let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
+            self.prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
+            self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32));
+        }
+    }
+
+    fn add_quadric(&mut self, g: u32, p: u32, q: Quadric, b: Aabb) {
+        self.prims.push(Prim { geom: g, prim: p, slot: QUADRIC | self.quadrics.len() as u32 });
+        self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32));
+        self.quadrics.push(q);
+    }
+
+    /// Builds the tree and lays the primitives out in leaf order; `corners` gives a
+    /// triangle primitive's three corners.
+    fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Bvh {
+        let Input { prims, refs, quadrics } = self;
+        if prims.is_empty() {
+            return Bvh { nodes: Vec::new(), prims, corners: Vec::new(), quadrics };
+        }
+        let (tree, order) = build::build(refs);
+        let nodes = wide::collapse(&tree);
+        let prims: Vec<Prim> = order.iter().map(|&i| prims[i as usize]).collect();
+        let corners =
+            prims.iter().map(|p| if p.slot & QUADRIC == 0 { corners(p) } else { [Vec3::NAN; 3] }).collect();
+        Bvh { nodes, prims, corners, quadrics }
+    }
 }
 
 /// The ray's constants for the slab tests, splatted across the four lanes.
@@ -108,51 +145,41 @@ impl SlabRay {
 
 impl Bvh {
     /// Builds the hierarchy over every primitive of `geometry` (at most
-    /// [`MAX_PRIMITIVES`]; `accel::build` checks).
+    /// [`MAX_PRIMITIVES`]; `accel::build` checks). Each mesh shared by instances gets one
+    /// bottom-level BVH of its own (object space); every instance is one primitive of this
+    /// top level, with its world bounds.
     pub fn new(geometry: &Geometry) -> Bvh {
-        let mut prims = Vec::new();
-        let mut refs = Vec::new();
-        let mut quadrics = Vec::new();
-        let push =
-            |refs: &mut Vec<build::PrimRef>, b: Aabb| refs.push(build::PrimRef::new(&b, refs.len() as u32));
+        let mut input = Input::default();
+        let mut children: HashMap<*const Mesh, Arc<Bvh>> = HashMap::new();
         for (g, shape) in geometry.shapes.iter().enumerate() {
             let g = g as u32;
             match shape {
-                Shape::Mesh(m) => {
-                    for (p, tri) in m.triangles.iter().enumerate() {
-                        let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
-                        prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
-                        push(&mut refs, b);
-                    }
-                }
-                Shape::Spheres(_) | Shape::Cylinders(_) => {
-                    for p in 0..shape.len() {
-                        let (q, b) = match shape {
-                            Shape::Spheres(s) => (Quadric::Sphere(s[p]), s[p].bounds()),
-                            Shape::Cylinders(c) => (Quadric::Cylinder(c[p]), c[p].bounds()),
-                            Shape::Mesh(_) => unreachable!(),
-                        };
-                        prims.push(Prim { geom: g, prim: p as u32, slot: QUADRIC | quadrics.len() as u32 });
-                        push(&mut refs, b);
-                        quadrics.push(q);
-                    }
+                Shape::Mesh(m) => input.add_mesh(g, m),
+                Shape::Spheres(s) => s.iter().enumerate().for_each(|(p, s)| {
+                    input.add_quadric(g, p as u32, Quadric::Sphere(*s), s.bounds());
+                }),
+                Shape::Cylinders(c) => c.iter().enumerate().for_each(|(p, c)| {
+                    input.add_quadric(g, p as u32, Quadric::Cylinder(*c), c.bounds());
+                }),
+                Shape::Instance(i) => {
+                    let child = children
+                        .entry(Arc::as_ptr(&i.mesh))
+                        .or_insert_with(|| Arc::new(Bvh::over_mesh(&i.mesh)));
+                    input.add_quadric(g, 0, Quadric::Instance(Arc::clone(child), i.transform), i.bounds());
                 }
             }
         }
-        if prims.is_empty() {
-            return Bvh { nodes: Vec::new(), prims, corners: Vec::new(), quadrics };
-        }
-        let (tree, order) = build::build(refs);
-        let nodes = wide::collapse(&tree);
-        let prims: Vec<Prim> = order.iter().map(|&i| prims[i as usize]).collect();
-        let corners = prims
-            .iter()
-            .map(|p| match &geometry.shapes[p.geom as usize] {
-                Shape::Mesh(m) if p.slot & QUADRIC == 0 => m.corners(p.prim as usize),
-                _ => [Vec3::NAN; 3],
-            })
-            .collect();
-        Bvh { nodes, prims, corners, quadrics }
+        input.finish(|p| match &geometry.shapes[p.geom as usize] {
+            Shape::Mesh(m) => m.corners(p.prim as usize),
+            _ => unreachable!("only meshes hold triangles"),
+        })
+    }
+
+    /// A bottom-level hierarchy over one object-space mesh (geometry id 0).
+    fn over_mesh(mesh: &Mesh) -> Bvh {
+        let mut input = Input::default();
+        input.add_mesh(0, mesh);
+        input.finish(|p| mesh.corners(p.prim as usize))
     }
 
     /// Number of 4-wide nodes (for statistics).
@@ -160,21 +187,27 @@ impl Bvh {
         self.nodes.len()
     }
 
-    /// Tests the primitive at leaf position `i` against `ray` with far end `t_max`.
+    /// Tests the primitive at leaf position `i` against `ray` with far end `t_max`: the
+    /// hit's `t`, uv and, inside an instance, the primitive of the instanced mesh.
     #[inline(always)]
-    fn test(&self, i: usize, ray: &Ray, tri: &TriangleRay, t_max: f32) -> Option<(f32, [f32; 2])> {
+    fn test<const ANY: bool>(&self, i: usize, ray: &Ray, tri: &TriangleRay, t_max: f32) -> Option<Found> {
         let [a, b, c] = self.corners[i];
         if !a.x.is_nan() {
-            tri.intersect(a, b, c).map(|(t, u, v)| (t, [u, v]))
-        } else {
-            let r = Ray { t_max, ..*ray };
-            self.quadrics[(self.prims[i].slot & !QUADRIC) as usize].intersect(&r).map(|t| (t, [0.0; 2]))
+            return tri.intersect(a, b, c).map(|(t, u, v)| (t, [u, v], None));
+        }
+        let r = Ray { t_max, ..*ray };
+        match &self.quadrics[(self.prims[i].slot & !QUADRIC) as usize] {
+            Quadric::Sphere(s) => s.intersect(&r).map(|t| (t, [0.0; 2], None)),
+            Quadric::Cylinder(c) => c.intersect(&r).map(|t| (t, [0.0; 2], None)),
+            Quadric::Instance(child, transform) => child
+                .traverse::<ANY>(&transform.object_ray(&r))
+                .map(|(j, t, uv, _)| (t, uv, Some(child.prims[j].prim))),
         }
     }
 
-    /// The closest hit (or, with `ANY`, the first found) as (leaf position, t, uv).
-    #[inline(always)]
-    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, f32, [f32; 2])> {
+    /// The closest hit (or, with `ANY`, the first found) as (leaf position, t, uv, the
+    /// instanced primitive if any).
+    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, f32, [f32; 2], Option<u32>)> {
         if self.nodes.is_empty() {
             return None;
         }
@@ -195,13 +228,13 @@ impl Bvh {
             if r & LEAF != 0 {
                 let (first, count) = leaf_range(r);
                 for i in first..first + count {
-                    if let Some((t, uv)) = self.test(i, ray, &tri, t_max) {
+                    if let Some((t, uv, inner)) = self.test::<ANY>(i, ray, &tri, t_max) {
                         if ANY {
-                            return Some((i, t, uv));
+                            return Some((i, t, uv, inner));
                         }
                         t_max = t;
                         tri.set_t_max(t);
-                        best = Some((i, t, uv));
+                        best = Some((i, t, uv, inner));
                     }
                 }
                 continue;
@@ -233,9 +266,9 @@ impl Bvh {
 
 impl Accel for Bvh {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.traverse::<false>(ray).map(|(i, t, uv)| {
+        self.traverse::<false>(ray).map(|(i, t, uv, inner)| {
             let p = self.prims[i];
-            Hit { t, geom: p.geom, prim: p.prim, uv }
+            Hit { t, geom: p.geom, prim: inner.unwrap_or(p.prim), uv }
         })
     }
 
