@@ -134,6 +134,9 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         scene.samples = Scene::samples_per_axis(n);
     }
     let t1 = Instant::now();
+    for w in &scene.warnings {
+        spinner.suspend(|| eprintln!("ray2: warning: {w}"));
+    }
     spinner.set_message(format!(
         "building the acceleration structure over {} primitives",
         scene.geometry.primitive_count()

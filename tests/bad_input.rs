@@ -313,3 +313,19 @@ fn non_finite_pixels_are_counted_and_written_black() {
     assert_eq!(stderr.matches("warning").count(), 1, "{stderr}");
     assert!(stderr.contains("pixels were NaN or infinite and were written as black"), "{stderr}");
 }
+
+#[test]
+fn a_missing_material_library_is_a_warning() {
+    let dir = scratch("missing-mtl");
+    std::fs::write(dir.join("m.obj"), "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl x\nf 1 2 3\n")
+        .unwrap();
+    std::fs::write(dir.join("s.xml"), scene_with("<surface type=\"Mesh\"><data>m.obj</data></surface>"))
+        .unwrap();
+    let out = ray2_bin().args(["render", "s.xml", "-q"]).current_dir(&dir).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("ray2: warning: ") && stderr.contains("m.obj: material library gone.mtl not found"),
+        "{stderr}"
+    );
+}

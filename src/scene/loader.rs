@@ -56,6 +56,7 @@ pub(super) struct Loader<'a> {
     pub(super) instances: Vec<Instance>,
     /// The meshes loaded so far, by path.
     pub(super) mesh_files: HashMap<PathBuf, Arc<Mesh>>,
+    pub(super) warnings: Vec<String>,
     lights: Vec<Light>,
 }
 
@@ -98,6 +99,7 @@ impl<'a> Loader<'a> {
             cylinders: Vec::new(),
             instances: Vec::new(),
             mesh_files: HashMap::new(),
+            warnings: Vec::new(),
             lights: Vec::new(),
         }
     }
@@ -289,6 +291,7 @@ impl<'a> Loader<'a> {
             lights: self.lights,
             shaders: self.shaders,
             textures: self.textures,
+            warnings: self.warnings,
             geometry: crate::geometry::Geometry { shapes },
             accel,
         })

@@ -1,6 +1,6 @@
 //! Mesh files by extension: `.obj` and `.ply`, each optionally gzip-compressed (`.gz`).
 
-use super::obj::parse_obj;
+use super::obj::{missing_material_libraries, parse_obj};
 use super::ply::parse_ply;
 use crate::geometry::Mesh;
 use std::io::Read;
@@ -9,14 +9,16 @@ use std::path::Path;
 /// The largest decompressed mesh file read: 4 GiB.
 pub const MAX_MESH_BYTES: u64 = 4 << 30;
 
-/// Loads a mesh (object space, default shader); errors are plain messages.
-pub fn load_mesh(path: &Path) -> Result<Mesh, String> {
+/// Loads a mesh (object space, default shader), with warnings about the file; errors
+/// are plain messages.
+pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     let name = path.file_name().map(|n| n.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     let (inner, gz) = match name.strip_suffix(".gz") {
         Some(inner) => (inner.to_string(), true),
         None => (name.clone(), false),
     };
-    let parse = if inner.ends_with(".obj") {
+    let is_obj = inner.ends_with(".obj");
+    let parse: fn(&[u8]) -> Result<Mesh, String> = if is_obj {
         parse_obj
     } else if inner.ends_with(".ply") {
         parse_ply
@@ -37,5 +39,20 @@ pub fn load_mesh(path: &Path) -> Result<Mesh, String> {
     } else {
         raw
     };
-    parse(&data)
+    let mesh = parse(&data)?;
+    let warnings = if is_obj {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        missing_material_libraries(&data, dir)
+            .into_iter()
+            .map(|lib| {
+                format!(
+                    "{}: material library {lib} not found (ray2 does not use OBJ materials)",
+                    path.display()
+                )
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Ok((mesh, warnings))
 }

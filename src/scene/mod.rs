@@ -58,6 +58,8 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub shaders: Vec<Shader>,
     pub textures: Vec<Texture>,
+    /// Things worth telling the user that did not stop the load (printed by the CLI).
+    pub warnings: Vec<String>,
     pub geometry: Geometry,
     pub accel: AccelKind,
 }

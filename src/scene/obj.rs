@@ -49,3 +49,14 @@ pub fn parse_obj(data: &[u8]) -> Result<Mesh, String> {
     }
     Ok(mesh)
 }
+
+/// The `mtllib` files an OBJ names that do not exist beside it (`dir`). ray2 takes shading
+/// from the scene, so a missing one is only worth a warning.
+pub fn missing_material_libraries(data: &[u8], dir: &std::path::Path) -> Vec<String> {
+    String::from_utf8_lossy(data)
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("mtllib "))
+        .flat_map(|names| names.split_whitespace().map(str::to_string).collect::<Vec<_>>())
+        .filter(|name| !dir.join(name).is_file())
+        .collect()
+}

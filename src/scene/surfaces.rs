@@ -57,8 +57,9 @@ impl<'a> Loader<'a> {
                 let mesh = match self.mesh_files.get(&path) {
                     Some(m) => Arc::clone(m),
                     None => {
-                        let m = load_mesh(&path)
+                        let (m, warnings) = load_mesh(&path)
                             .map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
+                        self.warnings.extend(warnings);
                         let m = Arc::new(m);
                         self.mesh_files.insert(path, Arc::clone(&m));
                         m
