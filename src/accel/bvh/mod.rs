@@ -207,6 +207,7 @@ impl Bvh {
 
     /// The closest hit (or, with `ANY`, the first found) as (leaf position, t, uv, the
     /// instanced primitive if any).
+    #[inline(always)]
     fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, f32, [f32; 2], Option<u32>)> {
         if self.nodes.is_empty() {
             return None;
