@@ -9,7 +9,7 @@
 
 mod bvh;
 mod naive;
-pub use bvh::{Bvh, Node, MAX_PRIMITIVES};
+pub use bvh::{Bvh, MAX_PRIMITIVES};
 pub use naive::Naive;
 
 #[cfg(feature = "embree")]

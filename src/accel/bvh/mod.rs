@@ -17,7 +17,7 @@ use crate::math::{BVec4A, Vec3, Vec4};
 use crate::ray::{Hit, Ray};
 use std::collections::HashMap;
 use std::sync::Arc;
-pub use wide::Node;
+use wide::Node;
 use wide::{leaf_range, EMPTY, LEAF, WIDTH};
 
 /// The most primitives one BVH holds (leaf references keep 28 bits for the first).
@@ -180,11 +180,6 @@ impl Bvh {
         let mut input = Input::default();
         input.add_mesh(0, mesh);
         input.finish(|p| mesh.corners(p.prim as usize))
-    }
-
-    /// Number of 4-wide nodes (for statistics).
-    pub fn node_count(&self) -> usize {
-        self.nodes.len()
     }
 
     /// Tests the primitive at leaf position `i` against `ray` with far end `t_max`: the
