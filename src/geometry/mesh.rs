@@ -63,6 +63,17 @@ impl Mesh {
         (1.0 - u - v) * a + u * b + v * c
     }
 
+    /// Position, shading normal and flat normal at barycentrics `(u, v)` of triangle `i`
+    /// (as [`Mesh::point`], [`Mesh::shading_normal`], [`Mesh::face_normal`]), fetching
+    /// the corners once.
+    pub fn surface(&self, i: usize, u: f32, v: f32) -> (Vec3, Vec3, Vec3) {
+        let [a, b, c] = self.corners(i);
+        let p = (1.0 - u - v) * a + u * b + v * c;
+        let ng = (b - a).cross(c - a).normalize_or_zero();
+        let n = if self.normals.is_some() { self.shading_normal(i, u, v) } else { ng };
+        (p, n, ng)
+    }
+
     /// Bounds of all positions.
     pub fn bounds(&self) -> Aabb {
         self.positions.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))

@@ -122,13 +122,10 @@ impl Scene {
         let prim = hit.prim as usize;
         let [u, v] = hit.uv;
         match &self.geometry.shapes[hit.geom as usize] {
-            Shape::Mesh(m) => SurfacePoint {
-                p: m.point(prim, u, v),
-                n: m.shading_normal(prim, u, v),
-                ng: m.face_normal(prim),
-                uv: m.uv(prim, u, v),
-                shader: m.shader,
-            },
+            Shape::Mesh(m) => {
+                let (p, n, ng) = m.surface(prim, u, v);
+                SurfacePoint { p, n, ng, uv: m.uv(prim, u, v), shader: m.shader }
+            }
             Shape::Spheres(s) => {
                 let s = &s[prim];
                 let p = ray.at(hit.t);
@@ -138,10 +135,11 @@ impl Scene {
             }
             Shape::Instance(i) => {
                 let t = &i.transform;
+                let (p, n, ng) = i.mesh.surface(prim, u, v);
                 SurfacePoint {
-                    p: t.point(i.mesh.point(prim, u, v)),
-                    n: t.normal(i.mesh.shading_normal(prim, u, v)),
-                    ng: t.normal(i.mesh.face_normal(prim)),
+                    p: t.point(p),
+                    n: t.normal(n),
+                    ng: t.normal(ng),
                     uv: i.mesh.uv(prim, u, v),
                     shader: i.shader,
                 }
