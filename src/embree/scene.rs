@@ -34,7 +34,12 @@ pub struct SceneBuilder {
 }
 
 /// A committed scene, safe to query from many threads at once.
-pub struct CommittedScene(SceneBuilder);
+pub struct CommittedScene {
+    scene: SceneBuilder,
+    /// A fresh intersect context, initialized once by the C shim and copied per query
+    /// (Embree may write into the context during a traversal).
+    context: sys::RTCIntersectContext,
+}
 
 // SAFETY: a committed Embree scene is immutable and Embree documents rtcIntersect1 /
 // rtcOccluded1 as thread-safe on it; the user geometries are `Send + Sync` by their trait.
@@ -157,7 +162,7 @@ impl SceneBuilder {
             let geom =
                 sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_INSTANCE);
             if !geom.is_null() {
-                sys::rtcSetGeometryInstancedScene(geom, child.0.raw);
+                sys::rtcSetGeometryInstancedScene(geom, child.scene.raw);
                 sys::rtcSetGeometryTransform(
                     geom,
                     0,
@@ -193,7 +198,7 @@ impl SceneBuilder {
         // SAFETY: the scene is live and fully filled.
         unsafe { sys::rtcCommitScene(self.raw) };
         self.device.check()?;
-        Ok(CommittedScene(self))
+        Ok(CommittedScene { scene: self, context: context() })
     }
 }
 
@@ -241,9 +246,9 @@ impl CommittedScene {
                 ..Default::default()
             },
         };
-        let mut ctx = context();
+        let mut ctx = self.context;
         // SAFETY: the scene is committed; `ctx` and `rh` are valid for the call.
-        unsafe { sys::rtcIntersect1(self.0.raw, &mut ctx, &mut rh) };
+        unsafe { sys::rtcIntersect1(self.scene.raw, &mut ctx, &mut rh) };
         let instance = rh.hit.instID[0];
         let geom = if instance != sys::RTC_INVALID_GEOMETRY_ID { instance } else { rh.hit.geomID };
         (rh.hit.geomID != sys::RTC_INVALID_GEOMETRY_ID).then_some(RawHit {
@@ -258,19 +263,19 @@ impl CommittedScene {
     /// Whether anything lies along `q` within `[tnear, tfar]`.
     pub fn occluded(&self, q: &Query) -> bool {
         let mut r = ray(q);
-        let mut ctx = context();
+        let mut ctx = self.context;
         // SAFETY: as in `intersect`.
-        unsafe { sys::rtcOccluded1(self.0.raw, &mut ctx, &mut r) };
+        unsafe { sys::rtcOccluded1(self.scene.raw, &mut ctx, &mut r) };
         r.tfar == f32::NEG_INFINITY
     }
 
     /// Whether a user-geometry callback panicked (its ray then counted as a miss).
     pub fn callback_panicked(&self) -> bool {
-        self.0.users.iter().any(|h| h.panicked.load(Ordering::Relaxed))
+        self.scene.users.iter().any(|h| h.panicked.load(Ordering::Relaxed))
     }
 
     /// The first error Embree reported since the last check.
     pub fn check(&self) -> Result<(), Error> {
-        self.0.device.check()
+        self.scene.device.check()
     }
 }
