@@ -141,7 +141,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         "building the acceleration structure over {} primitives",
         scene.geometry.primitive_count()
     ));
-    let accel = build(args.accel.unwrap_or(scene.accel), &scene, args.threads)?;
+    let accel = build(args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT), &scene, args.threads)?;
     let t2 = Instant::now();
     spinner.finish_and_clear();
 

@@ -3,9 +3,10 @@
 //! ```xml
 //! <accelStruct type="Bvh"/>   <!-- or NaiveAccelStruct, Embree -->
 //! ```
-//! `Bvh` (the format's default) is ray2's own binned-SAH hierarchy, `NaiveAccelStruct` the
-//! linear scan that serves as the test oracle, `Embree` Intel Embree 3 (with the default
-//! `embree` cargo feature). Accelerators know geometry only, never shaders.
+//! `Bvh` is ray2's own binned-SAH hierarchy, `NaiveAccelStruct` the linear scan that
+//! serves as the test oracle, `Embree` Intel Embree 3 (with the default `embree` cargo
+//! feature). A scene that names none renders with [`AccelKind::DEFAULT`]. Accelerators
+//! know geometry only, never shaders.
 
 mod bvh;
 mod naive;
@@ -45,6 +46,10 @@ pub enum AccelKind {
 }
 
 impl AccelKind {
+    /// What renders a scene that names no `<accelStruct>`: Embree when it is built in (the
+    /// product is Embree-backed; the `embree` feature off swaps in the in-house BVH).
+    pub const DEFAULT: AccelKind = if cfg!(feature = "embree") { AccelKind::Embree } else { AccelKind::Bvh };
+
     /// The `type=` names of `<accelStruct>`.
     pub const TYPES: &'static [&'static str] = &["Bvh", "NaiveAccelStruct", "Embree"];
 

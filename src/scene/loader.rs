@@ -232,7 +232,7 @@ impl<'a> Loader<'a> {
         let mut samples = 1;
         let mut exposure = 1.0;
         let mut background = Rgb::BLACK;
-        let mut accel = AccelKind::Bvh;
+        let mut accel = None;
         for (field, c) in self.fields(root, SCENE_FIELDS)? {
             match field {
                 "camera" => camera = Some(self.camera(c)?),
@@ -255,7 +255,7 @@ impl<'a> Loader<'a> {
                     self.texture(c)?;
                 }
                 "cubemap" => self.environment = Some(self.cubemap(c)?),
-                "accelStruct" => accel = self.accel(c)?,
+                "accelStruct" => accel = Some(self.accel(c)?),
                 _ => unreachable!("all SCENE_FIELDS are handled"),
             }
         }

@@ -61,7 +61,8 @@ pub struct Scene {
     /// Things worth telling the user that did not stop the load (printed by the CLI).
     pub warnings: Vec<String>,
     pub geometry: Geometry,
-    pub accel: AccelKind,
+    /// The `<accelStruct>` the scene asks for, if it names one.
+    pub accel: Option<AccelKind>,
 }
 
 /// What the shaders need to know about a hit.
