@@ -110,3 +110,25 @@ fn boxes_are_twelve_world_space_triangles() {
     assert_eq!(m.triangles.len(), 12);
     assert_relative_eq!(m.bounds().min.x, 9.0);
 }
+
+#[test]
+fn gzipped_obj_and_ply_load_like_plain_ones() {
+    use std::io::Write;
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("gz-meshes");
+    std::fs::create_dir_all(&dir).unwrap();
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\nf -4 -2 -1\n";
+    let ply = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+               element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    for (name, text) in [("m.obj", obj), ("m.ply", ply)] {
+        std::fs::write(dir.join(name), text).unwrap();
+        let mut gz = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+        gz.write_all(text.as_bytes()).unwrap();
+        std::fs::write(dir.join(format!("{name}.gz")), gz.finish().unwrap()).unwrap();
+        let (plain, _) = ray2::scene::load_mesh(&dir.join(name)).unwrap();
+        let (zipped, _) = ray2::scene::load_mesh(&dir.join(format!("{name}.gz"))).unwrap();
+        assert_eq!(plain, zipped, "{name}");
+    }
+    // The OBJ quad is fanned into two triangles, and the negative indices resolve.
+    let (m, _) = ray2::scene::load_mesh(&dir.join("m.obj")).unwrap();
+    assert_eq!(m.triangles.len(), 3);
+}
