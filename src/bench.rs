@@ -14,9 +14,10 @@
 //! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
 
 use crate::accel::{self, Accel, AccelKind};
+use crate::crossval::random_ray;
 use crate::math::Vec3;
 use crate::ray::Ray;
-use crate::render::spawn_origin;
+use crate::render::{shadow_ray, spawn_origin};
 use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -81,8 +82,7 @@ impl RaySets {
             let sp = scene.surface_point(ray, &hit);
             if let Some(light) = scene.lights.first() {
                 let s = light.sample(sp.p);
-                let origin = spawn_origin(sp.p, sp.ng, s.wi);
-                shadow.push(Ray { t_max: s.distance - (origin - sp.p).length(), ..Ray::new(origin, s.wi) });
+                shadow.push(shadow_ray(&sp, s.wi, s.distance));
             }
             // Bounce off the side the ray arrived on.
             let n = if sp.n.dot(ray.dir) > 0.0 { -sp.n } else { sp.n };
@@ -90,19 +90,7 @@ impl RaySets {
             diffuse.push(Ray::new(spawn_origin(sp.p, sp.ng, d), d));
         }
         let b = scene.geometry.bounds();
-        let random = (0..primary.len())
-            .map(|_| {
-                let o = Vec3::new(
-                    rng.gen_range(b.min.x..=b.max.x),
-                    rng.gen_range(b.min.y..=b.max.y),
-                    rng.gen_range(b.min.z..=b.max.z),
-                );
-                let z: f32 = rng.gen_range(-1.0..=1.0);
-                let phi: f32 = rng.gen_range(0.0..std::f32::consts::TAU);
-                let r = (1.0 - z * z).sqrt();
-                Ray::new(o, Vec3::new(r * phi.cos(), r * phi.sin(), z))
-            })
-            .collect();
+        let random = (0..primary.len()).map(|_| random_ray(&mut rng, b.min, b.max)).collect();
         RaySets { primary, shadow, diffuse, random }
     }
 }

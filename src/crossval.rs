@@ -32,7 +32,7 @@ use crate::accel::Accel;
 use crate::geometry::{Geometry, Shape};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
-use crate::render::spawn_origin;
+use crate::render::{shadow_ray, spawn_origin};
 use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -57,12 +57,15 @@ impl RayKind {
     pub const ALL: [RayKind; 4] = [RayKind::Camera, RayKind::Random, RayKind::Secondary, RayKind::Shadow];
 }
 
-/// A uniformly random unit vector.
-fn unit(rng: &mut Pcg64Mcg) -> Vec3 {
+/// A ray from a uniformly random point of the box `[lo, hi]` in a uniformly random
+/// direction.
+pub fn random_ray(rng: &mut Pcg64Mcg, lo: Vec3, hi: Vec3) -> Ray {
+    let origin =
+        Vec3::new(rng.gen_range(lo.x..=hi.x), rng.gen_range(lo.y..=hi.y), rng.gen_range(lo.z..=hi.z));
     let z: f32 = rng.gen_range(-1.0..=1.0);
     let phi: f32 = rng.gen_range(0.0..std::f32::consts::TAU);
     let r = (1.0 - z * z).max(0.0).sqrt();
-    Vec3::new(r * phi.cos(), r * phi.sin(), z)
+    Ray::new(origin, Vec3::new(r * phi.cos(), r * phi.sin(), z))
 }
 
 /// About `n` rays of each kind, reproducible from `seed`. Secondary and shadow rays start
@@ -79,10 +82,9 @@ pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(R
         (Vec3::splat(-1.0), Vec3::splat(1.0))
     };
     for _ in 0..n {
-        let origin =
-            Vec3::new(rng.gen_range(lo.x..=hi.x), rng.gen_range(lo.y..=hi.y), rng.gen_range(lo.z..=hi.z));
-        rays.push((RayKind::Random, Ray::new(origin, unit(&mut rng))));
+        rays.push((RayKind::Random, random_ray(&mut rng, lo, hi)));
     }
+
     for ray in &camera {
         rays.push((RayKind::Camera, *ray));
         let Some(hit) = guide.intersect(ray) else { continue };
@@ -92,9 +94,7 @@ pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(R
         rays.push((RayKind::Secondary, Ray::new(spawn_origin(sp.p, sp.ng, mirror), mirror)));
         for light in &scene.lights {
             let s = light.sample(sp.p);
-            let origin = spawn_origin(sp.p, sp.ng, s.wi);
-            let ray = Ray { t_max: s.distance - (origin - sp.p).length(), ..Ray::new(origin, s.wi) };
-            rays.push((RayKind::Shadow, ray));
+            rays.push((RayKind::Shadow, shadow_ray(&sp, s.wi, s.distance)));
         }
     }
     rays

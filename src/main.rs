@@ -114,6 +114,15 @@ fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<Box<d
     })
 }
 
+/// The fast accelerators this build has: Embree (with the feature) and the in-house BVH.
+fn built_in() -> Vec<AccelKind> {
+    if cfg!(feature = "embree") {
+        vec![AccelKind::Embree, AccelKind::Bvh]
+    } else {
+        vec![AccelKind::Bvh]
+    }
+}
+
 fn render(args: RenderArgs) -> Result<(), Failure> {
     if let Some(n) = args.threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(internal)?;
@@ -187,11 +196,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
 
 fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
     let scene = Scene::load(&args.scene).map_err(bad_input)?;
-    let mut kinds = Vec::new();
-    if cfg!(feature = "embree") {
-        kinds.push(AccelKind::Embree);
-    }
-    kinds.push(AccelKind::Bvh);
+    let mut kinds = built_in();
     // About 4 rays per requested ray in all (camera, random, secondary, shadow).
     if 4 * args.rays * scene.geometry.primitive_count().max(1) <= NAIVE_WORK_LIMIT {
         kinds.insert(0, AccelKind::Naive);
@@ -239,10 +244,7 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     let t = Instant::now();
     let scene = Scene::load(&args.scene).map_err(bad_input)?;
     let load = t.elapsed();
-    let mut kinds = vec![AccelKind::Bvh];
-    if cfg!(feature = "embree") {
-        kinds.insert(0, AccelKind::Embree);
-    }
+    let kinds = built_in();
     let guide = build(kinds[0], &scene, None)?;
     let rays = RaySets::new(&scene, guide.as_ref(), 1);
     drop(guide);

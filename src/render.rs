@@ -42,6 +42,13 @@ pub fn spawn_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
     p + ng * offset.copysign(ng.dot(dir))
 }
 
+/// The shadow ray from `sp` towards a light along `wi` at `distance`: lifted off the
+/// surface by [`spawn_origin`], ending at the light.
+pub fn shadow_ray(sp: &SurfacePoint, wi: Vec3, distance: f32) -> Ray {
+    let origin = spawn_origin(sp.p, sp.ng, wi);
+    Ray { origin, dir: wi, t_min: T_MIN, t_max: distance - (origin - sp.p).length() }
+}
+
 /// Traces rays through one scene, counting them.
 struct Tracer<'a> {
     scene: &'a Scene,
@@ -87,9 +94,7 @@ impl Tracer<'_> {
     /// Whether nothing blocks the way from `sp` along `wi` for `distance`.
     fn visible(&mut self, sp: &SurfacePoint, wi: Vec3, distance: f32) -> bool {
         self.rays += 1;
-        let origin = spawn_origin(sp.p, sp.ng, wi);
-        let shadow = Ray { origin, dir: wi, t_min: T_MIN, t_max: distance - (origin - sp.p).length() };
-        !self.accel.occluded(&shadow)
+        !self.accel.occluded(&shadow_ray(sp, wi, distance))
     }
 
     /// The value of pixel (x, y), y counted from the bottom.

@@ -38,18 +38,6 @@ impl Mesh {
         (p1 - p0).cross(p2 - p0).normalize_or_zero()
     }
 
-    /// Shading normal at barycentrics `(u, v)` of triangle `i`: the interpolation
-    /// `(1 − u − v)n0 + u·n1 + v·n2`, normalized, or the flat normal without vertex normals.
-    pub fn shading_normal(&self, i: usize, u: f32, v: f32) -> Vec3 {
-        match &self.normals {
-            Some(n) => {
-                let [a, b, c] = self.triangles[i].map(|k| n[k as usize]);
-                ((1.0 - u - v) * a + u * b + v * c).normalize_or_zero()
-            }
-            None => self.face_normal(i),
-        }
-    }
-
     /// Texture coordinates at barycentrics `(u, v)` of triangle `i`, if the mesh has any.
     pub fn uv(&self, i: usize, u: f32, v: f32) -> Option<Vec2> {
         let t = self.uvs.as_ref()?;
@@ -57,20 +45,20 @@ impl Mesh {
         Some((1.0 - u - v) * a + u * b + v * c)
     }
 
-    /// The point at barycentrics `(u, v)` of triangle `i`.
-    pub fn point(&self, i: usize, u: f32, v: f32) -> Vec3 {
-        let [a, b, c] = self.corners(i);
-        (1.0 - u - v) * a + u * b + v * c
-    }
-
-    /// Position, shading normal and flat normal at barycentrics `(u, v)` of triangle `i`
-    /// (as [`Mesh::point`], [`Mesh::shading_normal`], [`Mesh::face_normal`]), fetching
-    /// the corners once.
+    /// At barycentrics `(u, v)` of triangle `i`: the point `(1 − u − v)p0 + u·p1 + v·p2`,
+    /// the shading normal — the interpolation `(1 − u − v)n0 + u·n1 + v·n2`, normalized, or
+    /// the flat normal without vertex normals — and the flat normal (as [`Mesh::face_normal`]).
     pub fn surface(&self, i: usize, u: f32, v: f32) -> (Vec3, Vec3, Vec3) {
         let [a, b, c] = self.corners(i);
         let p = (1.0 - u - v) * a + u * b + v * c;
         let ng = (b - a).cross(c - a).normalize_or_zero();
-        let n = if self.normals.is_some() { self.shading_normal(i, u, v) } else { ng };
+        let n = match &self.normals {
+            Some(normals) => {
+                let [na, nb, nc] = self.triangles[i].map(|k| normals[k as usize]);
+                ((1.0 - u - v) * na + u * nb + v * nc).normalize_or_zero()
+            }
+            None => ng,
+        };
         (p, n, ng)
     }
 

@@ -130,9 +130,9 @@ impl Scene {
             Shape::Spheres(s) => {
                 let s = &s[prim];
                 let p = ray.at(hit.t);
-                let n = s.normal(p);
-                let uv = Some(Sphere::uv(s.object_normal(p)));
-                SurfacePoint { p, n, ng: n, uv, shader: s.shader }
+                let on = s.object_normal(p);
+                let n = s.transform.normal(on);
+                SurfacePoint { p, n, ng: n, uv: Some(Sphere::uv(on)), shader: s.shader }
             }
             Shape::Instance(i) => {
                 let t = &i.transform;
