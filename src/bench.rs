@@ -17,7 +17,7 @@ use crate::accel::{self, Accel, AccelKind};
 use crate::crossval::random_ray;
 use crate::math::Vec3;
 use crate::ray::Ray;
-use crate::render::{shadow_ray, spawn_origin};
+use crate::render::shadow_ray;
 use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -87,7 +87,7 @@ impl RaySets {
             // Bounce off the side the ray arrived on.
             let n = if sp.n.dot(ray.dir) > 0.0 { -sp.n } else { sp.n };
             let d = cosine_direction(n, &mut rng);
-            diffuse.push(Ray::new(spawn_origin(sp.p, sp.ng, d), d));
+            diffuse.push(Ray::new(sp.spawn_origin(d), d));
         }
         let b = scene.geometry.bounds();
         let random = (0..primary.len()).map(|_| random_ray(&mut rng, b.min, b.max)).collect();
@@ -95,14 +95,20 @@ impl RaySets {
     }
 }
 
+/// Wall time of `f`.
+fn timed<T>(f: impl FnOnce() -> T) -> (Duration, T) {
+    let t = Instant::now();
+    let v = f();
+    (t.elapsed(), v)
+}
+
 /// Best-of-`repeats` wall time of `f`.
 fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
     let mut out = None;
     let mut best = Duration::MAX;
     for _ in 0..repeats.max(1) {
-        let t = Instant::now();
-        let v = f();
-        best = best.min(t.elapsed());
+        let (t, v) = timed(&mut f);
+        best = best.min(t);
         out = Some(v);
     }
     (best, out.expect("at least one run"))
@@ -143,22 +149,28 @@ pub fn measure(
 ) -> Result<Figures, accel::BuildError> {
     let (build, accel) = best(repeats, || accel::build(kind, &scene.geometry, None));
     let accel = accel?;
-    let a = accel.as_ref();
+    let a = &accel;
     let throughput = [
         closest(a, &rays.primary, repeats),
         any(a, &rays.shadow, repeats),
         closest(a, &rays.diffuse, repeats),
         closest(a, &rays.random, repeats),
     ];
-    let (render, (_, stats)) = best(repeats, || crate::render::render(scene, a, &|_| {}));
+    // Render and replay alternate, so both see the same state of the machine.
     let queries = record(scene, a);
-    let (t, _) = best(repeats, || {
-        queries
-            .par_iter()
-            .filter(|(any, r)| if *any { a.occluded(r) } else { a.intersect(r).is_some() })
-            .count()
-    });
-    let replay = queries.len() as f64 / t.as_secs_f64();
-    let render_rate = stats.rays as f64 / render.as_secs_f64();
+    let (mut render, mut bare, mut rays) = (Duration::MAX, Duration::MAX, 0);
+    for _ in 0..repeats.max(1) {
+        let (t, (_, stats)) = timed(|| crate::render::render(scene, a, &|_| {}));
+        (render, rays) = (render.min(t), stats.rays);
+        let (t, _) = timed(|| {
+            queries
+                .par_iter()
+                .filter(|(any, r)| if *any { a.occluded(r) } else { a.intersect(r).is_some() })
+                .count()
+        });
+        bare = bare.min(t);
+    }
+    let replay = queries.len() as f64 / bare.as_secs_f64();
+    let render_rate = rays as f64 / render.as_secs_f64();
     Ok(Figures { kind, build, throughput, render, replay, render_rate })
 }

@@ -32,7 +32,7 @@ use crate::accel::Accel;
 use crate::geometry::{Geometry, Shape};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
-use crate::render::{shadow_ray, spawn_origin};
+use crate::render::shadow_ray;
 use crate::scene::Scene;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
@@ -91,7 +91,7 @@ pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(R
         let sp = scene.surface_point(ray, &hit);
         let wo = -ray.dir.normalize();
         let mirror = crate::math::reflect(wo, sp.n);
-        rays.push((RayKind::Secondary, Ray::new(spawn_origin(sp.p, sp.ng, mirror), mirror)));
+        rays.push((RayKind::Secondary, Ray::new(sp.spawn_origin(mirror), mirror)));
         for light in &scene.lights {
             let s = light.sample(sp.p);
             rays.push((RayKind::Shadow, shadow_ray(&sp, s.wi, s.distance)));
@@ -108,6 +108,8 @@ pub struct Report {
     pub hit_miss: usize,
     /// Same primitive, `t` beyond the tolerance.
     pub t: usize,
+    /// Same primitive, geometric normals (`Hit::ng`) in different directions.
+    pub normal: usize,
     /// A different primitive at a different `t`.
     pub primitive: usize,
     /// `occluded` disagreed (with the reference, or with its own `intersect`).
@@ -125,7 +127,16 @@ pub struct Report {
 
 impl Report {
     pub fn mismatches(&self) -> usize {
-        self.hit_miss + self.t + self.primitive + self.occlusion
+        self.hit_miss + self.t + self.normal + self.primitive + self.occlusion
+    }
+}
+
+/// Whether two unnormalized normals point the same way (within 1e-4 in cosine) or are
+/// both zero (quadrics).
+fn same_normal(a: Vec3, b: Vec3) -> bool {
+    match (a.try_normalize(), b.try_normalize()) {
+        (Some(a), Some(b)) => a.dot(b) >= 1.0 - 1e-4,
+        (a, b) => a.is_none() && b.is_none(),
     }
 }
 
@@ -165,6 +176,10 @@ pub fn compare(
                     r.t = 1;
                     bad = true;
                 }
+                if !same_normal(x.ng, y.ng) {
+                    r.normal = 1;
+                    bad = true;
+                }
             }
             (Some(x), Some(y)) if same_t(&ray, x.t, y.t) => r.ties = 1,
             (Some(_), Some(_)) => {
@@ -197,6 +212,7 @@ pub fn compare(
         x.rays += y.rays;
         x.hit_miss += y.hit_miss;
         x.t += y.t;
+        x.normal += y.normal;
         x.primitive += y.primitive;
         x.occlusion += y.occlusion;
         x.ties += y.ties;

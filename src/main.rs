@@ -4,7 +4,7 @@
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use ray2::accel::{self, Accel, AccelKind, BuildError};
+use ray2::accel::{self, Accel, AccelKind, AnyAccel, BuildError};
 use ray2::crossval::{self, RayKind};
 use ray2::scene::{Scene, MAX_SAMPLES};
 use std::io::IsTerminal;
@@ -107,7 +107,7 @@ fn internal(e: impl ToString) -> Failure {
     Failure { code: 1, message: e.to_string() }
 }
 
-fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<Box<dyn Accel>, Failure> {
+fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<AnyAccel, Failure> {
     accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
         BuildError::EmbreeNotBuilt | BuildError::TooLarge(_) => bad_input(e),
         BuildError::Embree(_) => internal(e),
@@ -164,7 +164,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     } else {
         ProgressBar::hidden()
     };
-    let (image, stats) = ray2::render::render(&scene, accel.as_ref(), &|n| bar.inc(n));
+    let (image, stats) = ray2::render::render(&scene, &accel, &|n| bar.inc(n));
     bar.finish_and_clear();
     accel.health().map_err(internal)?;
     let t3 = Instant::now();
@@ -202,7 +202,7 @@ fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
         kinds.insert(0, AccelKind::Naive);
     }
     let accels = kinds.iter().map(|&k| build(k, &scene, None)).collect::<Result<Vec<_>, _>>()?;
-    let rays = crossval::ray_sets(&scene, accels[0].as_ref(), args.rays, args.seed);
+    let rays = crossval::ray_sets(&scene, &accels[0], args.rays, args.seed);
     let count = |k: RayKind| rays.iter().filter(|(kind, _)| *kind == k).count();
     let names: Vec<String> = kinds.iter().map(|k| format!("{k:?}")).collect();
     println!(
@@ -214,13 +214,14 @@ fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
     );
     let mut failed = 0;
     for (accel, name) in accels.iter().zip(&names).skip(1) {
-        let r = crossval::compare(&scene.geometry, accels[0].as_ref(), accel.as_ref(), &rays);
+        let r = crossval::compare(&scene.geometry, &accels[0], accel, &rays);
         println!(
-            "{name} vs {}: {} mismatches (hit/miss {}, t {}, primitive {}, occlusion {}); {} ties; {} grazes; worst relative t difference {:.2e}",
+            "{name} vs {}: {} mismatches (hit/miss {}, t {}, normal {}, primitive {}, occlusion {}); {} ties; {} grazes; worst relative t difference {:.2e}",
             names[0],
             r.mismatches(),
             r.hit_miss,
             r.t,
+            r.normal,
             r.primitive,
             r.occlusion,
             r.ties,
@@ -246,7 +247,7 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     let load = t.elapsed();
     let kinds = built_in();
     let guide = build(kinds[0], &scene, None)?;
-    let rays = RaySets::new(&scene, guide.as_ref(), 1);
+    let rays = RaySets::new(&scene, &guide, 1);
     drop(guide);
     println!(
         "bench {}: {} primitives, {}×{}, load {:.3} s, {} threads; rays: primary {}, shadow {}, diffuse {}, random {}; best of {}",

@@ -27,11 +27,15 @@ impl Ray {
 }
 
 /// The closest intersection: which geometry and primitive, at which `t`, with the
-/// primitive's own parameters `uv` (barycentrics for triangles, unused for quadrics).
+/// primitive's own parameters `uv` (barycentrics for triangles, unused for quadrics) and,
+/// for a triangle, its unnormalized geometric normal `ng = (p1 − p0) × (p2 − p0)` in the
+/// mesh's own space (object space inside an instance; zero for quadrics, whose normal
+/// follows from the hit point).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub t: f32,
     pub geom: u32,
     pub prim: u32,
     pub uv: [f32; 2],
+    pub ng: Vec3,
 }

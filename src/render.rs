@@ -18,14 +18,8 @@ use rayon::prelude::*;
 /// A ray of depth greater than this returns black (primary rays have depth 1).
 pub const MAX_DEPTH: u32 = 12;
 
-/// Side of the square tiles rendered as one parallel task.
+/// Side of the square tiles traced in turn (and height of the bands traced in parallel).
 const TILE: u32 = 32;
-
-/// Relative size of the offset that lifts a secondary ray's origin off its surface:
-/// `(1 + max|pᵢ|)·ORIGIN_OFFSET` along the geometric normal. f32 hit points are exact
-/// to a few ulps (≈1e-7 relative), so this clears self-intersection with a wide margin
-/// while staying far below any feature the scenes resolve.
-const ORIGIN_OFFSET: f32 = 1e-5;
 
 /// Counts from one render.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -36,27 +30,21 @@ pub struct RenderStats {
     pub non_finite: u64,
 }
 
-/// The origin for a ray leaving surface point `p` (geometric normal `ng`) along `dir`.
-pub fn spawn_origin(p: Vec3, ng: Vec3, dir: Vec3) -> Vec3 {
-    let offset = (1.0 + p.abs().max_element()) * ORIGIN_OFFSET;
-    p + ng * offset.copysign(ng.dot(dir))
-}
-
 /// The shadow ray from `sp` towards a light along `wi` at `distance`: lifted off the
-/// surface by [`spawn_origin`], ending at the light.
+/// surface by [`SurfacePoint::spawn_origin`], ending at the light.
 pub fn shadow_ray(sp: &SurfacePoint, wi: Vec3, distance: f32) -> Ray {
-    let origin = spawn_origin(sp.p, sp.ng, wi);
+    let origin = sp.spawn_origin(wi);
     Ray { origin, dir: wi, t_min: T_MIN, t_max: distance - (origin - sp.p).length() }
 }
 
 /// Traces rays through one scene, counting them.
-struct Tracer<'a> {
+struct Tracer<'a, A: Accel + ?Sized> {
     scene: &'a Scene,
-    accel: &'a dyn Accel,
+    accel: &'a A,
     rays: u64,
 }
 
-impl Tracer<'_> {
+impl<A: Accel + ?Sized> Tracer<'_, A> {
     /// The radiance arriving along `ray`, reflected at most down to `MAX_DEPTH`.
     fn trace(&mut self, ray: &Ray, depth: u32) -> Rgb {
         if depth > MAX_DEPTH {
@@ -84,7 +72,7 @@ impl Tracer<'_> {
         }
         shader.continuations(&local, &mut |c| {
             if c.weight > 0.0 {
-                let next = Ray::new(spawn_origin(sp.p, sp.ng, c.dir), c.dir);
+                let next = Ray::new(sp.spawn_origin(c.dir), c.dir);
                 l += self.trace(&next, depth + 1) * c.weight;
             }
         });
@@ -115,43 +103,45 @@ impl Tracer<'_> {
 
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
 /// each finished tile, from any thread.
-pub fn render(scene: &Scene, accel: &dyn Accel, progress: &(dyn Fn(u64) + Sync)) -> (Image, RenderStats) {
+///
+/// The image is split into bands of `TILE` rows, one parallel task each, written in
+/// place; a band is traced tile by tile (`TILE`×`TILE` pixels), so neighbouring rays
+/// stay coherent.
+pub fn render<A: Accel + ?Sized>(
+    scene: &Scene,
+    accel: &A,
+    progress: &(dyn Fn(u64) + Sync),
+) -> (Image, RenderStats) {
     let (w, h) = (scene.width, scene.height);
-    let tiles_x = w.div_ceil(TILE);
-    let tiles: Vec<(u32, u32)> =
-        (0..h.div_ceil(TILE)).flat_map(|ty| (0..tiles_x).map(move |tx| (tx * TILE, ty * TILE))).collect();
-    let done: Vec<(u32, u32, Vec<Rgb>, RenderStats)> = tiles
-        .into_par_iter()
-        .map(|(x0, row0)| {
-            let mut tracer = Tracer { scene, accel, rays: 0 };
-            let mut stats = RenderStats::default();
-            let (x1, row1) = ((x0 + TILE).min(w), (row0 + TILE).min(h));
-            let mut pixels = Vec::with_capacity(((x1 - x0) * (row1 - row0)) as usize);
-            for row in row0..row1 {
-                for x in x0..x1 {
-                    let mut c = tracer.pixel(x, h - 1 - row);
-                    if !c.is_finite() {
-                        stats.non_finite += 1;
-                        c = Rgb::BLACK;
-                    }
-                    pixels.push(c);
-                }
-            }
-            stats.rays = tracer.rays;
-            progress(pixels.len() as u64);
-            (x0, row0, pixels, stats)
-        })
-        .collect();
     let mut image = Image::new(w, h);
-    let mut stats = RenderStats::default();
-    for (x0, row0, pixels, s) in done {
-        let tile_w = (x0 + TILE).min(w) - x0;
-        for (k, c) in pixels.into_iter().enumerate() {
-            let (x, row) = (x0 + k as u32 % tile_w, row0 + k as u32 / tile_w);
-            image.pixels[(row * w + x) as usize] = c;
-        }
-        stats.rays += s.rays;
-        stats.non_finite += s.non_finite;
-    }
+    let stats = image
+        .pixels
+        .par_chunks_mut((w * TILE) as usize)
+        .enumerate()
+        .map(|(band, pixels)| {
+            let mut tracer = Tracer { scene, accel, rays: 0 };
+            let mut non_finite = 0;
+            let row0 = band as u32 * TILE;
+            let rows = pixels.len() as u32 / w;
+            for x0 in (0..w).step_by(TILE as usize) {
+                let x1 = (x0 + TILE).min(w);
+                for row in 0..rows {
+                    for x in x0..x1 {
+                        let mut c = tracer.pixel(x, h - 1 - (row0 + row));
+                        if !c.is_finite() {
+                            non_finite += 1;
+                            c = Rgb::BLACK;
+                        }
+                        pixels[(row * w + x) as usize] = c;
+                    }
+                }
+                progress(u64::from((x1 - x0) * rows));
+            }
+            RenderStats { rays: tracer.rays, non_finite }
+        })
+        .reduce(RenderStats::default, |a, b| RenderStats {
+            rays: a.rays + b.rays,
+            non_finite: a.non_finite + b.non_finite,
+        });
     (image, stats)
 }

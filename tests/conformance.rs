@@ -121,7 +121,7 @@ fn demo_scenes_load_and_render() {
                 ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
             (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 1);
             let accel = ray2::accel::build(AccelKind::Embree, &scene.geometry, None).unwrap();
-            let (image, _) = ray2::render::render(&scene, accel.as_ref(), &|_| {});
+            let (image, _) = ray2::render::render(&scene, &accel, &|_| {});
             let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
             assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
             count += 1;

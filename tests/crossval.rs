@@ -2,7 +2,7 @@
 //! real mesh and adversarial rays.
 
 use crate::support::{conformance_dir, ray2_bin};
-use ray2::accel::{self, AccelKind};
+use ray2::accel::{self, Accel, AccelKind};
 use ray2::crossval::{compare, RayKind};
 use ray2::geometry::{cuboid_mesh, Geometry, Mesh, Shape, Sphere, Transform};
 use ray2::math::Vec3;
@@ -49,7 +49,7 @@ fn agree(geometry: &Geometry, kinds: &[AccelKind], rays: &[Ray]) {
     let naive = accel::build(AccelKind::Naive, geometry, None).unwrap();
     for &kind in kinds {
         let other = accel::build(kind, geometry, None).unwrap();
-        let report = compare(geometry, naive.as_ref(), other.as_ref(), &rays);
+        let report = compare(geometry, &naive, &other, &rays);
         assert_eq!(report.grazes, 0, "{kind:?}: no grazes on a scene without instances: {report:?}");
         assert_eq!(report.mismatches(), 0, "{kind:?}: {report:?}");
     }

@@ -115,10 +115,18 @@ impl EmbreeAccel {
 }
 
 impl Accel for EmbreeAccel {
+    #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.scene.intersect(&query(ray)).map(|h| Hit { t: h.t, geom: h.geom, prim: h.prim, uv: [h.u, h.v] })
+        self.scene.intersect(&query(ray)).map(|h| Hit {
+            t: h.t,
+            geom: h.geom,
+            prim: h.prim,
+            uv: [h.u, h.v],
+            ng: Vec3::from_array(h.ng),
+        })
     }
 
+    #[inline]
     fn occluded(&self, ray: &Ray) -> bool {
         self.scene.occluded(&query(ray))
     }

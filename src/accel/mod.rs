@@ -19,6 +19,7 @@ mod embree;
 pub use self::embree::EmbreeAccel;
 
 use crate::geometry::{Geometry, Shape};
+use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
 
 /// Closest-hit and any-hit ray queries: Embree's two verbs.
@@ -76,22 +77,59 @@ pub enum BuildError {
     TooLarge(usize),
 }
 
+/// One of the built-in accelerators. Dispatched by `match`, so a renderer generic over
+/// [`Accel`] inlines the query wrappers (a `dyn Accel` call per ray cost about 3 % of the
+/// dragon's render time, see BENCHMARKS.md).
+pub enum AnyAccel {
+    Bvh(Bvh),
+    Naive(Naive),
+    #[cfg(feature = "embree")]
+    Embree(EmbreeAccel),
+}
+
+impl Accel for AnyAccel {
+    #[inline]
+    fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        match self {
+            AnyAccel::Bvh(a) => a.intersect(ray),
+            AnyAccel::Naive(a) => a.intersect(ray),
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => a.intersect(ray),
+        }
+    }
+
+    #[inline]
+    fn occluded(&self, ray: &Ray) -> bool {
+        match self {
+            AnyAccel::Bvh(a) => a.occluded(ray),
+            AnyAccel::Naive(a) => a.occluded(ray),
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => a.occluded(ray),
+        }
+    }
+
+    fn health(&self) -> Result<(), String> {
+        match self {
+            AnyAccel::Bvh(a) => a.health(),
+            AnyAccel::Naive(a) => a.health(),
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => a.health(),
+        }
+    }
+}
+
 /// Builds the accelerator `kind` over `geometry`, with at most `threads` build threads.
-pub fn build(
-    kind: AccelKind,
-    geometry: &Geometry,
-    threads: Option<usize>,
-) -> Result<Box<dyn Accel>, BuildError> {
+pub fn build(kind: AccelKind, geometry: &Geometry, threads: Option<usize>) -> Result<AnyAccel, BuildError> {
     match kind {
-        AccelKind::Naive => Ok(Box::new(Naive::new(geometry.clone()))),
+        AccelKind::Naive => Ok(AnyAccel::Naive(Naive::new(geometry.clone()))),
         AccelKind::Bvh if geometry.primitive_count() > MAX_PRIMITIVES => {
             Err(BuildError::TooLarge(geometry.primitive_count()))
         }
-        AccelKind::Bvh => Ok(Box::new(Bvh::new(geometry))),
+        AccelKind::Bvh => Ok(AnyAccel::Bvh(Bvh::new(geometry))),
         #[cfg(feature = "embree")]
-        AccelKind::Embree => {
-            Ok(Box::new(EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?))
-        }
+        AccelKind::Embree => Ok(AnyAccel::Embree(
+            EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?,
+        )),
         #[cfg(not(feature = "embree"))]
         AccelKind::Embree => {
             let _ = threads; // only Embree's build takes a thread count
@@ -100,19 +138,20 @@ pub fn build(
     }
 }
 
-/// The exact test of one primitive: the same code for every accelerator.
-pub fn intersect_primitive(shape: &Shape, prim: usize, ray: &Ray) -> Option<(f32, [f32; 2])> {
+/// The exact test of one primitive: the same code for every accelerator. Returns `t`,
+/// uv and the geometric normal as [`Hit`] holds them.
+pub fn intersect_primitive(shape: &Shape, prim: usize, ray: &Ray) -> Option<(f32, [f32; 2], Vec3)> {
     match shape {
         Shape::Mesh(m) => {
             let [a, b, c] = m.corners(prim);
-            crate::geometry::intersect_triangle(ray, a, b, c).map(|(t, u, v)| (t, [u, v]))
+            crate::geometry::intersect_triangle(ray, a, b, c)
         }
-        Shape::Spheres(s) => s[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
-        Shape::Cylinders(c) => c[prim].intersect(ray).map(|t| (t, [0.0, 0.0])),
+        Shape::Spheres(s) => s[prim].intersect(ray).map(|t| (t, [0.0; 2], Vec3::ZERO)),
+        Shape::Cylinders(c) => c[prim].intersect(ray).map(|t| (t, [0.0; 2], Vec3::ZERO)),
         Shape::Instance(i) => {
             let local = i.transform.object_ray(ray);
             let [a, b, c] = i.mesh.corners(prim);
-            crate::geometry::intersect_triangle(&local, a, b, c).map(|(t, u, v)| (t, [u, v]))
+            crate::geometry::intersect_triangle(&local, a, b, c)
         }
     }
 }

@@ -21,9 +21,9 @@ impl Accel for Naive {
         let mut best = None;
         for (g, shape) in self.geometry.shapes.iter().enumerate() {
             for p in 0..shape.len() {
-                if let Some((t, uv)) = intersect_primitive(shape, p, &ray) {
+                if let Some((t, uv, ng)) = intersect_primitive(shape, p, &ray) {
                     ray.t_max = t;
-                    best = Some(Hit { t, geom: g as u32, prim: p as u32, uv });
+                    best = Some(Hit { t, geom: g as u32, prim: p as u32, uv, ng });
                 }
             }
         }

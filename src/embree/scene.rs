@@ -8,13 +8,16 @@ use std::ffi::c_void;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-/// The closest hit Embree found: geometry and primitive ids, `t`, and barycentrics.
-/// For a hit inside an instance, `geom` is the instance's id in this scene.
+/// The closest hit Embree found: geometry and primitive ids, `t`, barycentrics and the
+/// unnormalized geometric normal `ng` (in the hit geometry's own space: object space
+/// inside an instance; what a user callback wrote for user geometry). For a hit inside
+/// an instance, `geom` is the instance's id in this scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RawHit {
     pub t: f32,
     pub u: f32,
     pub v: f32,
+    pub ng: [f32; 3],
     pub geom: u32,
     pub prim: u32,
 }
@@ -255,6 +258,7 @@ impl CommittedScene {
             t: rh.ray.tfar,
             u: rh.hit.u,
             v: rh.hit.v,
+            ng: [rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z],
             geom,
             prim: rh.hit.primID,
         })

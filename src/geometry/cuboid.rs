@@ -40,9 +40,9 @@ mod tests {
         for i in 0..12 {
             let [a, b, c] = m.corners(i);
             let mid = (a + b + c) / 3.0;
-            assert!(m.face_normal(i).dot(mid - centre) > 0.0, "triangle {i}");
+            let n = (b - a).cross(c - a).normalize();
+            assert!(n.dot(mid - centre) > 0.0, "triangle {i}");
             // Axis-aligned: exactly one non-zero component.
-            let n = m.face_normal(i);
             assert_eq!(n.abs().max_element(), 1.0);
         }
     }

@@ -32,34 +32,25 @@ impl Mesh {
         self
     }
 
-    /// Flat normal of triangle `i`: `normalize((p1 − p0) × (p2 − p0))`.
-    pub fn face_normal(&self, i: usize) -> Vec3 {
-        let [p0, p1, p2] = self.corners(i);
-        (p1 - p0).cross(p2 - p0).normalize_or_zero()
+    /// The per-vertex `values` interpolated at barycentrics `(u, v)` of triangle `i`:
+    /// `(1 − u − v)·a + u·b + v·c`.
+    fn interpolate<T>(&self, values: &[T], i: usize, u: f32, v: f32) -> T
+    where
+        T: Copy + std::ops::Add<Output = T> + std::ops::Mul<f32, Output = T>,
+    {
+        let [a, b, c] = self.triangles[i].map(|k| values[k as usize]);
+        a * (1.0 - u - v) + b * u + c * v
     }
 
     /// Texture coordinates at barycentrics `(u, v)` of triangle `i`, if the mesh has any.
     pub fn uv(&self, i: usize, u: f32, v: f32) -> Option<Vec2> {
-        let t = self.uvs.as_ref()?;
-        let [a, b, c] = self.triangles[i].map(|k| t[k as usize]);
-        Some((1.0 - u - v) * a + u * b + v * c)
+        Some(self.interpolate(self.uvs.as_ref()?, i, u, v))
     }
 
-    /// At barycentrics `(u, v)` of triangle `i`: the point `(1 − u − v)p0 + u·p1 + v·p2`,
-    /// the shading normal — the interpolation `(1 − u − v)n0 + u·n1 + v·n2`, normalized, or
-    /// the flat normal without vertex normals — and the flat normal (as [`Mesh::face_normal`]).
-    pub fn surface(&self, i: usize, u: f32, v: f32) -> (Vec3, Vec3, Vec3) {
-        let [a, b, c] = self.corners(i);
-        let p = (1.0 - u - v) * a + u * b + v * c;
-        let ng = (b - a).cross(c - a).normalize_or_zero();
-        let n = match &self.normals {
-            Some(normals) => {
-                let [na, nb, nc] = self.triangles[i].map(|k| normals[k as usize]);
-                ((1.0 - u - v) * na + u * nb + v * nc).normalize_or_zero()
-            }
-            None => ng,
-        };
-        (p, n, ng)
+    /// The unit shading normal at barycentrics `(u, v)` of triangle `i`, interpolated from
+    /// the vertex normals, if the mesh has any (without, meshes are flat-shaded).
+    pub fn interpolated_normal(&self, i: usize, u: f32, v: f32) -> Option<Vec3> {
+        Some(self.interpolate(self.normals.as_ref()?, i, u, v).normalize_or_zero())
     }
 
     /// Bounds of all positions.

@@ -58,15 +58,16 @@ impl TriangleRay {
         self.t_max = t;
     }
 
-    /// Intersects triangle `(p0, p1, p2)`: returns `(t, u, v)` with the hit at
-    /// `(1 − u − v)·p0 + u·p1 + v·p2` (Embree's convention), `t ∈ [t_min, t_max]`.
+    /// Intersects triangle `(p0, p1, p2)`: returns `(t, [u, v], n)` with the hit at
+    /// `(1 − u − v)·p0 + u·p1 + v·p2` (Embree's convention), `t ∈ [t_min, t_max]`, and the
+    /// unnormalized normal `n = (p1 − p0) × (p2 − p0)`.
     ///
     /// With `A, B, C` the corners relative to the origin, sheared:
     /// `Aₓ = A[kx] − Sₓ·A[kz]`, `A_y = A[ky] − S_y·A[kz]`; the edge functions are
     /// `U = CₓB_y − C_yBₓ`, `V = AₓC_y − A_yCₓ`, `W = BₓA_y − B_yAₓ`; the ray misses
     /// unless all three share a sign; `det = U + V + W`, `u = V/det`, `v = W/det`, and
     /// `t` from the plane (see the module docs).
-    pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
+    pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, [f32; 2], Vec3)> {
         let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
         let (ax, ay) = (self.mx.dot(a), self.my.dot(a));
         let (bx, by) = (self.mx.dot(b), self.my.dot(b));
@@ -90,12 +91,12 @@ impl TriangleRay {
         let n = (p1 - p0).cross(p2 - p0);
         let t = n.dot(a) / n.dot(self.dir);
         let inv = 1.0 / det;
-        (t >= self.t_min && t <= self.t_max).then_some((t, v * inv, w * inv))
+        (t >= self.t_min && t <= self.t_max).then_some((t, [v * inv, w * inv], n))
     }
 }
 
 /// Intersects `ray` with triangle `(p0, p1, p2)`; see [`TriangleRay::intersect`].
-pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, f32, f32)> {
+pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, [f32; 2], Vec3)> {
     TriangleRay::new(ray).intersect(p0, p1, p2)
 }
 
@@ -114,10 +115,11 @@ mod tests {
         for dir in [-Vec3::Z, Vec3::new(0.1, -0.2, -1.0)] {
             let target = Vec3::new(0.25, 0.5, 0.0);
             let ray = Ray::new(target - 2.0 * dir, dir);
-            let (t, u, v) = intersect_triangle(&ray, a, b, c).unwrap();
+            let (t, [u, v], n) = intersect_triangle(&ray, a, b, c).unwrap();
             assert_relative_eq!(t, 2.0, epsilon = 1e-6);
             assert_relative_eq!(u, 0.25, epsilon = 1e-6);
             assert_relative_eq!(v, 0.5, epsilon = 1e-6);
+            assert_eq!(n, Vec3::Z);
         }
         // Both windings hit (no back-face culling).
         let ray = Ray::new(Vec3::new(0.25, 0.25, -1.0), Vec3::Z);

@@ -65,11 +65,25 @@ pub struct Scene {
     pub accel: Option<AccelKind>,
 }
 
+/// Relative size of the offset that lifts a secondary ray's origin off its surface (see
+/// [`SurfacePoint::spawn_origin`]). f32 hit points are exact to a few ulps (≈1e-7
+/// relative), so this clears self-intersection with a wide margin while staying far below
+/// any feature the scenes resolve.
+const ORIGIN_OFFSET: f32 = 1e-5;
+
+/// The part of the offset that covers the rounding of `o + t·d` (≈8 ulps of its terms),
+/// relative to `max|oᵢ| + max|t·dᵢ|`: it matters only when the ray came from far away.
+const ORIGIN_ROUNDING: f32 = 1e-6;
+
 /// What the shaders need to know about a hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfacePoint {
-    /// The hit point, on the surface.
+    /// The hit point `o + t·d` of the ray that found it.
     pub p: Vec3,
+    /// How far a ray leaving `p` starts off the surface:
+    /// `(1 + max|pᵢ|)·1e-5 + (max|oᵢ| + max|t·dᵢ|)·1e-6`, a wide multiple of the error of
+    /// the surface test and of the rounding of `o + t·d`.
+    pub offset: f32,
     /// Unit shading normal (interpolated for meshes with vertex normals).
     pub n: Vec3,
     /// Unit geometric normal, on the same side as `n`'s surface orientation.
@@ -77,6 +91,14 @@ pub struct SurfacePoint {
     /// Texture coordinates (mesh `vt`, or the sphere's parametrization).
     pub uv: Option<Vec2>,
     pub shader: ShaderId,
+}
+
+impl SurfacePoint {
+    /// The origin for a ray leaving this point along `dir`: `p` lifted by `offset` along
+    /// the geometric normal, to the side `dir` goes.
+    pub fn spawn_origin(&self, dir: Vec3) -> Vec3 {
+        self.p + self.ng * self.offset.copysign(self.ng.dot(dir))
+    }
 }
 
 impl Scene {
@@ -119,38 +141,37 @@ impl Scene {
     }
 
     /// Rebuilds position, normals and shader of `hit`, the same for every accelerator.
+    /// The point is `ray.at(t)` and a triangle's geometric normal comes with the hit, so a
+    /// flat-shaded, untextured mesh is shaded without reading its vertices.
     pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let prim = hit.prim as usize;
         let [u, v] = hit.uv;
-        match &self.geometry.shapes[hit.geom as usize] {
+        let p = ray.at(hit.t);
+        let travel = ray.origin.abs().max_element() + (hit.t * ray.dir).abs().max_element();
+        let offset = (1.0 + p.abs().max_element()) * ORIGIN_OFFSET + travel * ORIGIN_ROUNDING;
+        let (n, ng, uv, shader) = match &self.geometry.shapes[hit.geom as usize] {
             Shape::Mesh(m) => {
-                let (p, n, ng) = m.surface(prim, u, v);
-                SurfacePoint { p, n, ng, uv: m.uv(prim, u, v), shader: m.shader }
-            }
-            Shape::Spheres(s) => {
-                let s = &s[prim];
-                let p = ray.at(hit.t);
-                let on = s.object_normal(p);
-                let n = s.transform.normal(on);
-                SurfacePoint { p, n, ng: n, uv: Some(Sphere::uv(on)), shader: s.shader }
+                let ng = hit.ng.normalize_or_zero();
+                (m.interpolated_normal(prim, u, v).unwrap_or(ng), ng, m.uv(prim, u, v), m.shader)
             }
             Shape::Instance(i) => {
                 let t = &i.transform;
-                let (p, n, ng) = i.mesh.surface(prim, u, v);
-                SurfacePoint {
-                    p: t.point(p),
-                    n: t.normal(n),
-                    ng: t.normal(ng),
-                    uv: i.mesh.uv(prim, u, v),
-                    shader: i.shader,
-                }
+                let ng = t.normal(hit.ng);
+                let n = i.mesh.interpolated_normal(prim, u, v).map_or(ng, |n| t.normal(n));
+                (n, ng, i.mesh.uv(prim, u, v), i.shader)
+            }
+            Shape::Spheres(s) => {
+                let s = &s[prim];
+                let on = s.object_normal(p);
+                let n = s.transform.normal(on);
+                (n, n, Some(Sphere::uv(on)), s.shader)
             }
             Shape::Cylinders(c) => {
                 let c = &c[prim];
-                let p = ray.at(hit.t);
                 let n = c.normal(p);
-                SurfacePoint { p, n, ng: n, uv: None, shader: c.shader }
+                (n, n, None, c.shader)
             }
-        }
+        };
+        SurfacePoint { p, offset, n, ng, uv, shader }
     }
 }

@@ -22,8 +22,19 @@ pub struct Phong {
 impl Phong {
     pub fn direct(&self, kd: Rgb, n: Vec3, wo: Vec3, wi: Vec3, e: Rgb) -> Rgb {
         let h = (wi + wo).normalize_or_zero();
-        let spec = n.dot(h).max(0.0).powf(self.exponent);
+        let spec = power(n.dot(h).max(0.0), self.exponent);
         (kd * n.dot(wi) + self.specular * spec) * e
+    }
+}
+
+/// `x^p`: by repeated squaring (`powi`) when `p` is a whole number below 2¹⁶, as Phong
+/// exponents nearly always are (several times faster than `powf`, equal to a few ulps);
+/// `powf` otherwise.
+fn power(x: f32, p: f32) -> f32 {
+    if p.fract() == 0.0 && p.abs() < 65536.0 {
+        x.powi(p as i32)
+    } else {
+        x.powf(p)
     }
 }
 
@@ -41,6 +52,16 @@ mod tests {
         let c = std::f32::consts::FRAC_1_SQRT_2;
         assert_relative_eq!(l.r, 0.2 * c + 1.0, epsilon = 1e-5);
         assert_relative_eq!(l.b, 0.8 * c, epsilon = 1e-5);
+    }
+
+    #[test]
+    fn whole_exponents_match_powf() {
+        for x in [0.0f32, 1e-3, 0.3, 0.5, 0.9, 0.999, 1.0] {
+            for p in [1.0f32, 2.0, 7.0, 50.0, 60.0, 1000.0] {
+                assert_relative_eq!(power(x, p), x.powf(p), max_relative = 1e-5);
+            }
+            assert_eq!(power(x, 2.5), x.powf(2.5));
+        }
     }
 
     #[test]

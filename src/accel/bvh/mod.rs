@@ -34,8 +34,9 @@ struct Prim {
 
 const QUADRIC: u32 = 1 << 31;
 
-/// A primitive test's answer: `t`, uv, and the instanced mesh's primitive if any.
-type Found = (f32, [f32; 2], Option<u32>);
+/// A primitive test's answer: `t`, uv, the geometric normal (as [`Hit`] holds them) and
+/// the instanced mesh's primitive if any.
+type Found = (f32, [f32; 2], Vec3, Option<u32>);
 
 /// Traversal stack size: a node pushes at most `WIDTH − 1` entries more than it pops,
 /// and the tree is at most `MAX_SAH_DEPTH + 32` levels deep.
@@ -188,22 +189,22 @@ impl Bvh {
     fn test<const ANY: bool>(&self, i: usize, ray: &Ray, tri: &TriangleRay, t_max: f32) -> Option<Found> {
         let [a, b, c] = self.corners[i];
         if !a.x.is_nan() {
-            return tri.intersect(a, b, c).map(|(t, u, v)| (t, [u, v], None));
+            return tri.intersect(a, b, c).map(|(t, uv, ng)| (t, uv, ng, None));
         }
         let r = Ray { t_max, ..*ray };
         match &self.quadrics[(self.prims[i].slot & !QUADRIC) as usize] {
-            Quadric::Sphere(s) => s.intersect(&r).map(|t| (t, [0.0; 2], None)),
-            Quadric::Cylinder(c) => c.intersect(&r).map(|t| (t, [0.0; 2], None)),
+            Quadric::Sphere(s) => s.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
+            Quadric::Cylinder(c) => c.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
             Quadric::Instance(child, transform) => child
                 .traverse::<ANY>(&transform.object_ray(&r))
-                .map(|(j, t, uv, _)| (t, uv, Some(child.prims[j].prim))),
+                .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(child.prims[j].prim))),
         }
     }
 
-    /// The closest hit (or, with `ANY`, the first found) as (leaf position, t, uv, the
-    /// instanced primitive if any).
+    /// The closest hit (or, with `ANY`, the first found) as its leaf position and what the
+    /// primitive test found.
     #[inline(always)]
-    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, f32, [f32; 2], Option<u32>)> {
+    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, Found)> {
         if self.nodes.is_empty() {
             return None;
         }
@@ -224,13 +225,13 @@ impl Bvh {
             if r & LEAF != 0 {
                 let (first, count) = leaf_range(r);
                 for i in first..first + count {
-                    if let Some((t, uv, inner)) = self.test::<ANY>(i, ray, &tri, t_max) {
+                    if let Some(found) = self.test::<ANY>(i, ray, &tri, t_max) {
                         if ANY {
-                            return Some((i, t, uv, inner));
+                            return Some((i, found));
                         }
-                        t_max = t;
-                        tri.set_t_max(t);
-                        best = Some((i, t, uv, inner));
+                        t_max = found.0;
+                        tri.set_t_max(t_max);
+                        best = Some((i, found));
                     }
                 }
                 continue;
@@ -262,9 +263,9 @@ impl Bvh {
 
 impl Accel for Bvh {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.traverse::<false>(ray).map(|(i, t, uv, inner)| {
+        self.traverse::<false>(ray).map(|(i, (t, uv, ng, inner))| {
             let p = self.prims[i];
-            Hit { t, geom: p.geom, prim: inner.unwrap_or(p.prim), uv }
+            Hit { t, geom: p.geom, prim: inner.unwrap_or(p.prim), uv, ng }
         })
     }
 
