@@ -15,7 +15,7 @@
 
 use crate::accel::{self, Accel, AccelKind};
 use crate::crossval::random_ray;
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
 use crate::ray::Ray;
 use crate::render::shadow_ray;
 use crate::scene::Scene;
@@ -81,7 +81,7 @@ impl RaySets {
             let Some(hit) = guide.intersect(ray) else { continue };
             let sp = scene.surface_point(ray, &hit);
             if let Some(light) = scene.lights.first() {
-                let s = light.sample(sp.p);
+                let s = light.sample(sp.p, Vec2::splat(0.5));
                 shadow.push(shadow_ray(&sp, s.wi, s.distance));
             }
             // Bounce off the side the ray arrived on.

@@ -8,9 +8,15 @@
 //! ```
 //! `ParallelCamera` (Ray 1: `OrthographicCamera`) takes the same fields but
 //! `projDistance`, plus `projNormal` for an oblique projection (spec §3).
+//!
+//! Depth of field (ray2's extension, perspective only): a thin lens of diameter
+//! `<aperture>` at `viewPoint`, focused on the plane `<focusDistance>` ahead along
+//! `viewDir` (default: `projDistance`). Without `aperture` (or with 0) the camera is the
+//! format's pinhole.
 
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
 use crate::ray::Ray;
+use crate::sampler::concentric_disk;
 
 /// The fields common to both cameras, as written in the scene (spec §3 defaults).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,6 +28,10 @@ pub struct View {
     pub view_width: f32,
     pub view_height: f32,
     pub proj_distance: f32,
+    /// Lens diameter (0: a pinhole).
+    pub aperture: f32,
+    /// Distance of the plane in focus along `viewDir`; `None`: `proj_distance`.
+    pub focus_distance: Option<f32>,
 }
 
 impl Default for View {
@@ -34,6 +44,8 @@ impl Default for View {
             view_width: 1.0,
             view_height: 1.0,
             proj_distance: 1.0,
+            aperture: 0.0,
+            focus_distance: None,
         }
     }
 }
@@ -88,6 +100,29 @@ impl Camera {
             Projection::Parallel => Ray::new(self.view.view_point + offset, self.dir),
         }
     }
+
+    /// Whether rays depend on a lens sample (a perspective camera with an aperture).
+    pub fn has_lens(&self) -> bool {
+        self.view.aperture > 0.0 && self.projection == Projection::Perspective
+    }
+
+    /// The thin-lens ray through image point `(U, V)` for lens sample `lens ∈ [0, 1)²`:
+    /// the pinhole ray `d` meets the focal plane at `f = o + d·F/(d·viewDir)`; the ray
+    /// leaves `o' = o + (A/2)(x·u + y·v)`, `(x, y)` the lens sample mapped to the unit
+    /// disk, towards `f`. Every ray of a pixel meets at `f`, so the focal plane is sharp;
+    /// a point at depth `z` blurs into a disk of diameter `A·|1/F − 1/z|·d` on the image
+    /// plane (at distance `d` = projDistance).
+    pub fn ray_through_lens(&self, u: f32, v: f32, lens: Vec2) -> Ray {
+        let pinhole = self.ray(u, v);
+        if !self.has_lens() {
+            return pinhole;
+        }
+        let focus = self.view.focus_distance.unwrap_or(self.view.proj_distance);
+        let target = pinhole.at(focus / pinhole.dir.dot(self.dir));
+        let disk = concentric_disk(lens) * (self.view.aperture / 2.0);
+        let origin = pinhole.origin + disk.x * self.u + disk.y * self.v;
+        Ray::new(origin, (target - origin).normalize())
+    }
 }
 
 #[cfg(test)]
@@ -106,6 +141,57 @@ mod tests {
         let expected = Vec3::new(-0.5, -0.5, -1.0).normalize();
         assert_relative_eq!(corner.dir.x, expected.x, epsilon = 1e-6);
         assert_relative_eq!(corner.dir.y, expected.y, epsilon = 1e-6);
+    }
+
+    fn lens_camera(aperture: f32, focus: f32) -> Camera {
+        let view = View { aperture, focus_distance: Some(focus), proj_distance: 2.0, ..View::default() };
+        Camera::new(Projection::Perspective, view)
+    }
+
+    /// Where `ray` crosses the plane `z = −depth`.
+    fn at_depth(ray: &Ray, depth: f32) -> Vec3 {
+        ray.at((-depth - ray.origin.z) / ray.dir.z)
+    }
+
+    #[test]
+    fn the_focal_plane_is_sharp() {
+        let c = lens_camera(0.5, 4.0);
+        let pinhole = c.ray(0.3, 0.7);
+        let focus = at_depth(&pinhole, 4.0);
+        for lens in [Vec2::new(0.0, 0.0), Vec2::new(0.99, 0.5), Vec2::new(0.2, 0.9), Vec2::splat(0.5)] {
+            let r = c.ray_through_lens(0.3, 0.7, lens);
+            assert!((at_depth(&r, 4.0) - focus).length() < 1e-5, "lens {lens}");
+        }
+        // The lens spreads the origins over its disk.
+        let rim = c.ray_through_lens(0.3, 0.7, Vec2::new(1.0, 0.5));
+        assert_relative_eq!(rim.origin.length(), 0.25, epsilon = 1e-6);
+    }
+
+    #[test]
+    fn off_focus_points_blur_into_the_circle_of_confusion() {
+        // A point on the axis at depth z, seen through the rim of the lens, appears on the
+        // image plane (z = −d) at radius (A/2)·d·|1/F − 1/z|: find the image point whose
+        // rim ray passes through it, and compare.
+        let (aperture, focus, d) = (0.5, 4.0, 2.0);
+        let c = lens_camera(aperture, focus);
+        for z in [2.0f32, 3.0, 8.0] {
+            let expected = aperture / 2.0 * d * (1.0 / focus - 1.0 / z).abs();
+            // The rim point (A/2, 0) of the lens is lens sample (1, 0.5); the rim ray must
+            // cross the axis at depth z. Bisect over U along the image's horizontal axis.
+            let miss = |u: f32| at_depth(&c.ray_through_lens(u, 0.5, Vec2::new(1.0, 0.5)), z).x;
+            let (mut lo, mut hi) = (0.0f32, 1.0f32);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if (miss(mid) > 0.0) == (miss(hi) > 0.0) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            // Image-plane radius: |a|·W/2 with a = 2U − 1 and W = 1.
+            let radius = (2.0 * lo - 1.0).abs() * 0.5;
+            assert_relative_eq!(radius, expected, max_relative = 1e-3);
+        }
     }
 
     #[test]

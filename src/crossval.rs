@@ -30,7 +30,7 @@
 
 use crate::accel::Accel;
 use crate::geometry::{Geometry, Shape};
-use crate::math::Vec3;
+use crate::math::{Vec2, Vec3};
 use crate::ray::{Hit, Ray};
 use crate::render::shadow_ray;
 use crate::scene::Scene;
@@ -93,7 +93,7 @@ pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(R
         let mirror = crate::math::reflect(wo, sp.n);
         rays.push((RayKind::Secondary, Ray::new(sp.spawn_origin(mirror), mirror)));
         for light in &scene.lights {
-            let s = light.sample(sp.p);
+            let s = light.sample(sp.p, Vec2::splat(0.5));
             rays.push((RayKind::Shadow, shadow_ray(&sp, s.wi, s.distance)));
         }
     }

@@ -4,8 +4,9 @@
 //! <cubemap><filename>kitchen.pfm</filename><scaleFactor>2</scaleFactor></cubemap>
 //! <cubemap><filename>studio.hdr</filename></cubemap>   <!-- .hdr / .exr: equirectangular -->
 //! ```
-//! A `.pfm` file is the original 3×4 cross ([`Cubemap`], nearest lookup); an `.hdr` or
-//! `.exr` file is read as an equirectangular map ([`Equirect`], bilinear lookup).
+//! A `.pfm` file is the original 3×4 cross ([`Cubemap`], nearest lookup by default); an
+//! `.hdr` or `.exr` file is read as an equirectangular map ([`Equirect`], bilinear by
+//! default). `<filter>nearest|bilinear</filter>` chooses (as for textures).
 //! The PFM holds a vertical cross 3 faces wide and 4 tall (face size `bs = width/3`).
 //! Counting rows from the first row stored in the file (PFM stores bottom-up), the faces
 //! sit at (column, row): +X (2,2), −X (0,2), +Y (1,3), −Y (1,1), +Z (1,0), −Z (1,2).
@@ -13,6 +14,7 @@
 
 use crate::image::{Image, Pfm};
 use crate::math::{Rgb, Vec3};
+use crate::texture::Filter;
 
 /// A face of the cross: (column, row in file order, the direction at face coordinates
 /// `u, v` in [−1, 1]).
@@ -50,10 +52,11 @@ pub struct Cubemap {
     pfm: Pfm,
     face: usize,
     scale: f32,
+    pub filter: Filter,
 }
 
 impl Cubemap {
-    /// A cubemap from a 3×4 cross; `scale` multiplies every lookup.
+    /// A cubemap from a 3×4 cross with nearest lookup; `scale` multiplies every lookup.
     pub fn new(pfm: Pfm, scale: f32) -> Result<Cubemap, String> {
         let face = pfm.width / 3;
         if face == 0 || pfm.width != 3 * face || pfm.height != 4 * face {
@@ -62,11 +65,12 @@ impl Cubemap {
                 pfm.width, pfm.height
             ));
         }
-        Ok(Cubemap { pfm, face, scale })
+        Ok(Cubemap { pfm, face, scale, filter: Filter::Nearest })
     }
 
-    /// Nearest lookup in direction `d` (spec §8): pick the dominant axis, project to the
-    /// face (`u`, `v` in [−1, 1]), `iu = floor(bs(u + 1)/2)`, `iv = floor(bs(v + 1)/2)`,
+    /// The lookup in direction `d` (spec §8): pick the dominant axis, project to the face
+    /// (`u`, `v` in [−1, 1]); nearest is texel `iu = floor(bs(u + 1)/2)`,
+    /// `iv = floor(bs(v + 1)/2)`, bilinear blends around `bs(u + 1)/2 − ½`; indices are
     /// clamped to the face (the original bled into neighbouring faces at the edges).
     pub fn lookup(&self, d: Vec3) -> Rgb {
         let a = d.abs();
@@ -81,16 +85,11 @@ impl Cubemap {
             (d.x / a.z, -d.y / d.z, col, row)
         };
         let bs = self.face as f32;
-        let index = |t: f32| -> usize {
-            let i = (bs * (t + 1.0) / 2.0).floor();
-            if i.is_finite() {
-                (i.max(0.0) as usize).min(self.face - 1)
-            } else {
-                0
-            }
-        };
-        let (iu, iv) = (index(u), index(v));
-        self.pfm.get(iu + self.face * col, iv + self.face * row) * self.scale
+        let on_face = |i: i64| i.clamp(0, self.face as i64 - 1) as usize;
+        let (x, y) = (bs * (u + 1.0) / 2.0 - 0.5, bs * (v + 1.0) / 2.0 - 0.5);
+        self.filter
+            .apply(x, y, |i, j| self.pfm.get(on_face(i) + self.face * col, on_face(j) + self.face * row))
+            * self.scale
     }
 }
 
@@ -100,26 +99,20 @@ impl Cubemap {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equirect {
     pub image: Image,
+    pub filter: Filter,
 }
 
 impl Equirect {
-    /// Bilinear lookup in direction `d` (wrapping in longitude, clamped at the poles).
+    /// The lookup in direction `d`: pixel `(i, j)` is centred at `x = u·W − ½ = i`,
+    /// `y = v·H − ½ = j`; wrapping in longitude, clamped at the poles.
     pub fn lookup(&self, d: Vec3) -> Rgb {
         use std::f32::consts::PI;
         let d = d.normalize_or_zero();
-        let (w, h) = (self.image.width as usize, self.image.height as usize);
+        let (w, h) = (i64::from(self.image.width), i64::from(self.image.height));
         let u = (d.x.atan2(-d.z) + PI) / (2.0 * PI);
         let v = d.y.clamp(-1.0, 1.0).acos() / PI;
-        let (x, y) = (u * w as f32 - 0.5, (v * h as f32 - 0.5).clamp(0.0, h as f32 - 1.0));
-        let (x0, y0) = (x.floor(), y.floor());
-        let (fx, fy) = (x - x0, y - y0);
-        let px = |x: f32| (x as i64).rem_euclid(w as i64) as usize;
-        let (xa, xb) = (px(x0), px(x0 + 1.0));
-        let (ya, yb) = (y0 as usize, (y0 as usize + 1).min(h - 1));
-        let at = |x: usize, y: usize| self.image.pixels[y * w + x];
-        let top = at(xa, ya) * (1.0 - fx) + at(xb, ya) * fx;
-        let bottom = at(xa, yb) * (1.0 - fx) + at(xb, yb) * fx;
-        top * (1.0 - fy) + bottom * fy
+        let (x, y) = (u * w as f32 - 0.5, v * h as f32 - 0.5);
+        self.filter.apply(x, y, |i, j| self.image.pixels[(j.clamp(0, h - 1) * w + i.rem_euclid(w)) as usize])
     }
 
     /// The 3×4 cross (spec §8) with faces of `face` pixels, each pixel the map seen
@@ -207,7 +200,7 @@ mod tests {
                 image.pixels[(y * w + x) as usize] = Rgb::from_array(d.to_array());
             }
         }
-        Equirect { image }
+        Equirect { image, filter: Filter::Bilinear }
     }
 
     #[test]

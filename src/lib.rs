@@ -25,6 +25,7 @@ pub mod light;
 pub mod math;
 pub mod ray;
 pub mod render;
+pub mod sampler;
 pub mod scene;
 pub mod shader;
 pub mod texture;

@@ -301,7 +301,9 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
 fn convert(args: ConvertArgs) -> Result<(), Failure> {
     let image = ray2::image::read_float_image(&args.input).map_err(bad_input)?;
     let face = args.face_size.unwrap_or((image.width / 4).max(1)) as usize;
-    let cross = ray2::environment::Equirect { image }.to_cross(face).to_image();
+    let cross = ray2::environment::Equirect { image, filter: ray2::texture::Filter::Bilinear }
+        .to_cross(face)
+        .to_image();
     cross.save(&args.output).map_err(bad_input)
 }
 

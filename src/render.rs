@@ -6,11 +6,17 @@
 //! ray finds unoccluded, the shader's response to the light's irradiance, plus the
 //! weighted radiance of the shader's continuation rays (mirror, refraction), traced one
 //! level deeper.
+//!
+//! Scenes with a lens or an area light draw random numbers from a [`Sampler`] per pixel
+//! and eye sample: sample `k = i·s + j` takes its lens point from dimension 0 and its
+//! point on light `l` from dimension `1 + l` (at every depth), each stratified over the
+//! pixel's `s²` samples.
 
 use crate::accel::Accel;
 use crate::image::Image;
-use crate::math::{Rgb, Vec3};
+use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
+use crate::sampler::Sampler;
 use crate::scene::{Scene, SurfacePoint};
 use crate::shader::Local;
 use rayon::prelude::*;
@@ -42,6 +48,10 @@ struct Tracer<'a, A: Accel + ?Sized> {
     scene: &'a Scene,
     accel: &'a A,
     rays: u64,
+    /// Whether the scene needs random numbers (a lens or an area light).
+    random: bool,
+    /// The current pixel's random numbers (used only when `random`).
+    sampler: Sampler,
 }
 
 impl<A: Accel + ?Sized> Tracer<'_, A> {
@@ -63,9 +73,10 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
         let local = Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures };
         let mut l = shader.emitted(&local);
         if shader.uses_lights() {
-            for light in &self.scene.lights {
-                let s = light.sample(sp.p);
-                if sp.n.dot(s.wi) > 0.0 && self.visible(&sp, s.wi, s.distance) {
+            for (i, light) in self.scene.lights.iter().enumerate() {
+                let u = if light.is_area() { self.sampler.stratified(1 + i as u32) } else { Vec2::ZERO };
+                let s = light.sample(sp.p, u);
+                if sp.n.dot(s.wi) > 0.0 && !s.irradiance.is_black() && self.visible(&sp, s.wi, s.distance) {
                     l += shader.direct(&local, s.wi, s.irradiance);
                 }
             }
@@ -90,11 +101,21 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
         let s = self.scene.samples;
         let (w, h) = (self.scene.width as f32, self.scene.height as f32);
         let mut sum = Rgb::BLACK;
+        if self.random {
+            self.sampler = Sampler::new(x, y, s);
+        }
         for i in 0..s {
             for j in 0..s {
                 let u = (x as f32 + (i as f32 + 0.5) / s as f32) / w;
                 let v = (y as f32 + (j as f32 + 0.5) / s as f32) / h;
-                sum += self.trace(&self.scene.camera.ray(u, v), 1);
+                let ray = if self.random {
+                    self.sampler.start(i * s + j);
+                    let lens = self.sampler.stratified(0);
+                    self.scene.camera.ray_through_lens(u, v, lens)
+                } else {
+                    self.scene.camera.ray(u, v)
+                };
+                sum += self.trace(&ray, 1);
             }
         }
         sum * (self.scene.exposure / (s * s) as f32)
@@ -119,7 +140,8 @@ pub fn render<A: Accel + ?Sized>(
         .par_chunks_mut((w * TILE) as usize)
         .enumerate()
         .map(|(band, pixels)| {
-            let mut tracer = Tracer { scene, accel, rays: 0 };
+            let random = scene.camera.has_lens() || scene.lights.iter().any(|l| l.is_area());
+            let mut tracer = Tracer { scene, accel, rays: 0, random, sampler: Sampler::new(0, 0, 1) };
             let mut non_finite = 0;
             let row0 = band as u32 * TILE;
             let rows = pixels.len() as u32 / w;

@@ -2,10 +2,13 @@
 //!
 //! ```xml
 //! <texture type="RepeatTexture"><image>bricks.png</image></texture>   <!-- or ClampTexture -->
+//! <texture type="RepeatTexture"><image>bricks.png</image><filter>bilinear</filter></texture>
 //! ```
-//! 8-bit values / 255 are used as linear colour, as the original framework did. The
-//! lookup is nearest: `x = floor(u·W + ½)`, `y = floor((1 − v)·H + ½)`, wrapped
-//! (Repeat) or clamped (Clamp) to the image.
+//! 8-bit values / 255 are used as linear colour, as the original framework did. Texel
+//! `(i, j)` sits at `x = u·W = i`, `y = (1 − v)·H = j`. The default lookup is nearest,
+//! `(floor(x + ½), floor(y + ½))` (spec §10); `<filter>bilinear</filter>` (ray2's
+//! extension) blends the four texels around `(x, y)` instead (see [`bilinear`]). Indices
+//! wrap (Repeat) or clamp (Clamp) to the image.
 
 use crate::image::{read_png_rgb8, ImageError};
 use crate::math::{Rgb, Vec2};
@@ -22,6 +25,55 @@ pub enum Wrap {
     Clamp,
 }
 
+/// How a lookup between texel centres is answered (`<filter>nearest|bilinear</filter>`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Filter {
+    Nearest,
+    Bilinear,
+}
+
+impl Filter {
+    /// The filter named in a scene (case-insensitive).
+    pub fn from_name(name: &str) -> Option<Filter> {
+        match name.to_ascii_lowercase().as_str() {
+            "nearest" => Some(Filter::Nearest),
+            "bilinear" => Some(Filter::Bilinear),
+            _ => None,
+        }
+    }
+
+    /// The value at continuous texel coordinates `(x, y)` (texel centres at whole
+    /// numbers); `texel` resolves indices outside the image (wrapping or clamping).
+    pub fn apply(self, x: f32, y: f32, texel: impl Fn(i64, i64) -> Rgb) -> Rgb {
+        match self {
+            Filter::Nearest => texel(whole((x + 0.5).floor()), whole((y + 0.5).floor())),
+            Filter::Bilinear => bilinear(x, y, texel),
+        }
+    }
+}
+
+/// A whole texel index from a floored coordinate (0 for NaN or ±∞).
+fn whole(t: f32) -> i64 {
+    if t.is_finite() {
+        t as i64
+    } else {
+        0
+    }
+}
+
+/// Bilinear interpolation at `(x, y)`: with `i = floor(x)`, `j = floor(y)`,
+/// `fx = x − i`, `fy = y − j`, the texels `(i, j)`, `(i+1, j)`, `(i, j+1)`, `(i+1, j+1)`
+/// weighted `(1−fx)(1−fy)`, `fx(1−fy)`, `(1−fx)fy`, `fx·fy`.
+pub fn bilinear(x: f32, y: f32, texel: impl Fn(i64, i64) -> Rgb) -> Rgb {
+    let (x, y) = (if x.is_finite() { x } else { 0.0 }, if y.is_finite() { y } else { 0.0 });
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let (i, j) = (whole(x0), whole(y0));
+    let top = texel(i, j) * (1.0 - fx) + texel(i + 1, j) * fx;
+    let bottom = texel(i, j + 1) * (1.0 - fx) + texel(i + 1, j + 1) * fx;
+    top * (1.0 - fy) + bottom * fy
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Texture {
     pub width: u32,
@@ -29,32 +81,33 @@ pub struct Texture {
     /// Top row first.
     pub texels: Vec<Rgb>,
     pub wrap: Wrap,
+    pub filter: Filter,
 }
 
 impl Texture {
     /// Loads a PNG texture.
-    pub fn load(path: &Path, wrap: Wrap) -> Result<Texture, ImageError> {
+    pub fn load(path: &Path, wrap: Wrap, filter: Filter) -> Result<Texture, ImageError> {
         let (width, height, rgb) = read_png_rgb8(path)?;
         let texels = rgb
             .chunks_exact(3)
             .map(|p| Rgb::new(p[0] as f32, p[1] as f32, p[2] as f32) * (1.0 / 255.0))
             .collect();
-        Ok(Texture { width, height, texels, wrap })
+        Ok(Texture { width, height, texels, wrap, filter })
     }
 
-    /// The texel nearest to `uv`.
+    /// The texture's value at `uv`, by its filter.
     pub fn lookup(&self, uv: Vec2) -> Rgb {
-        let fit = |t: f32, size: u32| -> usize {
-            let i = (t * size as f32 + 0.5).floor();
-            let i = if i.is_finite() { i as i64 } else { 0 };
-            match self.wrap {
-                Wrap::Repeat => i.rem_euclid(i64::from(size)) as usize,
-                Wrap::Clamp => i.clamp(0, i64::from(size) - 1) as usize,
-            }
+        let (x, y) = (uv.x * self.width as f32, (1.0 - uv.y) * self.height as f32);
+        self.filter.apply(x, y, |i, j| self.texel(i, j))
+    }
+
+    /// Texel `(i, j)`, wrapped or clamped into the image.
+    fn texel(&self, i: i64, j: i64) -> Rgb {
+        let fit = |i: i64, size: u32| match self.wrap {
+            Wrap::Repeat => i.rem_euclid(i64::from(size)) as usize,
+            Wrap::Clamp => i.clamp(0, i64::from(size) - 1) as usize,
         };
-        let x = fit(uv.x, self.width);
-        let y = fit(1.0 - uv.y, self.height);
-        self.texels[y * self.width as usize + x]
+        self.texels[fit(j, self.height) * self.width as usize + fit(i, self.width)]
     }
 }
 
@@ -64,6 +117,10 @@ mod tests {
 
     /// 2×2: red, green on top; blue, white below.
     fn quad(wrap: Wrap) -> Texture {
+        quad_filtered(wrap, Filter::Nearest)
+    }
+
+    fn quad_filtered(wrap: Wrap, filter: Filter) -> Texture {
         Texture {
             width: 2,
             height: 2,
@@ -74,6 +131,7 @@ mod tests {
                 Rgb::WHITE,
             ],
             wrap,
+            filter,
         }
     }
 
@@ -94,5 +152,22 @@ mod tests {
         assert_eq!(t.lookup(Vec2::new(0.1, 0.2)), Rgb::new(0.0, 0.0, 1.0));
         assert_eq!(t.lookup(Vec2::new(5.0, -3.0)), Rgb::WHITE);
         assert_eq!(t.lookup(Vec2::new(f32::NAN, 0.9)), Rgb::new(1.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn bilinear_blends_the_four_texels_around() {
+        let t = quad_filtered(Wrap::Clamp, Filter::Bilinear);
+        // At a texel centre: that texel. (0.5, 0.5) → x = 1, y = 1: white.
+        assert_eq!(t.lookup(Vec2::new(0.5, 0.5)), Rgb::WHITE);
+        // u = 0.25 → x = 0.5, v = 0.75 → y = 0.5: the mean of all four.
+        assert_eq!(t.lookup(Vec2::new(0.25, 0.75)), Rgb::new(0.5, 0.5, 0.5));
+        // u = 0.125 → x = 0.25 (fx = ¼), v = 1 → y = 0 (top row): ¾ red + ¼ green.
+        assert_eq!(t.lookup(Vec2::new(0.125, 1.0)), Rgb::new(0.75, 0.25, 0.0));
+        // Clamped beyond the right edge: x = 1.5 blends column 1 with itself.
+        assert_eq!(t.lookup(Vec2::new(0.75, 1.0)), Rgb::new(0.0, 1.0, 0.0));
+        // Repeat wraps the blend around: x = 1.5 → ½ green + ½ red.
+        let r = quad_filtered(Wrap::Repeat, Filter::Bilinear);
+        assert_eq!(r.lookup(Vec2::new(0.75, 1.0)), Rgb::new(0.5, 0.5, 0.0));
+        assert!(r.lookup(Vec2::new(f32::NAN, 0.3)).is_finite());
     }
 }

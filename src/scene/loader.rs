@@ -73,10 +73,19 @@ const SCENE_FIELDS: &[&str] = &[
     "cubemap",
     "accelStruct",
 ];
-const VIEW_FIELDS: &[&str] =
-    &["viewPoint", "viewDir", "viewUp", "projNormal", "viewWidth", "viewHeight", "projDistance"];
+const VIEW_FIELDS: &[&str] = &[
+    "viewPoint",
+    "viewDir",
+    "viewUp",
+    "projNormal",
+    "viewWidth",
+    "viewHeight",
+    "projDistance",
+    "aperture",
+    "focusDistance",
+];
 const CAMERA_TYPES: &[&str] = &["PerspectiveCamera", "ParallelCamera", "OrthographicCamera"];
-const LIGHT_TYPES: &[&str] = &["PointLight", "DirectionalLight"];
+const LIGHT_TYPES: &[&str] = &["PointLight", "DirectionalLight", "SpotLight", "RectangleLight"];
 
 /// Parses a number, rejecting NaN and infinities.
 fn finite(word: &str) -> Option<f32> {
@@ -338,6 +347,8 @@ impl<'a> Loader<'a> {
                 "viewWidth" => view.view_width = self.positive(c)?,
                 "viewHeight" => view.view_height = self.positive(c)?,
                 "projDistance" => view.proj_distance = self.positive(c)?,
+                "aperture" => view.aperture = self.non_negative(c)?,
+                "focusDistance" => view.focus_distance = Some(self.positive(c)?),
                 _ => unreachable!("all VIEW_FIELDS are handled"),
             }
         }
@@ -360,24 +371,52 @@ impl<'a> Loader<'a> {
         };
         let known: &[&str] = match kind {
             "PointLight" => &["position", "intensity"],
-            _ => &["direction", "intensity"],
+            "DirectionalLight" => &["direction", "intensity"],
+            "SpotLight" => &["position", "direction", "intensity", "beamAngle", "falloffAngle"],
+            _ => &["position", "normalDir", "upDir", "width", "height", "intensity"],
         };
-        let mut point = Vec3::ZERO;
+        let (mut position, mut direction, mut up) = (Vec3::ZERO, Vec3::ZERO, Vec3::Y);
         let mut intensity = Rgb::WHITE;
+        let (mut beam, mut falloff) = (std::f32::consts::FRAC_PI_4, 0.0);
+        let (mut width, mut height) = (1.0, 1.0);
         for (field, c) in self.fields(e, known)? {
             match field {
-                "position" | "direction" => point = self.vec3(c)?,
+                "position" => position = self.vec3(c)?,
+                "direction" | "normalDir" => direction = self.vec3(c)?,
+                "upDir" => up = self.vec3(c)?,
                 "intensity" => intensity = self.rgb(c)?,
+                "beamAngle" => beam = self.non_negative(c)?,
+                "falloffAngle" => falloff = self.non_negative(c)?,
+                "width" => width = self.positive(c)?,
+                "height" => height = self.positive(c)?,
                 _ => unreachable!(),
             }
         }
         self.register(e, "light");
+        if kind != "PointLight" && direction.length_squared() == 0.0 {
+            let field = if kind == "RectangleLight" { "normalDir" } else { "direction" };
+            return Err(self.error(e, format!("a {kind} needs a non-zero <{field}>")));
+        }
         Ok(match kind {
-            "PointLight" => Light::Point { position: point, intensity },
-            _ if point.length_squared() == 0.0 => {
-                return Err(self.error(e, "a DirectionalLight needs a non-zero <direction>"))
+            "PointLight" => Light::Point { position, intensity },
+            "DirectionalLight" => Light::Directional { direction, intensity },
+            "SpotLight" => {
+                Light::Spot { position, direction: direction.normalize(), intensity, beam, falloff }
             }
-            _ => Light::Directional { direction: point, intensity },
+            _ => {
+                let w = direction.normalize();
+                let u = up.cross(w).try_normalize().ok_or_else(|| {
+                    self.error(e, "a RectangleLight's upDir is zero or parallel to its normalDir")
+                })?;
+                let v = w.cross(u);
+                Light::Rectangle {
+                    centre: position,
+                    half_u: u * (width / 2.0),
+                    half_v: v * (height / 2.0),
+                    normal: w,
+                    intensity,
+                }
+            }
         })
     }
 }

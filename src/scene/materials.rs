@@ -6,7 +6,7 @@ use crate::environment::{Cubemap, Environment, Equirect};
 use crate::image::{read_float_image, read_pfm};
 use crate::math::Rgb;
 use crate::shader::{CookTorrance, Glass, Glazed, Lambertian, Model, Phong, Shader, ShaderId, MAX_COATS};
-use crate::texture::{Texture, TextureId, Wrap};
+use crate::texture::{Filter, Texture, TextureId, Wrap};
 use std::path::PathBuf;
 
 const TEXTURE_TYPES: &[&str] = &["RepeatTexture", "ClampTexture"];
@@ -94,12 +94,15 @@ impl<'a> Loader<'a> {
             "RepeatTexture" => Wrap::Repeat,
             _ => Wrap::Clamp,
         };
-        let mut file = None;
-        for (_, c) in self.fields(e, &["image"])? {
-            file = Some((c, self.file(c)?));
+        let (mut file, mut filter) = (None, Filter::Nearest);
+        for (field, c) in self.fields(e, &["image", "filter"])? {
+            match field {
+                "image" => file = Some((c, self.file(c)?)),
+                _ => filter = self.filter(c)?,
+            }
         }
         let (at, path) = file.ok_or_else(|| self.error(e, "a texture needs <image>file.png</image>"))?;
-        let texture = Texture::load(&path, wrap).map_err(|err| self.error(at, err.to_string()))?;
+        let texture = Texture::load(&path, wrap, filter).map_err(|err| self.error(at, err.to_string()))?;
         let id = TextureId(self.textures.len() as u32);
         self.textures.push(texture);
         if let Some(name) = e.attr("name") {
@@ -112,10 +115,11 @@ impl<'a> Loader<'a> {
     /// a `.pfm` cross, or an equirectangular `.hdr` / `.exr` map. The file is looked for
     /// beside the scene, then in the working directory (where the original looked).
     pub(super) fn cubemap(&mut self, e: &'a Element) -> Result<Environment> {
-        let mut file = None;
+        let (mut file, mut filter) = (None, None);
         let mut scale = 1.0;
-        for (field, c) in self.fields(e, &["filename", "scaleFactor"])? {
+        for (field, c) in self.fields(e, &["filename", "scaleFactor", "filter"])? {
             match field {
+                "filter" => filter = Some(self.filter(c)?),
                 "filename" => {
                     let name = self.value(c, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
                     file = Some((c, name));
@@ -131,11 +135,18 @@ impl<'a> Loader<'a> {
         let is_pfm = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("pfm"));
         if !is_pfm {
             let image = read_float_image(&path).map_err(|err| self.error(at, err.to_string()))?;
-            return Ok(Environment::Equirect(Equirect { image }, scale));
+            let filter = filter.unwrap_or(Filter::Bilinear);
+            return Ok(Environment::Equirect(Equirect { image, filter }, scale));
         }
         let pfm = read_pfm(&path).map_err(|err| self.error(at, err.to_string()))?;
-        let cross =
+        let mut cross =
             Cubemap::new(pfm, scale).map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
+        cross.filter = filter.unwrap_or(Filter::Nearest);
         Ok(Environment::Cross(cross))
+    }
+
+    /// Parses `<filter>nearest|bilinear</filter>`.
+    fn filter(&mut self, e: &'a Element) -> Result<Filter> {
+        self.value(e, "nearest or bilinear", Filter::from_name)
     }
 }

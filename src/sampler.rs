@@ -1,0 +1,147 @@
+//! Reproducible random numbers for the stochastic extensions: area lights and the lens.
+//!
+//! Eye sample `k` of pixel `(x, y)` draws from its own generator (PCG), seeded by a hash of
+//! `(x, y, k)`, so a render is the same whatever the thread count or tile order.
+//! Two-dimensional samples are stratified over the `s×s` eye samples of a pixel: in
+//! dimension `d` (the lens is 0, light `i` is `1 + i`) eye sample `k` gets cell `π_d(k)`
+//! of an `s×s` grid over `[0, 1)²`, jittered uniformly inside it, where `π_d` is a
+//! pseudo-random permutation of `0..s²` per pixel and dimension (Kensler, "Correlated
+//! Multi-Jittered Sampling", 2013). Each point is uniform on `[0, 1)²` (estimates stay
+//! unbiased) and the `s²` points of a pixel cover every cell once (noise falls as `1/s²`
+//! rather than `1/s` for smooth integrands).
+
+use crate::math::Vec2;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+
+/// The random numbers of one pixel, one eye sample at a time.
+pub struct Sampler {
+    pixel: u64,
+    side: u32,
+    k: u32,
+    rng: Pcg64Mcg,
+}
+
+/// The splitmix64 finalizer: a bijective 64-bit mix.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+    z ^ (z >> 31)
+}
+
+/// Kensler's hashed permutation: `i ∈ 0..l` ↦ a distinct value in `0..l`, one
+/// permutation per `p`. Invertible steps on the smallest power-of-two range holding `l`,
+/// cycle-walked until the value falls in `0..l`.
+fn permute(mut i: u32, l: u32, p: u32) -> u32 {
+    let mut w = l - 1;
+    w |= w >> 1;
+    w |= w >> 2;
+    w |= w >> 4;
+    w |= w >> 8;
+    w |= w >> 16;
+    loop {
+        i ^= p;
+        i = i.wrapping_mul(0xe170893d);
+        i ^= p >> 16;
+        i ^= (i & w) >> 4;
+        i ^= p >> 8;
+        i = i.wrapping_mul(0x0929eb3f);
+        i ^= p >> 23;
+        i ^= (i & w) >> 1;
+        i = i.wrapping_mul(1 | p >> 27);
+        i = i.wrapping_mul(0x6935fa69);
+        i ^= (i & w) >> 11;
+        i = i.wrapping_mul(0x74dcb303);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0x9e501cc3);
+        i ^= (i & w) >> 2;
+        i = i.wrapping_mul(0xc860a3df);
+        i &= w;
+        i ^= i >> 5;
+        if i < l {
+            return (i + p) % l;
+        }
+    }
+}
+
+impl Sampler {
+    /// The sampler of pixel `(x, y)` with an `side×side` grid of eye samples.
+    pub fn new(x: u32, y: u32, side: u32) -> Sampler {
+        let pixel = mix(mix(u64::from(x)) ^ u64::from(y));
+        Sampler { pixel, side: side.max(1), k: 0, rng: Pcg64Mcg::seed_from_u64(pixel) }
+    }
+
+    /// Starts eye sample `k` (`0..side²`).
+    pub fn start(&mut self, k: u32) {
+        self.k = k;
+        self.rng = Pcg64Mcg::seed_from_u64(mix(self.pixel ^ mix(u64::from(k) + 1)));
+    }
+
+    /// A point of `[0, 1)²` for the current eye sample in dimension `d`: its stratum of
+    /// the pixel's `side×side` grid, jittered.
+    pub fn stratified(&mut self, d: u32) -> Vec2 {
+        let n = self.side * self.side;
+        let cell = permute(self.k % n, n, mix(self.pixel ^ u64::from(d)) as u32);
+        let jitter = Vec2::new(self.rng.gen(), self.rng.gen());
+        (Vec2::new((cell % self.side) as f32, (cell / self.side) as f32) + jitter) / self.side as f32
+    }
+}
+
+/// Shirley and Chiu's concentric map of `[0, 1)²` onto the unit disk: uniform in area and
+/// keeping strata compact (`r = a`, `φ = (π/4)·b/a` on the wedge where `|a| > |b|`, with
+/// `(a, b) = 2u − 1`).
+pub fn concentric_disk(u: Vec2) -> Vec2 {
+    let (a, b) = (2.0 * u.x - 1.0, 2.0 * u.y - 1.0);
+    if a == 0.0 && b == 0.0 {
+        return Vec2::ZERO;
+    }
+    let quarter = std::f32::consts::FRAC_PI_4;
+    let (r, phi) =
+        if a.abs() > b.abs() { (a, quarter * (b / a)) } else { (b, 2.0 * quarter - quarter * (a / b)) };
+    Vec2::new(r * phi.cos(), r * phi.sin())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_is_a_permutation() {
+        for l in [1, 2, 3, 9, 16, 17, 100] {
+            for p in [0, 1, 0xdeadbeef, 12345] {
+                let mut seen: Vec<u32> = (0..l).map(|i| permute(i, l, p)).collect();
+                seen.sort_unstable();
+                assert_eq!(seen, (0..l).collect::<Vec<_>>(), "l = {l}, p = {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn each_eye_sample_gets_its_own_stratum_reproducibly() {
+        let side = 4;
+        let points = |x, y, d| {
+            let mut s = Sampler::new(x, y, side);
+            (0..side * side)
+                .map(|k| {
+                    s.start(k);
+                    s.stratified(d)
+                })
+                .collect::<Vec<_>>()
+        };
+        let a = points(3, 7, 0);
+        let mut cells: Vec<u32> = a.iter().map(|p| (p.y * 4.0) as u32 * 4 + (p.x * 4.0) as u32).collect();
+        cells.sort_unstable();
+        assert_eq!(cells, (0..16).collect::<Vec<_>>());
+        assert_eq!(a, points(3, 7, 0), "the same pixel and sample give the same numbers");
+        assert_ne!(a, points(3, 7, 1), "dimensions are decorrelated");
+        assert_ne!(a, points(4, 7, 0), "pixels are decorrelated");
+    }
+
+    #[test]
+    fn concentric_map_fills_the_unit_disk() {
+        for (u, r) in [(Vec2::new(1.0, 0.5), 1.0), (Vec2::new(0.5, 0.0), 1.0), (Vec2::new(0.75, 0.5), 0.5)] {
+            assert!((concentric_disk(u).length() - r).abs() < 1e-6, "{u}");
+        }
+        assert_eq!(concentric_disk(Vec2::splat(0.5)), Vec2::ZERO);
+    }
+}
