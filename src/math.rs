@@ -17,6 +17,10 @@ impl Rgb {
     pub const BLACK: Rgb = Rgb::new(0.0, 0.0, 0.0);
     pub const WHITE: Rgb = Rgb::new(1.0, 1.0, 1.0);
 
+    pub const fn splat(v: f32) -> Rgb {
+        Rgb::new(v, v, v)
+    }
+
     pub const fn new(r: f32, g: f32, b: f32) -> Rgb {
         Rgb { r, g, b }
     }

@@ -82,7 +82,7 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
             }
         }
         shader.continuations(&local, &mut |c| {
-            if c.weight > 0.0 {
+            if !c.weight.is_black() {
                 let next = Ray::new(sp.spawn_origin(c.dir), c.dir);
                 l += self.trace(&next, depth + 1) * c.weight;
             }

@@ -5,7 +5,9 @@ use super::xml::Element;
 use crate::environment::{Cubemap, Environment, Equirect};
 use crate::image::{read_float_image, read_pfm};
 use crate::math::Rgb;
-use crate::shader::{CookTorrance, Glass, Glazed, Lambertian, Model, Phong, Shader, ShaderId, MAX_COATS};
+use crate::shader::{
+    CookTorrance, Glass, Glazed, Lambertian, Metal, Model, Phong, Shader, ShaderId, MAX_COATS,
+};
 use crate::texture::{Filter, Texture, TextureId, Wrap};
 use std::path::PathBuf;
 
@@ -28,10 +30,12 @@ impl<'a> Loader<'a> {
             "CookTorrance" => &["diffuseColor", "specularColor", "roughness", "refractiveIndex", "texture"],
             "Glass" => &["refractiveIndex"],
             "Glazed" => &["refractiveIndex", "substrate"],
+            "Metal" => &["eta", "k", "roughness"],
             _ => &[],
         };
         let (mut diffuse, mut specular) = (Rgb::WHITE, Rgb::WHITE);
-        let (mut exponent, mut roughness) = (1.0, 1.0);
+        let (mut exponent, mut roughness) = (1.0, None);
+        let (mut eta, mut k) = (None, None);
         // Glass defaults to 1 (invisible), Glazed and CookTorrance to 0 (a mirror's F = 1).
         let mut ior = if kind == "Glass" { 1.0 } else { 0.0 };
         let mut substrate = None;
@@ -41,7 +45,10 @@ impl<'a> Loader<'a> {
                 "diffuseColor" => diffuse = self.rgb(c)?,
                 "specularColor" => specular = self.rgb(c)?,
                 "exponent" => exponent = self.non_negative(c)?,
-                "roughness" => roughness = self.positive(c)?,
+                "roughness" if kind == "Metal" => roughness = Some(self.non_negative(c)?),
+                "roughness" => roughness = Some(self.positive(c)?),
+                "eta" => eta = Some((c, self.rgb(c)?)),
+                "k" => k = Some((c, self.rgb(c)?)),
                 "refractiveIndex" => ior = self.non_negative(c)?,
                 "substrate" => substrate = Some(self.shader(c)?),
                 "texture" => texture = Some(self.texture(c)?),
@@ -51,7 +58,24 @@ impl<'a> Loader<'a> {
         let model = match kind {
             "Lambertian" => Model::Lambertian(Lambertian { diffuse }),
             "Phong" => Model::Phong(Phong { diffuse, specular, exponent }),
-            "CookTorrance" => Model::CookTorrance(CookTorrance { diffuse, specular, roughness, ior }),
+            "CookTorrance" => Model::CookTorrance(CookTorrance {
+                diffuse,
+                specular,
+                roughness: roughness.unwrap_or(1.0),
+                ior,
+            }),
+            "Metal" => {
+                let (Some((at_eta, eta)), Some((at_k, k))) = (eta, k) else {
+                    return Err(self.error(e, "a Metal needs <eta> and <k> (its complex refractive index)"));
+                };
+                if eta.to_array().iter().any(|&x| x <= 0.0) {
+                    return Err(self.error(at_eta, "a Metal's <eta> must be positive"));
+                }
+                if k.to_array().iter().any(|&x| x < 0.0) {
+                    return Err(self.error(at_k, "a Metal's <k> must not be negative"));
+                }
+                Model::Metal(Metal { eta, k, roughness: roughness.unwrap_or(0.0) })
+            }
             "Glass" if ior == 0.0 => return Err(self.error(e, "a Glass needs a positive <refractiveIndex>")),
             "Glass" => Model::Glass(Glass { ior }),
             "Glazed" => {

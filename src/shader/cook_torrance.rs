@@ -25,19 +25,24 @@ impl CookTorrance {
     /// `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`, `spec = F·D·G / (π·nv·nl)`,
     /// `L = (kd·nl + ks·spec)·E` — like Phong, the specular term is not multiplied by nl.
     pub fn direct(&self, kd: Rgb, n: Vec3, v: Vec3, l: Vec3, e: Rgb) -> Rgb {
-        let h = (l + v).normalize_or_zero();
-        let (nh, nv, nl, vh) = (n.dot(h), n.dot(v), n.dot(l), v.dot(h));
-        let m2 = self.roughness * self.roughness;
-        let spec = if nv > 0.0 && nh > 0.0 && vh > 0.0 {
-            let nh2 = nh * nh;
-            let d = ((nh2 - 1.0) / (m2 * nh2)).exp() / (m2 * nh2 * nh2);
-            let g = (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0);
-            fresnel(n, v, self.ior) * d * g / (std::f32::consts::PI * nv * nl)
-        } else {
-            0.0
-        };
-        (kd * nl + self.specular * spec) * e
+        let spec = fresnel(n, v, self.ior) * microfacet(n, v, l, self.roughness);
+        (kd * n.dot(l) + self.specular * spec) * e
     }
+}
+
+/// The Cook–Torrance lobe without its Fresnel term: `D·G/(π·nv·nl)` as in
+/// [`CookTorrance::direct`] (Beckmann `D` of roughness `m`), 0 where `nv`, `nh` or `vh`
+/// is not positive.
+pub fn microfacet(n: Vec3, v: Vec3, l: Vec3, m: f32) -> f32 {
+    let h = (l + v).normalize_or_zero();
+    let (nh, nv, nl, vh) = (n.dot(h), n.dot(v), n.dot(l), v.dot(h));
+    if nv <= 0.0 || nh <= 0.0 || vh <= 0.0 {
+        return 0.0;
+    }
+    let (m2, nh2) = (m * m, nh * nh);
+    let d = ((nh2 - 1.0) / (m2 * nh2)).exp() / (m2 * nh2 * nh2);
+    let g = (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0);
+    d * g / (std::f32::consts::PI * nv * nl)
 }
 
 #[cfg(test)]

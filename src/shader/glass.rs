@@ -6,7 +6,7 @@
 
 use super::fresnel::fresnel;
 use super::Continuation;
-use crate::math::{reflect, Vec3};
+use crate::math::{reflect, Rgb, Vec3};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Glass {
@@ -26,12 +26,12 @@ impl Glass {
         let eta = n1 / n2;
         let k = 1.0 - eta * eta * (1.0 - c1 * c1);
         if k < 0.0 {
-            out(Continuation { dir: refl, weight: 1.0 });
+            out(Continuation { dir: refl, weight: Rgb::WHITE });
             return;
         }
         let r = fresnel(nn, v, n2 / n1);
-        out(Continuation { dir: refl, weight: r });
-        out(Continuation { dir: -eta * v + (eta * c1 - k.sqrt()) * nn, weight: 1.0 - r });
+        out(Continuation { dir: refl, weight: Rgb::splat(r) });
+        out(Continuation { dir: -eta * v + (eta * c1 - k.sqrt()) * nn, weight: Rgb::splat(1.0 - r) });
     }
 }
 
@@ -53,7 +53,7 @@ mod tests {
             let v = Vec3::new(angle.sin(), 0.0, angle.cos());
             let out = rays(&g, Vec3::Z, v);
             assert_eq!(out.len(), 2);
-            assert_relative_eq!(out[0].weight + out[1].weight, 1.0, epsilon = 1e-6);
+            assert_relative_eq!(out[0].weight.r + out[1].weight.r, 1.0, epsilon = 1e-6);
             // sin θt = sin θi / 1.5, on the other side.
             let t = out[1].dir;
             assert_relative_eq!(t.length(), 1.0, epsilon = 1e-5);
@@ -69,7 +69,7 @@ mod tests {
         let v = Vec3::new(0.866, 0.0, -0.5);
         let out = rays(&g, Vec3::Z, v);
         assert_eq!(out.len(), 1);
-        assert_eq!(out[0].weight, 1.0);
+        assert_eq!(out[0].weight, Rgb::WHITE);
         // The mirror image stays inside: same side as v.
         assert_relative_eq!(out[0].dir.x, -0.866, epsilon = 1e-6);
         assert_relative_eq!(out[0].dir.z, -0.5, epsilon = 1e-6);
@@ -77,7 +77,7 @@ mod tests {
         let v = Vec3::new(0.342, 0.0, -0.940);
         let out = rays(&g, Vec3::Z, v);
         assert_eq!(out.len(), 2);
-        assert_relative_eq!(out[0].weight + out[1].weight, 1.0, epsilon = 1e-6);
+        assert_relative_eq!(out[0].weight.r + out[1].weight.r, 1.0, epsilon = 1e-6);
         assert!(out[1].dir.z > 0.0);
     }
 }

@@ -15,6 +15,7 @@ mod fresnel;
 mod glass;
 mod glazed;
 mod lambertian;
+mod metal;
 mod phong;
 
 pub use cook_torrance::CookTorrance;
@@ -22,6 +23,7 @@ pub use fresnel::fresnel;
 pub use glass::Glass;
 pub use glazed::Glazed;
 pub use lambertian::Lambertian;
+pub use metal::Metal;
 pub use phong::Phong;
 
 use crate::math::{reflect, Rgb, Vec2, Vec3};
@@ -34,11 +36,12 @@ pub const MAX_COATS: usize = 16;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct ShaderId(pub u32);
 
-/// A ray a shader wants traced: its direction and the weight of what it brings back.
+/// A ray a shader wants traced: its direction and the weight (per channel) of what it
+/// brings back.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Continuation {
     pub dir: Vec3,
-    pub weight: f32,
+    pub weight: Rgb,
 }
 
 /// The shading situation at a hit.
@@ -62,6 +65,7 @@ pub enum Model {
     CookTorrance(CookTorrance),
     Glass(Glass),
     Glazed(Glazed),
+    Metal(Metal),
     /// `RGBNormals`: colour `(n + 1)/2`, independent of the lights.
     RgbNormals,
 }
@@ -76,7 +80,7 @@ pub struct Shader {
 impl Shader {
     /// The scene format's `type=` names, for error messages.
     pub const TYPES: &'static [&'static str] =
-        &["Lambertian", "Phong", "CookTorrance", "Glass", "Glazed", "RGBNormals"];
+        &["Lambertian", "Phong", "CookTorrance", "Glass", "Glazed", "Metal", "RGBNormals"];
 
     /// How many Glazed coats are stacked (0 for a plain shader); shading recurses once
     /// per coat, so the loader bounds it by [`MAX_COATS`].
@@ -106,6 +110,7 @@ impl Shader {
     pub fn uses_lights(&self) -> bool {
         match &self.model {
             Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
+            Model::Metal(m) => m.roughness > 0.0,
             Model::Glass(_) | Model::RgbNormals => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
         }
@@ -120,6 +125,7 @@ impl Shader {
             Model::Phong(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
+            Model::Metal(m) => m.direct(n, wo, wi, e),
             Model::Glass(_) | Model::RgbNormals => Rgb::BLACK,
         }
     }
@@ -138,9 +144,10 @@ impl Shader {
     pub fn continuations(&self, local: &Local, out: &mut dyn FnMut(Continuation)) {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, out),
+            Model::Metal(m) => m.continuations(local.n, local.wo, out),
             Model::Glazed(g) => {
                 let r = fresnel(local.n, local.wo, g.ior);
-                out(Continuation { dir: reflect(local.wo, local.n), weight: r });
+                out(Continuation { dir: reflect(local.wo, local.n), weight: Rgb::splat(r) });
                 g.substrate
                     .continuations(local, &mut |c| out(Continuation { weight: c.weight * (1.0 - r), ..c }));
             }
@@ -167,7 +174,7 @@ mod tests {
         let mut rays = Vec::new();
         glazed.continuations(&l, &mut |c| rays.push(c));
         assert_eq!(rays.len(), 1);
-        assert_relative_eq!(rays[0].weight, r, epsilon = 1e-6);
+        assert_relative_eq!(rays[0].weight.g, r, epsilon = 1e-6);
         assert_relative_eq!(rays[0].dir.z, 1.0);
         let d = glazed.direct(&l, Vec3::Z, Rgb::WHITE);
         assert_relative_eq!(d.g, 1.0 - r, epsilon = 1e-6);
@@ -181,7 +188,7 @@ mod tests {
             substrate: Box::new(Shader::new(Model::Glass(Glass { ior: 1.5 }))),
         }));
         let mut total = 0.0;
-        glazed.continuations(&local(Vec3::Z, Vec3::Z), &mut |c| total += c.weight);
+        glazed.continuations(&local(Vec3::Z, Vec3::Z), &mut |c| total += c.weight.b);
         assert_relative_eq!(total, 1.0, epsilon = 1e-6);
     }
 

@@ -1,0 +1,169 @@
+//! Metal: a conductor with a complex refractive index `η + iκ` per R, G, B (ray2's
+//! extension; the assignment names it, the format had none).
+//!
+//! ```xml
+//! <shader name="gold" type="Metal">
+//!   <eta>0.18299 0.42108 1.3734</eta><k>3.4242 2.3459 1.7704</k>
+//!   <roughness>0.25</roughness>   <!-- optional: a Cook–Torrance highlight for lights -->
+//! </shader>
+//! ```
+//! A smooth metal (no `roughness`, or 0) is a tinted mirror: one reflected ray weighted
+//! per channel by the conductor's Fresnel reflectance `F(n·v)`; point lights leave no
+//! highlight on it, as on Glass. With a Beckmann `roughness` `m > 0` it also answers
+//! lights with the Cook–Torrance lobe `F(v·h)·D·G/(π·nv·nl)·E`; the mirror ray stays sharp
+//! (Whitted-style: no glossy blur).
+
+use super::cook_torrance::microfacet;
+use super::Continuation;
+use crate::math::{reflect, Rgb, Vec3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metal {
+    pub eta: Rgb,
+    pub k: Rgb,
+    /// Beckmann roughness of the highlight; 0 for none.
+    pub roughness: f32,
+}
+
+/// The unpolarized reflectance of a conductor of index `η + iκ` for light arriving at
+/// `cos θ` (exact Fresnel equations, in the real form of PBRT's `FrConductor`):
+///
+/// ```text
+/// s² = 1 − cos²θ,  t₀ = η² − κ² − s²,  a²+b² = √(t₀² + 4η²κ²),  a = √((a²+b² + t₀)/2)
+/// Rs = (a²+b² + cos²θ − 2a·cosθ) / (a²+b² + cos²θ + 2a·cosθ)
+/// Rp = Rs · (cos²θ(a²+b²) + s⁴ − 2a·cosθ·s²) / (cos²θ(a²+b²) + s⁴ + 2a·cosθ·s²)
+/// F  = (Rs + Rp)/2
+/// ```
+/// At normal incidence `F = ((η − 1)² + κ²)/((η + 1)² + κ²)`; at grazing incidence 1.
+pub fn conductor_fresnel(cos_theta: f32, eta: f32, k: f32) -> f32 {
+    let c = cos_theta.clamp(0.0, 1.0);
+    let (c2, s2) = (c * c, 1.0 - c * c);
+    let t0 = eta * eta - k * k - s2;
+    let a2b2 = (t0 * t0 + 4.0 * eta * eta * k * k).sqrt();
+    let a = (0.5 * (a2b2 + t0)).max(0.0).sqrt();
+    let (t1, t2) = (a2b2 + c2, 2.0 * a * c);
+    let rs = (t1 - t2) / (t1 + t2);
+    let (t3, t4) = (c2 * a2b2 + s2 * s2, t2 * s2);
+    let rp = rs * (t3 - t4) / (t3 + t4);
+    0.5 * (rs + rp)
+}
+
+impl Metal {
+    /// `F` per channel at `cos θ`.
+    pub fn reflectance(&self, cos_theta: f32) -> Rgb {
+        let f = |eta: f32, k: f32| conductor_fresnel(cos_theta, eta, k);
+        Rgb::new(f(self.eta.r, self.k.r), f(self.eta.g, self.k.g), f(self.eta.b, self.k.b))
+    }
+
+    /// The highlight of a light from `l` with irradiance `e` (zero when smooth).
+    pub fn direct(&self, n: Vec3, v: Vec3, l: Vec3, e: Rgb) -> Rgb {
+        if self.roughness <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let h = (l + v).normalize_or_zero();
+        self.reflectance(v.dot(h)) * (microfacet(n, v, l, self.roughness)) * e
+    }
+
+    /// The mirror ray `2(v·n)n − v`, weighted `F(n·v)` (none from behind the surface).
+    pub fn continuations(&self, n: Vec3, v: Vec3, out: &mut dyn FnMut(Continuation)) {
+        let c = n.dot(v);
+        if c > 0.0 {
+            out(Continuation { dir: reflect(v, n), weight: self.reflectance(c) });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_complex::Complex64;
+
+    /// The Fresnel equations in complex form: with `ñ = η + iκ` and
+    /// `ñ·cos θt = √(ñ² − sin²θ)`, `rs = (cos θ − ñ cos θt)/(cos θ + ñ cos θt)`,
+    /// `rp = (ñ² cos θ − ñ cos θt)/(ñ² cos θ + ñ cos θt)`, `F = (|rs|² + |rp|²)/2`.
+    fn complex_fresnel(cos_theta: f64, eta: f64, k: f64) -> f64 {
+        let n = Complex64::new(eta, k);
+        let sin2 = 1.0 - cos_theta * cos_theta;
+        let nt = (n * n - sin2).sqrt();
+        let rs = (cos_theta - nt) / (cos_theta + nt);
+        let rp = (n * n * cos_theta - nt) / (n * n * cos_theta + nt);
+        0.5 * (rs.norm_sqr() + rp.norm_sqr())
+    }
+
+    /// RGB indices of gold, silver, copper and aluminium (fits to measured spectra,
+    /// as published for renderers by C. Hindefjord), and the linear reflectances at
+    /// normal incidence N. Hoffman's "Physics and Math of Shading" (SIGGRAPH 2015 course;
+    /// also Real-Time Rendering, 4th ed., table 9.2) lists for them.
+    const METALS: [(&str, [f32; 3], [f32; 3], [f32; 3]); 4] = [
+        ("gold", [0.18299, 0.42108, 1.3734], [3.4242, 2.3459, 1.7704], [1.00, 0.71, 0.29]),
+        ("silver", [0.15943, 0.14512, 0.13547], [3.9291, 3.19, 2.3808], [0.95, 0.93, 0.88]),
+        ("copper", [0.27105, 0.67693, 1.3164], [3.6092, 2.6248, 2.2921], [0.95, 0.64, 0.54]),
+        ("aluminium", [1.3456, 0.96521, 0.61722], [7.4746, 6.3995, 5.3031], [0.91, 0.92, 0.92]),
+    ];
+
+    #[test]
+    fn matches_the_complex_fresnel_equations_at_every_angle() {
+        for (name, eta, k, _) in METALS {
+            for c in 0..3 {
+                for i in 0..=90 {
+                    let cos = (f64::from(i) * std::f64::consts::PI / 180.0).cos();
+                    let exact = complex_fresnel(cos, f64::from(eta[c]), f64::from(k[c]));
+                    let ours = f64::from(conductor_fresnel(cos as f32, eta[c], k[c]));
+                    assert!((ours - exact).abs() < 2e-5, "{name} channel {c} at {i}°: {ours} vs {exact}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn normal_incidence_matches_published_reflectances() {
+        for (name, eta, k, published) in METALS {
+            let metal = Metal { eta: Rgb::from_array(eta), k: Rgb::from_array(k), roughness: 0.0 };
+            let r = metal.reflectance(1.0).to_array();
+            for c in 0..3 {
+                let closed = ((eta[c] - 1.0).powi(2) + k[c] * k[c]) / ((eta[c] + 1.0).powi(2) + k[c] * k[c]);
+                assert!((r[c] - closed).abs() < 1e-6, "{name}");
+                // The published values reduce spectra to RGB differently: within 0.1.
+                assert!(
+                    (r[c] - published[c]).abs() < 0.1,
+                    "{name} channel {c}: {} vs {}",
+                    r[c],
+                    published[c]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn grazing_light_is_reflected_whole_and_gold_stays_gold() {
+        for (_, eta, k, _) in METALS {
+            for c in 0..3 {
+                assert!((conductor_fresnel(0.0, eta[c], k[c]) - 1.0).abs() < 1e-6);
+                // Towards grazing, every channel rises to 1 (past the dip near 80°).
+                assert!(conductor_fresnel(0.01, eta[c], k[c]) > conductor_fresnel(1.0, eta[c], k[c]));
+            }
+        }
+        let (_, eta, k, _) = METALS[0];
+        let gold = Metal { eta: Rgb::from_array(eta), k: Rgb::from_array(k), roughness: 0.0 };
+        let f = gold.reflectance(1.0);
+        assert!(f.r > f.g && f.g > f.b, "gold reflects red best: {f:?}");
+    }
+
+    #[test]
+    fn smooth_metal_mirrors_and_rough_metal_also_highlights() {
+        let (_, eta, k, _) = METALS[2];
+        let mut copper = Metal { eta: Rgb::from_array(eta), k: Rgb::from_array(k), roughness: 0.0 };
+        let v = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let mut rays = Vec::new();
+        copper.continuations(Vec3::Y, v, &mut |c| rays.push(c));
+        assert_eq!(rays.len(), 1);
+        assert!((rays[0].dir - Vec3::new(-1.0, 1.0, 0.0).normalize()).length() < 1e-6);
+        assert_eq!(rays[0].weight, copper.reflectance(v.dot(Vec3::Y)));
+        let l = Vec3::new(-1.0, 1.0, 0.0).normalize();
+        assert_eq!(copper.direct(Vec3::Y, v, l, Rgb::WHITE), Rgb::BLACK);
+        copper.roughness = 0.2;
+        let spec = copper.direct(Vec3::Y, v, l, Rgb::WHITE);
+        let expected = copper.reflectance(v.dot(Vec3::Y)) * microfacet(Vec3::Y, v, l, 0.2);
+        assert!((spec.r - expected.r).abs() < 1e-6 && spec.r > 0.0);
+    }
+}
