@@ -94,7 +94,10 @@ mod tests {
     /// as published for renderers by C. Hindefjord), and the linear reflectances at
     /// normal incidence N. Hoffman's "Physics and Math of Shading" (SIGGRAPH 2015 course;
     /// also Real-Time Rendering, 4th ed., table 9.2) lists for them.
-    const METALS: [(&str, [f32; 3], [f32; 3], [f32; 3]); 4] = [
+    /// Name, η, κ, published reflectance at normal incidence.
+    type Measured = (&'static str, [f32; 3], [f32; 3], [f32; 3]);
+
+    const METALS: [Measured; 4] = [
         ("gold", [0.18299, 0.42108, 1.3734], [3.4242, 2.3459, 1.7704], [1.00, 0.71, 0.29]),
         ("silver", [0.15943, 0.14512, 0.13547], [3.9291, 3.19, 2.3808], [0.95, 0.93, 0.88]),
         ("copper", [0.27105, 0.67693, 1.3164], [3.6092, 2.6248, 2.2921], [0.95, 0.64, 0.54]),
