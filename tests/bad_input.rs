@@ -36,7 +36,7 @@ fn unknown_elements_and_types_get_suggestions() {
     fails_with(
         "unknown-type",
         &scene_with("\n<shader type=\"Glas\"/>"),
-        "s.xml:5:1: unknown shader type \"Glas\" (did you mean \"Glass\"? expected one of Lambertian, Phong, CookTorrance, Glass, Glazed, RGBNormals)",
+        "s.xml:5:1: unknown shader type \"Glas\" (did you mean \"Glass\"? expected one of Lambertian, Phong, CookTorrance, Glass, Glazed, Metal, RGBNormals)",
     );
     fails_with(
         "unknown-element",
@@ -105,6 +105,47 @@ fn bad_numbers_and_sizes() {
         "minPt ≤ maxPt",
     );
     fails_with("no-camera", "<scene><image>1 1</image></scene>", "the scene has no <camera>");
+}
+
+#[test]
+fn bad_extension_parameters() {
+    fails_with(
+        "metal-without-k",
+        &scene_with("<shader type=\"Metal\"><eta>1 1 1</eta></shader>"),
+        "s.xml:4:1: a Metal needs <eta> and <k>",
+    );
+    fails_with(
+        "metal-negative-eta",
+        &scene_with("<shader type=\"Metal\"><eta>1 -1 1</eta><k>1 1 1</k></shader>"),
+        "a Metal's <eta> must be positive",
+    );
+    fails_with(
+        "rectangle-up-along-normal",
+        &scene_with(
+            "<light type=\"RectangleLight\"><normalDir>0 -1 0</normalDir><upDir>0 2 0</upDir></light>",
+        ),
+        "a RectangleLight's upDir is zero or parallel to its normalDir",
+    );
+    fails_with(
+        "spot-without-direction",
+        &scene_with("<light type=\"SpotLight\"><position>0 1 0</position></light>"),
+        "a SpotLight needs a non-zero <direction>",
+    );
+    fails_with(
+        "negative-aperture",
+        "<scene><camera type=\"PerspectiveCamera\"><aperture>-1</aperture></camera><image>4 4</image></scene>",
+        "s.xml:1:41: <aperture> must be a number ≥ 0, found \"-1\"",
+    );
+    fails_with(
+        "aperture-on-parallel",
+        "<scene><camera type=\"ParallelCamera\"><aperture>1</aperture></camera><image>4 4</image></scene>",
+        "aperture",
+    );
+    fails_with(
+        "unknown-filter",
+        &scene_with("<cubemap><filename>x.pfm</filename><filter>trilinear</filter></cubemap>"),
+        "<filter> must be nearest or bilinear, found \"trilinear\"",
+    );
 }
 
 #[test]

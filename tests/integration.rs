@@ -4,6 +4,7 @@ mod bad_input;
 mod cli;
 mod conformance;
 mod crossval;
+mod extensions;
 mod scene_loading;
 mod support;
 mod textures;

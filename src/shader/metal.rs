@@ -90,13 +90,13 @@ mod tests {
         0.5 * (rs.norm_sqr() + rp.norm_sqr())
     }
 
+    /// Name, η, κ, published reflectance at normal incidence.
+    type Measured = (&'static str, [f32; 3], [f32; 3], [f32; 3]);
+
     /// RGB indices of gold, silver, copper and aluminium (fits to measured spectra,
     /// as published for renderers by C. Hindefjord), and the linear reflectances at
     /// normal incidence N. Hoffman's "Physics and Math of Shading" (SIGGRAPH 2015 course;
     /// also Real-Time Rendering, 4th ed., table 9.2) lists for them.
-    /// Name, η, κ, published reflectance at normal incidence.
-    type Measured = (&'static str, [f32; 3], [f32; 3], [f32; 3]);
-
     const METALS: [Measured; 4] = [
         ("gold", [0.18299, 0.42108, 1.3734], [3.4242, 2.3459, 1.7704], [1.00, 0.71, 0.29]),
         ("silver", [0.15943, 0.14512, 0.13547], [3.9291, 3.19, 2.3808], [0.95, 0.93, 0.88]),
