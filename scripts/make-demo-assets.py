@@ -4,6 +4,8 @@
 - sky.pfm     a 3x4 cubemap cross (face 64 px, spec section 8) of a procedural sky: a
               blue gradient, a pale horizon, a dusky ground and an HDR sun;
 - checker.png a 64x64 grey checker texture (8x8 squares);
+- tiles.png   an 8x8 colour tile pattern, small enough that magnification shows the
+              texture filter (nearest: sharp texels; bilinear: smooth blends);
 - floor.obj   a 40x40 floor quad at y = -1 whose texture coordinates repeat 10 times.
 """
 import math
@@ -66,20 +68,26 @@ def write_sky():
     (OUT / "sky.pfm").write_bytes(header + struct.pack(f"<{len(data)}f", *data))
 
 
-def write_checker():
-    size, square = 64, 8
-    rows = []
-    for y in range(size):
-        row = bytearray([0])
-        for x in range(size):
-            v = 200 if (x // square + y // square) % 2 == 0 else 70
-            row += bytes([v, v, v])
-        rows.append(bytes(row))
+def write_png(name, size, colour):
+    """An 8-bit RGB PNG of size x size pixels; colour(x, y) gives each (r, g, b)."""
+    rows = [bytes([0]) + b"".join(bytes(colour(x, y)) for x in range(size)) for y in range(size)]
     def chunk(kind, body):
         return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body))
     png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", size, size, 8, 2, 0, 0, 0))
     png += chunk(b"IDAT", zlib.compress(b"".join(rows), 9)) + chunk(b"IEND", b"")
-    (OUT / "checker.png").write_bytes(png)
+    (OUT / name).write_bytes(png)
+
+
+def write_checker():
+    def grey(x, y):
+        v = 200 if (x // 8 + y // 8) % 2 == 0 else 70
+        return (v, v, v)
+    write_png("checker.png", 64, grey)
+
+
+def write_tiles():
+    palette = [(230, 80, 60), (250, 200, 60), (70, 160, 90), (60, 110, 200), (240, 240, 235)]
+    write_png("tiles.png", 8, lambda x, y: palette[(x * 3 + y * 2 + (x * y) % 3) % len(palette)])
 
 
 def write_floor():
@@ -95,4 +103,5 @@ if __name__ == "__main__":
     OUT.mkdir(parents=True, exist_ok=True)
     write_sky()
     write_checker()
+    write_tiles()
     write_floor()
