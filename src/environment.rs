@@ -229,4 +229,22 @@ mod tests {
             assert!(c.normalize().dot(d) > 0.99, "{d} → {c}");
         }
     }
+
+    #[test]
+    fn the_filter_is_chosen_per_map() {
+        // A 4×2 map: pixel (i, j) holds i + 10j; +x is at u = 0.75, v = 0.5: x = 2.5, y = 0.5.
+        let mut image = Image::new(4, 2);
+        for (k, p) in image.pixels.iter_mut().enumerate() {
+            *p = Rgb::splat((k % 4) as f32 + 10.0 * (k / 4) as f32);
+        }
+        let mut map = Equirect { image, filter: Filter::Bilinear };
+        assert!((map.lookup(Vec3::X).r - (2.5 + 5.0)).abs() < 1e-4, "the mean of (2, 3) × rows 0, 1");
+        map.filter = Filter::Nearest;
+        assert_eq!(map.lookup(Vec3::X).r, 13.0, "floor(2.5 + ½) = 3, floor(0.5 + ½) = 1");
+        // Bilinear on the cross blends within a face and never reaches the next one.
+        let mut c = cross(4);
+        c.filter = Filter::Bilinear;
+        let p = c.lookup(Vec3::new(1.0, 1.0, 1e-3));
+        assert_eq!((p.r as u32 / 2, p.g as u32 / 2), (1, 3));
+    }
 }
