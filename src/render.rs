@@ -24,8 +24,12 @@ use rayon::prelude::*;
 /// A ray of depth greater than this returns black (primary rays have depth 1).
 pub const MAX_DEPTH: u32 = 12;
 
-/// Side of the square tiles traced in turn (and height of the bands traced in parallel).
+/// Side of the square tiles traced in turn, and the most rows of a band traced in
+/// parallel.
 const TILE: u32 = 32;
+
+/// At least this many bands per thread, so work-stealing can even out their costs.
+const BANDS_PER_THREAD: u32 = 4;
 
 /// Counts from one render.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -125,25 +129,27 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
 /// each finished tile, from any thread.
 ///
-/// The image is split into bands of `TILE` rows, one parallel task each, written in
-/// place; a band is traced tile by tile (`TILE`×`TILE` pixels), so neighbouring rays
-/// stay coherent.
+/// The image is split into bands of rows, one parallel task each, written in place: `TILE`
+/// rows, fewer when needed for `BANDS_PER_THREAD` bands per thread. A band is traced tile
+/// by tile (`TILE` pixels wide), so neighbouring rays stay coherent.
 pub fn render<A: Accel + ?Sized>(
     scene: &Scene,
     accel: &A,
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Image, RenderStats) {
     let (w, h) = (scene.width, scene.height);
+    let threads = rayon::current_num_threads() as u32;
+    let band_rows = (h / (BANDS_PER_THREAD * threads)).clamp(1, TILE);
     let mut image = Image::new(w, h);
     let stats = image
         .pixels
-        .par_chunks_mut((w * TILE) as usize)
+        .par_chunks_mut((w * band_rows) as usize)
         .enumerate()
         .map(|(band, pixels)| {
             let random = scene.camera.has_lens() || scene.lights.iter().any(|l| l.is_area());
             let mut tracer = Tracer { scene, accel, rays: 0, random, sampler: Sampler::new(0, 0, 1) };
             let mut non_finite = 0;
-            let row0 = band as u32 * TILE;
+            let row0 = band as u32 * band_rows;
             let rows = pixels.len() as u32 / w;
             for x0 in (0..w).step_by(TILE as usize) {
                 let x1 = (x0 + TILE).min(w);
