@@ -15,6 +15,7 @@ use super::Accel;
 use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere, Transform, TriangleRay};
 use crate::math::{BVec4A, Vec3, Vec4};
 use crate::ray::{Hit, Ray};
+use arrayvec::ArrayVec;
 use std::collections::HashMap;
 use std::sync::Arc;
 use wide::Node;
@@ -212,13 +213,11 @@ impl Bvh {
         let mut tri = TriangleRay::new(ray);
         let mut t_max = ray.t_max;
         let mut best = None;
-        // (child reference, entry distance)
-        let mut stack = [(0u32, 0f32); STACK];
-        stack[0] = (0, ray.t_min);
-        let mut sp = 1;
-        while sp > 0 {
-            sp -= 1;
-            let (r, t_enter) = stack[sp];
+        // (child reference, entry distance); an ArrayVec, so the 2 KB are not zeroed per
+        // ray (that memset cost up to a fifth of the throughput).
+        let mut stack: ArrayVec<(u32, f32), STACK> = ArrayVec::new();
+        stack.push((0, ray.t_min));
+        while let Some((r, t_enter)) = stack.pop() {
             if t_enter > t_max {
                 continue;
             }
@@ -243,17 +242,15 @@ impl Bvh {
                 continue;
             }
             // Push the hit children farthest first, so the nearest is popped next.
-            let base = sp;
+            let base = stack.len();
             for lane in 0..WIDTH {
                 if mask & (1 << lane) != 0 && node.child[lane] != EMPTY {
                     let entry = (node.child[lane], near[lane]);
-                    let mut j = sp;
+                    let mut j = stack.len();
                     while !ANY && j > base && stack[j - 1].1 < entry.1 {
-                        stack[j] = stack[j - 1];
                         j -= 1;
                     }
-                    stack[j] = entry;
-                    sp += 1;
+                    stack.insert(j, entry);
                 }
             }
         }
