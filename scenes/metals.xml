@@ -1,10 +1,11 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- Metal (ray2 extension): gold, silver, copper and aluminium, each a conductor with its
      complex refractive index per R, G, B (fits to measured spectra); smooth in front,
-     rough (a Cook–Torrance highlight for the light) behind, in the "colorful studio" HDR
-     environment (equirectangular .hdr, bilinear). Run scripts/fetch-assets first. -->
+     rough (glossy: one sampled microfacet reflection per eye sample) behind, in the
+     "colorful studio" HDR environment (equirectangular .hdr, bilinear). Run
+     scripts/fetch-assets first. -->
 <scene>
-  <samples>4</samples>
+  <samples>64</samples>
   <camera type="PerspectiveCamera">
     <viewPoint>0 3.2 10.5</viewPoint>
     <viewDir>0 -0.3 -1</viewDir>
@@ -21,16 +22,16 @@
   <shader name="copper" type="Metal"><eta>0.27105 0.67693 1.3164</eta><k>3.6092 2.6248 2.2921</k></shader>
   <shader name="aluminium" type="Metal"><eta>1.3456 0.96521 0.61722</eta><k>7.4746 6.3995 5.3031</k></shader>
   <shader name="rough-gold" type="Metal">
-    <eta>0.18299 0.42108 1.3734</eta><k>3.4242 2.3459 1.7704</k><roughness>0.3</roughness>
+    <eta>0.18299 0.42108 1.3734</eta><k>3.4242 2.3459 1.7704</k><roughness>0.12</roughness>
   </shader>
   <shader name="rough-silver" type="Metal">
-    <eta>0.15943 0.14512 0.13547</eta><k>3.9291 3.19 2.3808</k><roughness>0.3</roughness>
+    <eta>0.15943 0.14512 0.13547</eta><k>3.9291 3.19 2.3808</k><roughness>0.12</roughness>
   </shader>
   <shader name="rough-copper" type="Metal">
-    <eta>0.27105 0.67693 1.3164</eta><k>3.6092 2.6248 2.2921</k><roughness>0.3</roughness>
+    <eta>0.27105 0.67693 1.3164</eta><k>3.6092 2.6248 2.2921</k><roughness>0.12</roughness>
   </shader>
   <shader name="rough-aluminium" type="Metal">
-    <eta>1.3456 0.96521 0.61722</eta><k>7.4746 6.3995 5.3031</k><roughness>0.3</roughness>
+    <eta>1.3456 0.96521 0.61722</eta><k>7.4746 6.3995 5.3031</k><roughness>0.12</roughness>
   </shader>
   <shader name="floor" type="Lambertian"><diffuseColor>0.35 0.35 0.38</diffuseColor></shader>
   <surface type="Box"><shader ref="floor"/><minPt>-8 -1.1 -8</minPt><maxPt>8 -1 8</maxPt></surface>

@@ -7,10 +7,11 @@
 //! weighted radiance of the shader's continuation rays (mirror, refraction), traced one
 //! level deeper.
 //!
-//! Scenes with a lens or an area light draw random numbers from a [`Sampler`] per pixel
-//! and eye sample: sample `k = i·s + j` takes its lens point from dimension 0 and its
-//! point on light `l` from dimension `1 + l` (at every depth), each stratified over the
-//! pixel's `s²` samples.
+//! Scenes with a lens, an area light or a rough Metal draw random numbers from a
+//! [`Sampler`] per pixel and eye sample: sample `k = i·s + j` takes its lens point from
+//! dimension 0, its point on light `l` from dimension `1 + l` (at every depth) and a
+//! rough reflection at depth `d` from dimension `1 + L + d` (`L` lights), each stratified
+//! over the pixel's `s²` samples.
 
 use crate::accel::Accel;
 use crate::image::Image;
@@ -74,7 +75,13 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
     fn shade(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> Rgb {
         let sp = self.scene.surface_point(ray, hit);
         let shader = &self.scene.shaders[sp.shader.0 as usize];
-        let local = Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures };
+        let sample = if self.random && shader.samples_directions() {
+            self.sampler.stratified(1 + (self.scene.lights.len() as u32) + depth)
+        } else {
+            Vec2::ZERO
+        };
+        let local =
+            Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures, sample };
         let mut l = shader.emitted(&local);
         if shader.uses_lights() {
             for (i, light) in self.scene.lights.iter().enumerate() {
@@ -146,7 +153,9 @@ pub fn render<A: Accel + ?Sized>(
         .par_chunks_mut((w * band_rows) as usize)
         .enumerate()
         .map(|(band, pixels)| {
-            let random = scene.camera.has_lens() || scene.lights.iter().any(|l| l.is_area());
+            let random = scene.camera.has_lens()
+                || scene.lights.iter().any(|l| l.is_area())
+                || scene.shaders.iter().any(|s| s.samples_directions());
             let mut tracer = Tracer { scene, accel, rays: 0, random, sampler: Sampler::new(0, 0, 1) };
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;

@@ -4,18 +4,19 @@
 //! ```xml
 //! <shader name="gold" type="Metal">
 //!   <eta>0.18299 0.42108 1.3734</eta><k>3.4242 2.3459 1.7704</k>
-//!   <roughness>0.25</roughness>   <!-- optional: a Cook–Torrance highlight for lights -->
+//!   <roughness>0.25</roughness>   <!-- optional: a rough, glossy metal -->
 //! </shader>
 //! ```
 //! A smooth metal (no `roughness`, or 0) is a tinted mirror: one reflected ray weighted
 //! per channel by the conductor's Fresnel reflectance `F(n·v)`; point lights leave no
-//! highlight on it, as on Glass. With a Beckmann `roughness` `m > 0` it also answers
-//! lights with the Cook–Torrance lobe `F(v·h)·D·G/(π·nv·nl)·E`; the mirror ray stays sharp
-//! (Whitted-style: no glossy blur).
+//! highlight on it, as on Glass. With a Beckmann `roughness` `m > 0` it is the microfacet
+//! conductor `f(v, l) = F(v·h)·D(h)·G/(4·nv·nl)` (normalized Beckmann `D`, the
+//! Cook–Torrance `G`): lights give `f·E·nl`, and each eye sample traces one reflected ray
+//! whose microfacet normal is drawn from `D(h)·nh` (glossy reflections that converge as
+//! `<samples>` grows).
 
-use super::cook_torrance::microfacet;
 use super::Continuation;
-use crate::math::{reflect, Rgb, Vec3};
+use crate::math::{reflect, Rgb, Vec2, Vec3};
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Metal {
@@ -55,21 +56,61 @@ impl Metal {
         Rgb::new(f(self.eta.r, self.k.r), f(self.eta.g, self.k.g), f(self.eta.b, self.k.b))
     }
 
-    /// The highlight of a light from `l` with irradiance `e` (zero when smooth).
+    /// The BRDF `F(v·h)·D(h)·G/(4·nv·nl)` of a rough metal, `h = normalize(v + l)`, with
+    /// `D(h) = exp(−tan²θh/m²)/(π·m²·cos⁴θh)` and `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`;
+    /// 0 where `nv`, `nl` or `nh` is not positive.
+    pub fn brdf(&self, n: Vec3, v: Vec3, l: Vec3) -> Rgb {
+        let h = (v + l).normalize_or_zero();
+        let (nv, nl, nh, vh) = (n.dot(v), n.dot(l), n.dot(h), v.dot(h));
+        if nv <= 0.0 || nl <= 0.0 || nh <= 0.0 || vh <= 0.0 {
+            return Rgb::BLACK;
+        }
+        let (m2, nh2) = (self.roughness * self.roughness, nh * nh);
+        let d = ((nh2 - 1.0) / (m2 * nh2)).exp() / (std::f32::consts::PI * m2 * nh2 * nh2);
+        let g = (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0);
+        self.reflectance(vh) * (d * g / (4.0 * nv * nl))
+    }
+
+    /// Light from a light at `l` with irradiance `e`: `f(v, l)·E·nl` (none when smooth).
     pub fn direct(&self, n: Vec3, v: Vec3, l: Vec3, e: Rgb) -> Rgb {
         if self.roughness <= 0.0 {
             return Rgb::BLACK;
         }
-        let h = (l + v).normalize_or_zero();
-        self.reflectance(v.dot(h)) * (microfacet(n, v, l, self.roughness)) * e
+        self.brdf(n, v, l) * e * n.dot(l)
     }
 
-    /// The mirror ray `2(v·n)n − v`, weighted `F(n·v)` (none from behind the surface).
-    pub fn continuations(&self, n: Vec3, v: Vec3, out: &mut dyn FnMut(Continuation)) {
-        let c = n.dot(v);
-        if c > 0.0 {
-            out(Continuation { dir: reflect(v, n), weight: self.reflectance(c) });
+    /// The reflected ray (none from behind the surface). Smooth: `2(v·n)n − v`, weighted
+    /// `F(n·v)`. Rough: `l = 2(v·h)h − v` about a microfacet normal `h` drawn from
+    /// `D(h)·nh` with `u ∈ [0, 1)²` (`tan²θh = −m²·ln(1 − u₀)`, `φ = 2πu₁`), weighted
+    /// `f·nl/pdf = F(v·h)·G·vh/(nv·nh)` (the pdf of `l` is `D·nh/(4·vh)`); none when `l`
+    /// falls below the surface.
+    pub fn continuations(&self, n: Vec3, v: Vec3, u: Vec2, out: &mut dyn FnMut(Continuation)) {
+        let nv = n.dot(v);
+        if nv <= 0.0 {
+            return;
         }
+        if self.roughness <= 0.0 {
+            out(Continuation { dir: reflect(v, n), weight: self.reflectance(nv) });
+            return;
+        }
+        let tan2 = -self.roughness * self.roughness * (1.0 - u.x).ln();
+        let cos_h = 1.0 / (1.0 + tan2).sqrt();
+        let sin_h = (1.0 - cos_h * cos_h).max(0.0).sqrt();
+        let phi = std::f32::consts::TAU * u.y;
+        let (t, b) = n.any_orthonormal_pair();
+        let h = (t * phi.cos() + b * phi.sin()) * sin_h + n * cos_h;
+        let l = reflect(v, h);
+        let (nl, vh) = (n.dot(l), v.dot(h));
+        if nl <= 0.0 || vh <= 0.0 {
+            return;
+        }
+        let g = (2.0 * cos_h * nv / vh).min(2.0 * cos_h * nl / vh).min(1.0);
+        out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)) });
+    }
+
+    /// Whether reflections need a random sample (a rough metal).
+    pub fn samples_directions(&self) -> bool {
+        self.roughness > 0.0
     }
 }
 
@@ -152,21 +193,89 @@ mod tests {
         assert!(f.r > f.g && f.g > f.b, "gold reflects red best: {f:?}");
     }
 
-    #[test]
-    fn smooth_metal_mirrors_and_rough_metal_also_highlights() {
+    fn copper(roughness: f32) -> Metal {
         let (_, eta, k, _) = METALS[2];
-        let mut copper = Metal { eta: Rgb::from_array(eta), k: Rgb::from_array(k), roughness: 0.0 };
+        Metal { eta: Rgb::from_array(eta), k: Rgb::from_array(k), roughness }
+    }
+
+    #[test]
+    fn smooth_metal_is_a_tinted_mirror() {
+        let copper = copper(0.0);
         let v = Vec3::new(1.0, 1.0, 0.0).normalize();
         let mut rays = Vec::new();
-        copper.continuations(Vec3::Y, v, &mut |c| rays.push(c));
+        copper.continuations(Vec3::Y, v, Vec2::ZERO, &mut |c| rays.push(c));
         assert_eq!(rays.len(), 1);
         assert!((rays[0].dir - Vec3::new(-1.0, 1.0, 0.0).normalize()).length() < 1e-6);
         assert_eq!(rays[0].weight, copper.reflectance(v.dot(Vec3::Y)));
         let l = Vec3::new(-1.0, 1.0, 0.0).normalize();
         assert_eq!(copper.direct(Vec3::Y, v, l, Rgb::WHITE), Rgb::BLACK);
-        copper.roughness = 0.2;
-        let spec = copper.direct(Vec3::Y, v, l, Rgb::WHITE);
-        let expected = copper.reflectance(v.dot(Vec3::Y)) * microfacet(Vec3::Y, v, l, 0.2);
-        assert!((spec.r - expected.r).abs() < 1e-6 && spec.r > 0.0);
+        assert!(!copper.samples_directions());
+    }
+
+    /// `∫ f(v, l)·nl dω` over the hemisphere, by the midpoint rule in (θ, φ).
+    fn albedo_by_quadrature(m: &Metal, v: Vec3) -> f64 {
+        let (nt, np) = (1500, 1500);
+        let (dt, dp) = (std::f64::consts::FRAC_PI_2 / nt as f64, std::f64::consts::TAU / np as f64);
+        let mut sum = 0.0;
+        for i in 0..nt {
+            let theta = (i as f64 + 0.5) * dt;
+            for j in 0..np {
+                let phi = (j as f64 + 0.5) * dp;
+                let l = Vec3::new(
+                    (theta.sin() * phi.cos()) as f32,
+                    theta.cos() as f32,
+                    (theta.sin() * phi.sin()) as f32,
+                );
+                sum += f64::from(m.brdf(Vec3::Y, v, l).r) * theta.cos() * theta.sin() * dt * dp;
+            }
+        }
+        sum
+    }
+
+    #[test]
+    fn sampled_reflections_estimate_the_brdf_integral() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
+        for (roughness, angle) in [(0.3f32, 30.0f32), (0.6, 60.0)] {
+            let m = copper(roughness);
+            let a = angle.to_radians();
+            let v = Vec3::new(a.sin(), a.cos(), 0.0);
+            let exact = albedo_by_quadrature(&m, v);
+            let n = 400_000;
+            let mut values = Vec::with_capacity(n);
+            for _ in 0..n {
+                let mut w = 0.0;
+                m.continuations(Vec3::Y, v, Vec2::new(rng.gen(), rng.gen()), &mut |c| {
+                    w = f64::from(c.weight.r)
+                });
+                values.push(w);
+            }
+            let mean = values.iter().sum::<f64>() / n as f64;
+            let var = values.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+            let sigma = (var / n as f64).sqrt();
+            assert!(
+                (mean - exact).abs() < 4.0 * sigma + 2e-3 * exact,
+                "m {roughness}, {angle}°: {mean} vs {exact} (σ {sigma})"
+            );
+            assert!(exact > 0.5 && exact < 1.0, "a rough copper reflects most light: {exact}");
+        }
+    }
+
+    #[test]
+    fn rough_metal_highlights_lights_with_its_brdf() {
+        let m = copper(0.2);
+        let v = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let mirror = Vec3::new(-1.0, 1.0, 0.0).normalize();
+        let l = m.direct(Vec3::Y, v, mirror, Rgb::WHITE);
+        assert!((l.r - m.brdf(Vec3::Y, v, mirror).r * mirror.y).abs() < 1e-6);
+        let off = Vec3::new(-0.2, 1.0, 0.3).normalize();
+        assert!(m.direct(Vec3::Y, v, off, Rgb::WHITE).r < l.r, "the highlight peaks at the mirror direction");
+        assert!(m.samples_directions());
+        // Almost smooth: the sampled ray is the mirror ray with weight F(n·v).
+        let nearly = copper(1e-3);
+        let mut rays = Vec::new();
+        nearly.continuations(Vec3::Y, v, Vec2::new(0.5, 0.3), &mut |c| rays.push(c));
+        assert!((rays[0].dir - mirror).length() < 1e-2);
+        assert!((rays[0].weight.r - nearly.reflectance(v.y).r).abs() < 1e-3);
     }
 }

@@ -55,6 +55,8 @@ pub struct Local<'a> {
     pub uv: Option<Vec2>,
     /// The scene's textures.
     pub textures: &'a [Texture],
+    /// A point of `[0, 1)²` for shaders that sample a direction (rough Metal).
+    pub sample: Vec2,
 }
 
 /// The closed set of reflection models the format knows (`<shader type="…">`).
@@ -106,6 +108,15 @@ impl Shader {
         }
     }
 
+    /// Whether the shader's continuation rays need a random sample (`Local::sample`).
+    pub fn samples_directions(&self) -> bool {
+        match &self.model {
+            Model::Metal(m) => m.samples_directions(),
+            Model::Glazed(g) => g.substrate.samples_directions(),
+            _ => false,
+        }
+    }
+
     /// Whether the shader responds to lights (so shadow rays are worth tracing).
     pub fn uses_lights(&self) -> bool {
         match &self.model {
@@ -144,7 +155,7 @@ impl Shader {
     pub fn continuations(&self, local: &Local, out: &mut dyn FnMut(Continuation)) {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, out),
-            Model::Metal(m) => m.continuations(local.n, local.wo, out),
+            Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, out),
             Model::Glazed(g) => {
                 let r = fresnel(local.n, local.wo, g.ior);
                 out(Continuation { dir: reflect(local.wo, local.n), weight: Rgb::splat(r) });
@@ -162,7 +173,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn local(n: Vec3, wo: Vec3) -> Local<'static> {
-        Local { n, wo, uv: None, textures: &[] }
+        Local { n, wo, uv: None, textures: &[], sample: Vec2::ZERO }
     }
 
     #[test]
