@@ -24,7 +24,7 @@
     <diffuseColor>0.75 0.15 0.1</diffuseColor><specularColor>0.4 0.4 0.4</specularColor><exponent>60</exponent>
   </shader>
   <shader name="gold" type="Metal">
-    <eta>0.18299 0.42108 1.3734</eta><k>3.4242 2.3459 1.7704</k><roughness>0.2</roughness>
+    <eta>0.18299 0.42108 1.3734</eta><k>3.4242 2.3459 1.7704</k>
   </shader>
   <surface type="Mesh"><shader ref="floor"/><data>data/floor.obj</data></surface>
   <surface type="Sphere"><shader ref="red"/><center>-2.4 0 2</center><radius>1</radius></surface>
