@@ -13,7 +13,9 @@
 //!   <width>1</width><height>0.5</height><intensity>10 10 10</intensity>
 //! </light>
 //! ```
-//! A Ray 1 `<light>` without `type` is a point light.
+//! A Ray 1 `<light>` without `type` is a point light. A RectangleLight needs `normalDir`;
+//! its `upDir` defaults to +y (+z when it faces up or down), `width` and `height` to 1.
+//! A SpotLight's `beamAngle` defaults to π/4 and `falloffAngle` to 0 (a hard edge).
 
 use crate::math::{Rgb, Vec2, Vec3};
 

@@ -54,6 +54,13 @@ fn the_extensions_xml_is_read() {
     assert_eq!((centre, normal, intensity), (Vec3::new(0.0, 3.0, 0.0), -Vec3::Y, Rgb::splat(4.0)));
     // u = up × w = z × (−y) = x, v = w × u = z: width along x, height along z.
     assert!((half_u - Vec3::X).length() < 1e-6 && (half_v - Vec3::Z * 0.25).length() < 1e-6);
+    // Without upDir, a light facing down takes +z as up: u = z × (−y) = x.
+    let t = parse(
+        "<scene><camera type=\"PerspectiveCamera\"/><image>4 4</image><light type=\"RectangleLight\">\
+         <normalDir>0 -1 0</normalDir></light></scene>",
+    );
+    let Light::Rectangle { half_u, half_v, .. } = t.lights[0] else { panic!() };
+    assert!((half_u - Vec3::X * 0.5).length() < 1e-6 && (half_v - Vec3::Z * 0.5).length() < 1e-6);
     let Model::Metal(gold) = &s.shaders[0].model else { panic!() };
     assert_eq!((gold.eta, gold.roughness), (Rgb::new(0.18, 0.42, 1.37), 0.0));
     assert_eq!(s.textures[0].filter, Filter::Bilinear);

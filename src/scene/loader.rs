@@ -375,7 +375,7 @@ impl<'a> Loader<'a> {
             "SpotLight" => &["position", "direction", "intensity", "beamAngle", "falloffAngle"],
             _ => &["position", "normalDir", "upDir", "width", "height", "intensity"],
         };
-        let (mut position, mut direction, mut up) = (Vec3::ZERO, Vec3::ZERO, Vec3::Y);
+        let (mut position, mut direction, mut up) = (Vec3::ZERO, Vec3::ZERO, None);
         let mut intensity = Rgb::WHITE;
         let (mut beam, mut falloff) = (std::f32::consts::FRAC_PI_4, 0.0);
         let (mut width, mut height) = (1.0, 1.0);
@@ -383,7 +383,7 @@ impl<'a> Loader<'a> {
             match field {
                 "position" => position = self.vec3(c)?,
                 "direction" | "normalDir" => direction = self.vec3(c)?,
-                "upDir" => up = self.vec3(c)?,
+                "upDir" => up = Some(self.vec3(c)?),
                 "intensity" => intensity = self.rgb(c)?,
                 "beamAngle" => beam = self.non_negative(c)?,
                 "falloffAngle" => falloff = self.non_negative(c)?,
@@ -405,6 +405,8 @@ impl<'a> Loader<'a> {
             }
             _ => {
                 let w = direction.normalize();
+                // Without upDir: +y, or +z for a light facing (nearly) up or down.
+                let up = up.unwrap_or(if w.y.abs() > 0.9 { Vec3::Z } else { Vec3::Y });
                 let u = up.cross(w).try_normalize().ok_or_else(|| {
                     self.error(e, "a RectangleLight's upDir is zero or parallel to its normalDir")
                 })?;
