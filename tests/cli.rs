@@ -78,28 +78,3 @@ fn bench_reports_both_accelerators_side_by_side() {
     }
     assert!(!stdout.contains("hit counts differ"), "{stdout}");
 }
-
-#[test]
-fn every_demo_scene_loads_and_renders() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut count = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "xml") {
-            continue;
-        }
-        let mut scene = ray2::scene::Scene::load(&path)
-            .unwrap_or_else(|e| panic!("{e} (the large-mesh demos need scripts/fetch-assets)"));
-        assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
-        // A thumbnail: the whole view at 64 pixels across, 2×2 samples.
-        scene.height = (64 * scene.height).div_ceil(scene.width);
-        scene.width = 64;
-        scene.samples = scene.samples.min(2);
-        let accel = ray2::accel::build(ray2::accel::AccelKind::DEFAULT, &scene.geometry, None).unwrap();
-        let (image, stats) = ray2::render::render(&scene, &accel, &|_| {});
-        assert_eq!(stats.non_finite, 0, "{}", path.display());
-        assert!(image.pixels.iter().any(|p| !p.is_black()), "{}: all black", path.display());
-        count += 1;
-    }
-    assert!(count >= 12, "found {count} demo scenes");
-}

@@ -119,13 +119,15 @@ fn demo_scenes_load_and_render() {
         if path.extension().is_some_and(|e| e == "xml") {
             let mut scene =
                 ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
+            assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
             (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 1);
             let accel = ray2::accel::build(AccelKind::Embree, &scene.geometry, None).unwrap();
-            let (image, _) = ray2::render::render(&scene, &accel, &|_| {});
+            let (image, stats) = ray2::render::render(&scene, &accel, &|_| {});
+            assert_eq!(stats.non_finite, 0, "{}", path.display());
             let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
             assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
             count += 1;
         }
     }
-    assert!(count >= 4, "the demo scenes are missing from {}", dir.display());
+    assert!(count >= 12, "demo scenes are missing from {} (found {count})", dir.display());
 }
