@@ -145,6 +145,9 @@ pub fn render<A: Accel + ?Sized>(
     progress: &(dyn Fn(u64) + Sync),
 ) -> (Image, RenderStats) {
     let (w, h) = (scene.width, scene.height);
+    let random = scene.camera.has_lens()
+        || scene.lights.iter().any(|l| l.is_area())
+        || scene.shaders.iter().any(|s| s.samples_directions());
     let threads = rayon::current_num_threads() as u32;
     let band_rows = (h / (BANDS_PER_THREAD * threads)).clamp(1, TILE);
     let mut image = Image::new(w, h);
@@ -153,9 +156,6 @@ pub fn render<A: Accel + ?Sized>(
         .par_chunks_mut((w * band_rows) as usize)
         .enumerate()
         .map(|(band, pixels)| {
-            let random = scene.camera.has_lens()
-                || scene.lights.iter().any(|l| l.is_area())
-                || scene.shaders.iter().any(|s| s.samples_directions());
             let mut tracer = Tracer { scene, accel, rays: 0, random, sampler: Sampler::new(0, 0, 1) };
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;

@@ -22,27 +22,31 @@ pub struct CookTorrance {
 impl CookTorrance {
     /// With `h = normalize(l + v)`, `m` the roughness (spec §5):
     /// `F = fresnel(n, v, η)` (uses n·v), `D = exp((nh² − 1)/(m²nh²)) / (m²nh⁴)` (no π),
-    /// `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`, `spec = F·D·G / (π·nv·nl)`,
+    /// `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`, `spec = F·D·G / (π·nv·nl)` — the same as
+    /// `F·`[`beckmann`]`·G/(nv·nl)` —, 0 where `nv`, `nh` or `vh` is not positive;
     /// `L = (kd·nl + ks·spec)·E` — like Phong, the specular term is not multiplied by nl.
     pub fn direct(&self, kd: Rgb, n: Vec3, v: Vec3, l: Vec3, e: Rgb) -> Rgb {
-        let spec = fresnel(n, v, self.ior) * microfacet(n, v, l, self.roughness);
-        (kd * n.dot(l) + self.specular * spec) * e
+        let h = (l + v).normalize_or_zero();
+        let (nh, nv, nl, vh) = (n.dot(h), n.dot(v), n.dot(l), v.dot(h));
+        let spec = if nv > 0.0 && nh > 0.0 && vh > 0.0 {
+            fresnel(n, v, self.ior) * beckmann(nh, self.roughness) * shadowing(nh, nv, nl, vh) / (nv * nl)
+        } else {
+            0.0
+        };
+        (kd * nl + self.specular * spec) * e
     }
 }
 
-/// The Cook–Torrance lobe without its Fresnel term: `D·G/(π·nv·nl)` as in
-/// [`CookTorrance::direct`] (Beckmann `D` of roughness `m`), 0 where `nv`, `nh` or `vh`
-/// is not positive.
-pub fn microfacet(n: Vec3, v: Vec3, l: Vec3, m: f32) -> f32 {
-    let h = (l + v).normalize_or_zero();
-    let (nh, nv, nl, vh) = (n.dot(h), n.dot(v), n.dot(l), v.dot(h));
-    if nv <= 0.0 || nh <= 0.0 || vh <= 0.0 {
-        return 0.0;
-    }
+/// The normalized Beckmann distribution of roughness `m` at `nh = cos θh`:
+/// `D = exp((nh² − 1)/(m²·nh²)) / (π·m²·nh⁴)` (`(nh² − 1)/nh² = −tan²θh`).
+pub fn beckmann(nh: f32, m: f32) -> f32 {
     let (m2, nh2) = (m * m, nh * nh);
-    let d = ((nh2 - 1.0) / (m2 * nh2)).exp() / (m2 * nh2 * nh2);
-    let g = (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0);
-    d * g / (std::f32::consts::PI * nv * nl)
+    ((nh2 - 1.0) / (m2 * nh2)).exp() / (std::f32::consts::PI * m2 * nh2 * nh2)
+}
+
+/// Cook–Torrance's shadowing and masking term `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`.
+pub fn shadowing(nh: f32, nv: f32, nl: f32, vh: f32) -> f32 {
+    (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0)
 }
 
 #[cfg(test)]

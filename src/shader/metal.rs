@@ -15,6 +15,7 @@
 //! whose microfacet normal is drawn from `D(h)·nh` (glossy reflections that converge as
 //! `<samples>` grows).
 
+use super::cook_torrance::{beckmann, shadowing};
 use super::Continuation;
 use crate::math::{reflect, Rgb, Vec2, Vec3};
 
@@ -57,18 +58,16 @@ impl Metal {
     }
 
     /// The BRDF `F(v·h)·D(h)·G/(4·nv·nl)` of a rough metal, `h = normalize(v + l)`, with
-    /// `D(h) = exp(−tan²θh/m²)/(π·m²·cos⁴θh)` and `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`;
-    /// 0 where `nv`, `nl` or `nh` is not positive.
+    /// `D` the normalized [`beckmann`] distribution and `G` Cook–Torrance's [`shadowing`];
+    /// 0 where `nv`, `nl`, `nh` or `vh` is not positive.
     pub fn brdf(&self, n: Vec3, v: Vec3, l: Vec3) -> Rgb {
         let h = (v + l).normalize_or_zero();
         let (nv, nl, nh, vh) = (n.dot(v), n.dot(l), n.dot(h), v.dot(h));
         if nv <= 0.0 || nl <= 0.0 || nh <= 0.0 || vh <= 0.0 {
             return Rgb::BLACK;
         }
-        let (m2, nh2) = (self.roughness * self.roughness, nh * nh);
-        let d = ((nh2 - 1.0) / (m2 * nh2)).exp() / (std::f32::consts::PI * m2 * nh2 * nh2);
-        let g = (2.0 * nh * nv / vh).min(2.0 * nh * nl / vh).min(1.0);
-        self.reflectance(vh) * (d * g / (4.0 * nv * nl))
+        let dg = beckmann(nh, self.roughness) * shadowing(nh, nv, nl, vh);
+        self.reflectance(vh) * (dg / (4.0 * nv * nl))
     }
 
     /// Light from a light at `l` with irradiance `e`: `f(v, l)·E·nl` (none when smooth).
@@ -104,7 +103,7 @@ impl Metal {
         if nl <= 0.0 || vh <= 0.0 {
             return;
         }
-        let g = (2.0 * cos_h * nv / vh).min(2.0 * cos_h * nl / vh).min(1.0);
+        let g = shadowing(cos_h, nv, nl, vh);
         out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)) });
     }
 
