@@ -59,7 +59,8 @@ fn permute(mut i: u32, l: u32, p: u32) -> u32 {
         i &= w;
         i ^= i >> 5;
         if i < l {
-            return (i + p) % l;
+            // In u64: `i + p` overflows u32 for large `p`.
+            return ((u64::from(i) + u64::from(p)) % u64::from(l)) as u32;
         }
     }
 }
@@ -108,7 +109,8 @@ mod tests {
     #[test]
     fn permute_is_a_permutation() {
         for l in [1, 2, 3, 9, 16, 17, 100] {
-            for p in [0, 1, 0xdeadbeef, 12345] {
+            // p near u32::MAX: `i + p` must not overflow (it did in u32 arithmetic).
+            for p in [0, 1, 0xdeadbeef, 12345, u32::MAX, u32::MAX - 5] {
                 let mut seen: Vec<u32> = (0..l).map(|i| permute(i, l, p)).collect();
                 seen.sort_unstable();
                 assert_eq!(seen, (0..l).collect::<Vec<_>>(), "l = {l}, p = {p}");

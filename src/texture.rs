@@ -52,10 +52,15 @@ impl Filter {
     }
 }
 
-/// A whole texel index from a floored coordinate (0 for NaN or ±∞).
+/// Texel indices stay within ±2⁴⁰, so that `i + 1` cannot overflow; an f32 that large
+/// has no fractional part left, so no lookup there means anything finer anyway.
+const MAX_TEXEL_INDEX: f32 = (1u64 << 40) as f32;
+
+/// A whole texel index from a floored coordinate, clamped to ±[`MAX_TEXEL_INDEX`]
+/// (0 for NaN or ±∞).
 fn whole(t: f32) -> i64 {
     if t.is_finite() {
-        t as i64
+        t.clamp(-MAX_TEXEL_INDEX, MAX_TEXEL_INDEX) as i64
     } else {
         0
     }
@@ -169,5 +174,18 @@ mod tests {
         let r = quad_filtered(Wrap::Repeat, Filter::Bilinear);
         assert_eq!(r.lookup(Vec2::new(0.75, 1.0)), Rgb::new(0.5, 0.5, 0.0));
         assert!(r.lookup(Vec2::new(f32::NAN, 0.3)).is_finite());
+    }
+
+    #[test]
+    fn extreme_finite_coordinates_stay_in_the_image() {
+        // `vt 1e30`: the index saturated to i64::MAX and `i + 1` overflowed.
+        for wrap in [Wrap::Repeat, Wrap::Clamp] {
+            for filter in [Filter::Nearest, Filter::Bilinear] {
+                let t = quad_filtered(wrap, filter);
+                for uv in [Vec2::new(1e30, -1e30), Vec2::new(-3e38, 3e38), Vec2::new(f32::MAX, 0.5)] {
+                    assert!(t.lookup(uv).is_finite(), "{wrap:?} {filter:?} {uv}");
+                }
+            }
+        }
     }
 }

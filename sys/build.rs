@@ -80,7 +80,13 @@ fn main() {
         .allowlist_function("rtc.*|ray2_shim_.*")
         .allowlist_type("RTC.*")
         .allowlist_var("RTC_.*")
+        // Rust enums only for types that Rust passes *into* Embree: a value that comes back
+        // from C (an error code, flags in a struct Embree fills) and is not a listed
+        // variant would be undefined behaviour in a Rust enum. Those are newtypes over
+        // the integer (errors, constants) and bitfields (flags).
         .default_enum_style(bindgen::EnumVariation::Rust { non_exhaustive: false })
+        .newtype_enum("RTCError|RTCBuildConstants")
+        .bitfield_enum("RTC.*Flags")
         .prepend_enum_name(false)
         .derive_default(true)
         .layout_tests(true)

@@ -44,7 +44,23 @@ unsafe extern "C" fn on_error(user: *mut c_void, code: sys::RTCError, message: *
         (&*(user as *const ErrorSlot), message)
     };
     let mut first = slot.0.lock().unwrap_or_else(|e| e.into_inner());
-    first.get_or_insert(Error { code: format!("{code:?}"), message });
+    first.get_or_insert(Error { code: code_name(code), message });
+}
+
+/// The name of an `RTCError` code; a value the header does not list (C may pass any
+/// integer) is shown as its number.
+fn code_name(code: sys::RTCError) -> String {
+    let name = match code {
+        sys::RTCError::RTC_ERROR_NONE => "RTC_ERROR_NONE",
+        sys::RTCError::RTC_ERROR_UNKNOWN => "RTC_ERROR_UNKNOWN",
+        sys::RTCError::RTC_ERROR_INVALID_ARGUMENT => "RTC_ERROR_INVALID_ARGUMENT",
+        sys::RTCError::RTC_ERROR_INVALID_OPERATION => "RTC_ERROR_INVALID_OPERATION",
+        sys::RTCError::RTC_ERROR_OUT_OF_MEMORY => "RTC_ERROR_OUT_OF_MEMORY",
+        sys::RTCError::RTC_ERROR_UNSUPPORTED_CPU => "RTC_ERROR_UNSUPPORTED_CPU",
+        sys::RTCError::RTC_ERROR_CANCELLED => "RTC_ERROR_CANCELLED",
+        other => return format!("RTC_ERROR({})", other.0),
+    };
+    name.to_string()
 }
 
 impl Device {
@@ -65,7 +81,7 @@ impl Device {
             // SAFETY: rtcGetDeviceError accepts a null device and returns the thread's error.
             let code = unsafe { sys::rtcGetDeviceError(std::ptr::null_mut()) };
             return Err(Error {
-                code: format!("{code:?}"),
+                code: code_name(code),
                 message: format!(
                     "rtcNewDevice({config:?}) failed (a bad configuration or an unsupported CPU)"
                 ),
@@ -93,7 +109,7 @@ impl Device {
         match (reported, code) {
             (Some(e), _) => Err(e),
             (None, sys::RTCError::RTC_ERROR_NONE) => Ok(()),
-            (None, code) => Err(Error { code: format!("{code:?}"), message: "no message".to_string() }),
+            (None, code) => Err(Error { code: code_name(code), message: "no message".to_string() }),
         }
     }
 }

@@ -22,6 +22,30 @@ pub struct RawHit {
     pub prim: u32,
 }
 
+/// An `RTCGeometry` this module created and has not yet attached: released on drop, so an
+/// error on the way to [`SceneBuilder::attach`] (which consumes it) cannot leak it.
+struct Geometry(sys::RTCGeometry);
+
+impl Geometry {
+    /// A new geometry of `kind` on `device`; Embree's error if it could not make one.
+    fn new(device: &Device, kind: sys::RTCGeometryType) -> Result<Geometry, Error> {
+        // SAFETY: the device is live; a null result is checked below.
+        let raw = unsafe { sys::rtcNewGeometry(device.raw(), kind) };
+        device.check()?;
+        if raw.is_null() {
+            return Err(Error { code: "RTC_ERROR_UNKNOWN".to_string(), message: "rtcNewGeometry failed".into() });
+        }
+        Ok(Geometry(raw))
+    }
+}
+
+impl Drop for Geometry {
+    fn drop(&mut self) {
+        // SAFETY: `self.0` is a live geometry whose one reference we own.
+        unsafe { sys::rtcReleaseGeometry(self.0) };
+    }
+}
+
 /// A scene being filled. Geometry ids are chosen by the caller.
 pub struct SceneBuilder {
     raw: sys::RTCScene,
@@ -85,16 +109,12 @@ impl SceneBuilder {
                 message: format!("geometry {id}: vertex index {bad} out of range ({count} vertices)"),
             });
         }
-        // SAFETY: the device is live; the geometry is released below after attaching.
-        let geom = unsafe {
-            sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_TRIANGLE)
-        };
-        self.device.check()?;
+        let geom = Geometry::new(&self.device, sys::RTCGeometryType::RTC_GEOMETRY_TYPE_TRIANGLE)?;
         // A 16-byte stride keeps Embree's 16-byte reads of the last vertex in bounds.
         // SAFETY: `geom` is live; Embree allocates buffers of exactly the given shape.
         let (vertices, indices) = unsafe {
             let v = sys::rtcSetNewGeometryBuffer(
-                geom,
+                geom.0,
                 sys::RTCBufferType::RTC_BUFFER_TYPE_VERTEX,
                 0,
                 sys::RTCFormat::RTC_FORMAT_FLOAT3,
@@ -102,7 +122,7 @@ impl SceneBuilder {
                 count,
             ) as *mut [f32; 4];
             let i = sys::rtcSetNewGeometryBuffer(
-                geom,
+                geom.0,
                 sys::RTCBufferType::RTC_BUFFER_TYPE_INDEX,
                 0,
                 sys::RTCFormat::RTC_FORMAT_UINT3,
@@ -111,10 +131,12 @@ impl SceneBuilder {
             ) as *mut [u32; 3];
             (v, i)
         };
-        if let Err(e) = self.device.check() {
-            // SAFETY: releasing the geometry we created.
-            unsafe { sys::rtcReleaseGeometry(geom) };
-            return Err(e);
+        self.device.check()?;
+        if vertices.is_null() || indices.is_null() {
+            return Err(Error {
+                code: "RTC_ERROR_OUT_OF_MEMORY".to_string(),
+                message: format!("geometry {id}: Embree returned no buffer"),
+            });
         }
         // SAFETY: the buffers hold `count` and `triangles.len()` items; the iterator's
         // length was checked by ExactSizeIterator (take() guards a lying implementation).
@@ -131,19 +153,16 @@ impl SceneBuilder {
     pub fn add_user(&mut self, id: u32, geometry: Box<dyn UserGeometry>) -> Result<(), Error> {
         let count = geometry.count();
         let holder = Box::new(Holder { geometry, panicked: AtomicBool::new(false) });
-        // SAFETY: the device is live; the user pointer is the boxed holder, which the
-        // scene keeps (in `users`) until after the Embree scene is released.
-        let geom = unsafe {
-            let geom = sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_USER);
-            if !geom.is_null() {
-                sys::rtcSetGeometryUserPrimitiveCount(geom, count);
-                sys::rtcSetGeometryUserData(geom, &*holder as *const Holder as *mut c_void);
-                sys::rtcSetGeometryBoundsFunction(geom, Some(user::bounds), std::ptr::null_mut());
-                sys::rtcSetGeometryIntersectFunction(geom, Some(user::intersect));
-                sys::rtcSetGeometryOccludedFunction(geom, Some(user::occluded));
-            }
-            geom
-        };
+        let geom = Geometry::new(&self.device, sys::RTCGeometryType::RTC_GEOMETRY_TYPE_USER)?;
+        // SAFETY: `geom` is live; the user pointer is the boxed holder, which the scene
+        // keeps (in `users`) until after the Embree scene is released.
+        unsafe {
+            sys::rtcSetGeometryUserPrimitiveCount(geom.0, count);
+            sys::rtcSetGeometryUserData(geom.0, &*holder as *const Holder as *mut c_void);
+            sys::rtcSetGeometryBoundsFunction(geom.0, Some(user::bounds), std::ptr::null_mut());
+            sys::rtcSetGeometryIntersectFunction(geom.0, Some(user::intersect));
+            sys::rtcSetGeometryOccludedFunction(geom.0, Some(user::occluded));
+        }
         self.device.check()?;
         self.users.push(holder);
         self.attach(geom, id)
@@ -158,23 +177,19 @@ impl SceneBuilder {
         child: &Arc<CommittedScene>,
         transform: &[f32; 12],
     ) -> Result<(), Error> {
-        // SAFETY: the device and the child scene are live; the child is kept alive in
+        let geom = Geometry::new(&self.device, sys::RTCGeometryType::RTC_GEOMETRY_TYPE_INSTANCE)?;
+        // SAFETY: `geom` and the child scene are live; the child is kept alive in
         // `children` for as long as this scene; `transform` holds the 12 floats the
         // format names.
-        let geom = unsafe {
-            let geom =
-                sys::rtcNewGeometry(self.device.raw(), sys::RTCGeometryType::RTC_GEOMETRY_TYPE_INSTANCE);
-            if !geom.is_null() {
-                sys::rtcSetGeometryInstancedScene(geom, child.scene.raw);
-                sys::rtcSetGeometryTransform(
-                    geom,
-                    0,
-                    sys::RTCFormat::RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR,
-                    transform.as_ptr() as *const c_void,
-                );
-            }
-            geom
-        };
+        unsafe {
+            sys::rtcSetGeometryInstancedScene(geom.0, child.scene.raw);
+            sys::rtcSetGeometryTransform(
+                geom.0,
+                0,
+                sys::RTCFormat::RTC_FORMAT_FLOAT3X4_COLUMN_MAJOR,
+                transform.as_ptr() as *const c_void,
+            );
+        }
         self.device.check()?;
         self.children.push(Arc::clone(child));
         self.attach(geom, id)
@@ -185,13 +200,13 @@ impl SceneBuilder {
         SceneBuilder::on(Arc::clone(&self.device))
     }
 
-    /// Commits `geom`, attaches it under `id` and drops our reference to it.
-    fn attach(&mut self, geom: sys::RTCGeometry, id: u32) -> Result<(), Error> {
-        // SAFETY: `geom` and the scene are live; the scene keeps its own reference.
+    /// Commits `geom` and attaches it under `id`; the scene keeps its own reference and
+    /// ours is released when `geom` drops at the end, whatever happened.
+    fn attach(&mut self, geom: Geometry, id: u32) -> Result<(), Error> {
+        // SAFETY: `geom` and the scene are live.
         unsafe {
-            sys::rtcCommitGeometry(geom);
-            sys::rtcAttachGeometryByID(self.raw, geom, id);
-            sys::rtcReleaseGeometry(geom);
+            sys::rtcCommitGeometry(geom.0);
+            sys::rtcAttachGeometryByID(self.raw, geom.0, id);
         }
         self.device.check()
     }

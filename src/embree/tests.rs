@@ -65,6 +65,11 @@ fn user_callbacks_honour_the_interval() {
     q.tfar = 3.9; // the ball is at t = 4
     assert!(s.intersect(&q).is_none());
     assert!(!s.occluded(&q));
+    // The interval is closed at both ends for closest hits and occlusion alike, as in the
+    // in-house accelerators (the intersect callback used to take `t < tfar`).
+    q.tfar = 4.0;
+    assert_eq!(s.intersect(&q).map(|h| (h.geom, h.t)), Some((7, 4.0)));
+    assert!(s.occluded(&q));
     q.tfar = f32::INFINITY;
     q.tnear = 4.5; // past the ball: the triangle at t = 7
     assert_eq!(s.intersect(&q).unwrap().geom, 0);
@@ -101,4 +106,16 @@ fn embree_errors_become_results() {
     let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
     let e = b.add_triangles(0, [[0.0; 3]; 3].into_iter(), &[[0, 1, 3]]).unwrap_err();
     assert!(e.message.contains("vertex index 3 out of range"), "{e}");
+}
+
+#[test]
+fn a_real_device_error_is_a_result() {
+    // Two geometries under one id: Embree itself refuses the second (through its error
+    // callback), and the builder returns that error instead of going on.
+    let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
+    let triangle = || [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].into_iter();
+    b.add_triangles(3, triangle(), &[[0, 1, 2]]).unwrap();
+    let e = b.add_triangles(3, triangle(), &[[0, 1, 2]]).unwrap_err();
+    assert!(e.code.starts_with("RTC_ERROR_INVALID"), "{e}");
+    assert!(!e.message.is_empty() && e.message != "no message", "{e}");
 }

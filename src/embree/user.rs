@@ -50,6 +50,13 @@ const HIT_PRIM: usize = 5;
 const HIT_GEOM: usize = 6;
 const HIT_INST: usize = 7;
 
+/// Whether `t` lies in the query's closed interval `[tnear, tfar]`: the bound of every
+/// ray2 accelerator (`Accel`), for closest hits (where `tfar` is the nearest hit so far)
+/// and occlusion alike.
+fn within(t: f32, q: &Query) -> bool {
+    t >= q.tnear && t <= q.tfar
+}
+
 /// Reads ray `i` of an N-wide SoA packet.
 ///
 /// # Safety
@@ -107,7 +114,7 @@ pub(super) unsafe extern "C" fn intersect(args: *const sys::RTCIntersectFunction
         let Some(t) = holder.guard(|| holder.geometry.intersect(args.primID, &q)) else {
             continue;
         };
-        if !(t >= q.tnear && t < q.tfar) {
+        if !within(t, &q) {
             continue;
         }
         // SAFETY: writing ray i's tfar and hit fields inside the packet (hit words start at
@@ -144,7 +151,7 @@ pub(super) unsafe extern "C" fn occluded(args: *const sys::RTCOccludedFunctionNA
         // SAFETY: the packet is `n` wide and `i < n`.
         let q = unsafe { read_query(packet, n, i) };
         let hit = holder.guard(|| holder.geometry.intersect(args.primID, &q));
-        if hit.is_some_and(|t| t >= q.tnear && t <= q.tfar) {
+        if hit.is_some_and(|t| within(t, &q)) {
             // SAFETY: tfar = −∞ is Embree's "occluded" mark for ray i.
             unsafe { *packet.add(TFAR * n + i) = f32::NEG_INFINITY };
         }

@@ -55,12 +55,13 @@ mod tests {
     }
 
     #[test]
-    fn whole_exponents_match_powf() {
+    fn powers_match_independent_formulas() {
         for x in [0.0f32, 1e-3, 0.3, 0.5, 0.9, 0.999, 1.0] {
             for p in [1.0f32, 2.0, 7.0, 50.0, 60.0, 1000.0] {
                 assert_relative_eq!(power(x, p), x.powf(p), max_relative = 1e-5);
             }
-            assert_eq!(power(x, 2.5), x.powf(2.5));
+            // A fractional exponent, against an independent formula: x^2.5 = x²·√x.
+            assert_relative_eq!(power(x, 2.5), x * x * x.sqrt(), max_relative = 1e-6);
         }
     }
 

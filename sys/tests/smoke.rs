@@ -27,6 +27,32 @@ fn struct_sizes_match_the_c_compiler() {
 }
 
 #[test]
-fn version_is_embree_3() {
-    assert!(VERSION.starts_with("3."), "{VERSION}");
+fn the_header_version_is_the_library_version() {
+    // VERSION comes from the headers found at build time; the library loaded at run time
+    // reports its own. They differ when headers and library come from different installs.
+    // SAFETY: a null config string is allowed; the device is released exactly once.
+    let runtime = unsafe {
+        let device = rtcNewDevice(std::ptr::null());
+        assert!(!device.is_null());
+        let part = |p| rtcGetDeviceProperty(device, p);
+        let v = [
+            part(RTCDeviceProperty::RTC_DEVICE_PROPERTY_VERSION_MAJOR),
+            part(RTCDeviceProperty::RTC_DEVICE_PROPERTY_VERSION_MINOR),
+            part(RTCDeviceProperty::RTC_DEVICE_PROPERTY_VERSION_PATCH),
+        ];
+        rtcReleaseDevice(device);
+        v
+    };
+    assert_eq!(VERSION, format!("{}.{}.{}", runtime[0], runtime[1], runtime[2]));
+}
+
+#[test]
+fn error_codes_from_c_are_plain_integers() {
+    // An RTCError is a newtype, so any value C hands back is a valid Rust value.
+    let unknown = RTCError(77);
+    assert_ne!(unknown, RTCError::RTC_ERROR_NONE);
+    assert_eq!(RTCError::RTC_ERROR_CANCELLED.0, 6);
+    // Flags are bitfields: combinations are values too.
+    let both = RTCSceneFlags::RTC_SCENE_FLAG_ROBUST | RTCSceneFlags::RTC_SCENE_FLAG_COMPACT;
+    assert_eq!(both.0, RTCSceneFlags::RTC_SCENE_FLAG_ROBUST.0 | RTCSceneFlags::RTC_SCENE_FLAG_COMPACT.0);
 }
