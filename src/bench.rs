@@ -16,6 +16,7 @@
 use crate::accel::{self, Accel, AccelKind};
 use crate::crossval::random_ray;
 use crate::math::{Vec2, Vec3};
+use crate::memory::try_with_capacity;
 use crate::ray::Ray;
 use crate::render::shadow_ray;
 use crate::scene::Scene;
@@ -44,10 +45,10 @@ impl Accel for Recorder<'_> {
 }
 
 /// Every query of one render of `scene` through `accel`.
-pub fn record(scene: &Scene, accel: &dyn Accel) -> Vec<(bool, Ray)> {
+pub fn record(scene: &Scene, accel: &dyn Accel) -> Result<Vec<(bool, Ray)>, String> {
     let recorder = Recorder { inner: accel, log: Mutex::new(Vec::new()) };
-    crate::render::render(scene, &recorder, &|_| {});
-    recorder.log.into_inner().expect("no panics while logging")
+    crate::render::render(scene, &recorder, &|_| {})?;
+    Ok(recorder.log.into_inner().expect("no panics while logging"))
 }
 
 /// The four ray sets.
@@ -68,15 +69,21 @@ fn cosine_direction(n: Vec3, rng: &mut Pcg64Mcg) -> Vec3 {
 }
 
 impl RaySets {
-    /// Builds the sets; primary hits come from `guide`.
-    pub fn new(scene: &Scene, guide: &dyn Accel, seed: u64) -> RaySets {
+    /// Builds the sets (one primary ray per pixel); primary hits come from `guide`. Fails
+    /// only when their memory cannot be had.
+    pub fn new(scene: &Scene, guide: &dyn Accel, seed: u64) -> Result<RaySets, String> {
         let (w, h) = (scene.width, scene.height);
-        let primary: Vec<Ray> = (0..h)
-            .flat_map(|y| (0..w).map(move |x| ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32)))
-            .map(|(u, v)| scene.camera.ray(u, v))
-            .collect();
+        let pixels = w as usize * h as usize;
+        let mut primary = try_with_capacity(pixels, "the primary rays")?;
+        primary.extend(
+            (0..h)
+                .flat_map(|y| (0..w).map(move |x| ((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32)))
+                .map(|(u, v)| scene.camera.ray(u, v)),
+        );
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
-        let (mut shadow, mut diffuse) = (Vec::new(), Vec::new());
+        let mut shadow = try_with_capacity(pixels, "the shadow rays")?;
+        let mut diffuse = try_with_capacity(pixels, "the diffuse rays")?;
+        let mut random = try_with_capacity(pixels, "the random rays")?;
         for ray in &primary {
             let Some(hit) = guide.intersect(ray) else { continue };
             let sp = scene.surface_point(ray, &hit);
@@ -90,8 +97,8 @@ impl RaySets {
             diffuse.push(Ray::new(sp.spawn_origin(d), d));
         }
         let b = scene.geometry.bounds();
-        let random = (0..primary.len()).map(|_| random_ray(&mut rng, b.min, b.max)).collect();
-        RaySets { primary, shadow, diffuse, random }
+        random.extend((0..pixels).map(|_| random_ray(&mut rng, b.min, b.max)));
+        Ok(RaySets { primary, shadow, diffuse, random })
     }
 }
 
@@ -146,9 +153,9 @@ pub fn measure(
     scene: &Scene,
     rays: &RaySets,
     repeats: usize,
-) -> Result<Figures, accel::BuildError> {
+) -> Result<Figures, String> {
     let (build, accel) = best(repeats, || accel::build(kind, &scene.geometry, None));
-    let accel = accel?;
+    let accel = accel.map_err(|e| e.to_string())?;
     let a = &accel;
     let throughput = [
         closest(a, &rays.primary, repeats),
@@ -157,10 +164,11 @@ pub fn measure(
         closest(a, &rays.random, repeats),
     ];
     // Render and replay alternate, so both see the same state of the machine.
-    let queries = record(scene, a);
+    let queries = record(scene, a)?;
     let (mut render, mut bare, mut rays) = (Duration::MAX, Duration::MAX, 0);
     for _ in 0..repeats.max(1) {
-        let (t, (_, stats)) = timed(|| crate::render::render(scene, a, &|_| {}));
+        let (t, rendered) = timed(|| crate::render::render(scene, a, &|_| {}));
+        let stats = rendered?.1;
         (render, rays) = (render.min(t), stats.rays);
         let (t, _) = timed(|| {
             queries

@@ -70,19 +70,29 @@ pub struct Camera {
 impl Camera {
     /// Builds the basis: `w = −normalize(viewDir)` (perspective) or the projection normal
     /// turned to face the viewer (parallel); `u = normalize(viewUp × w)`,
-    /// `v = normalize(w × u)`.
-    pub fn new(projection: Projection, view: View) -> Camera {
+    /// `v = normalize(w × u)`. Each normalization is checked (`try_normalize`: a vector
+    /// too short, too long or parallel to the other gives none), and the error names the
+    /// field at fault.
+    pub fn new(projection: Projection, view: View) -> Result<Camera, &'static str> {
+        let dir = view.view_dir.try_normalize().ok_or("the camera's viewDir is zero or too short to normalize")?;
         let w = match projection {
-            Projection::Perspective => -view.view_dir.normalize(),
+            Projection::Perspective => -dir,
             Projection::Parallel => {
-                let pn = if view.proj_normal.length() == 0.0 { view.view_dir } else { view.proj_normal };
-                let w = if pn.dot(view.view_dir) > 0.0 { -pn } else { pn };
-                w.normalize()
+                let pn = if view.proj_normal == Vec3::ZERO { view.view_dir } else { view.proj_normal };
+                let pn = pn.try_normalize().ok_or("the camera's projNormal is too short to normalize")?;
+                if pn.dot(dir) > 0.0 {
+                    -pn
+                } else {
+                    pn
+                }
             }
         };
-        let u = view.view_up.cross(w).normalize();
+        let u = view.view_up.cross(w).try_normalize().ok_or(match projection {
+            Projection::Perspective => "the camera's viewUp is zero or parallel to viewDir",
+            Projection::Parallel => "the camera's viewUp is zero or parallel to its projNormal (or viewDir)",
+        })?;
         let v = w.cross(u).normalize();
-        Camera { projection, view, u, v, dir: view.view_dir.normalize() }
+        Ok(Camera { projection, view, u, v, dir })
     }
 
     /// The ray through image point `(U, V)` ∈ [0,1]²; `a = 2U − 1`, `b = 2V − 1`.
@@ -132,7 +142,7 @@ mod tests {
 
     #[test]
     fn perspective_centre_and_corner() {
-        let c = Camera::new(Projection::Perspective, View::default());
+        let c = Camera::new(Projection::Perspective, View::default()).unwrap();
         let centre = c.ray(0.5, 0.5);
         assert_eq!(centre.origin, Vec3::ZERO);
         assert_relative_eq!(centre.dir.z, -1.0);
@@ -145,7 +155,7 @@ mod tests {
 
     fn lens_camera(aperture: f32, focus: f32) -> Camera {
         let view = View { aperture, focus_distance: Some(focus), proj_distance: 2.0, ..View::default() };
-        Camera::new(Projection::Perspective, view)
+        Camera::new(Projection::Perspective, view).unwrap()
     }
 
     /// Where `ray` crosses the plane `z = −depth`.
@@ -202,10 +212,30 @@ mod tests {
             view_height: 2.0,
             ..View::default()
         };
-        let c = Camera::new(Projection::Parallel, view);
+        let c = Camera::new(Projection::Parallel, view).unwrap();
         let r = c.ray(1.0, 0.0);
         assert_eq!(r.dir, -Vec3::Z);
         assert_relative_eq!(r.origin.x, 2.0);
         assert_relative_eq!(r.origin.y, -1.0);
+    }
+
+    #[test]
+    fn degenerate_bases_are_refused_for_both_projections() {
+        let tiny = Vec3::new(1e-30, 0.0, 0.0);
+        let huge = Vec3::new(3e38, 3e38, 0.0); // its squared length overflows
+        for projection in [Projection::Perspective, Projection::Parallel] {
+            for view_dir in [Vec3::ZERO, tiny, huge] {
+                let e = Camera::new(projection, View { view_dir, ..View::default() }).unwrap_err();
+                assert!(e.contains("viewDir"), "{e}");
+            }
+            let e = Camera::new(projection, View { view_up: -Vec3::Z, ..View::default() }).unwrap_err();
+            assert!(e.contains("viewUp"), "{e}");
+        }
+        // A ParallelCamera whose projNormal is parallel to viewUp gave a NaN basis.
+        let oblique = View { proj_normal: Vec3::new(0.0, 2.0, 0.0), ..View::default() };
+        let e = Camera::new(Projection::Parallel, oblique).unwrap_err();
+        assert!(e.contains("projNormal"), "{e}");
+        let e = Camera::new(Projection::Parallel, View { proj_normal: tiny, ..View::default() }).unwrap_err();
+        assert!(e.contains("projNormal"), "{e}");
     }
 }

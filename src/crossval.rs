@@ -70,10 +70,14 @@ pub fn random_ray(rng: &mut Pcg64Mcg, lo: Vec3, hi: Vec3) -> Ray {
 
 /// About `n` rays of each kind, reproducible from `seed`. Secondary and shadow rays start
 /// at the hits `guide` finds for the camera rays.
-pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(RayKind, Ray)> {
+/// Fails only when their memory cannot be had.
+pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Result<Vec<(RayKind, Ray)>, String> {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
-    let mut rays = Vec::with_capacity(4 * n);
-    let camera: Vec<Ray> = (0..n).map(|_| scene.camera.ray(rng.gen(), rng.gen())).collect();
+    let per_camera_ray = 2 + scene.lights.len();
+    let total = n.checked_mul(per_camera_ray + 1).ok_or("too many rays")?;
+    let mut rays = crate::memory::try_with_capacity(total, "the ray set")?;
+    let mut camera = crate::memory::try_with_capacity(n, "the camera rays")?;
+    camera.extend((0..n).map(|_| scene.camera.ray(rng.gen(), rng.gen())));
     let bounds = scene.geometry.bounds();
     let (lo, hi) = if bounds.min.cmple(bounds.max).all() {
         let pad = (bounds.max - bounds.min) * 0.1 + 1e-3;
@@ -97,7 +101,7 @@ pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Vec<(R
             rays.push((RayKind::Shadow, shadow_ray(&sp, s.wi, s.distance)));
         }
     }
-    rays
+    Ok(rays)
 }
 
 /// Disagreements between an accelerator and the reference.

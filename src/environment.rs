@@ -116,10 +116,15 @@ impl Equirect {
     }
 
     /// The 3×4 cross (spec §8) with faces of `face` pixels, each pixel the map seen
-    /// through its centre. The unused cells of the cross stay black.
-    pub fn to_cross(&self, face: usize) -> Pfm {
+    /// through its centre. The unused cells of the cross stay black. Fails when the cross
+    /// would be larger than [`crate::image::MAX_PIXELS`] or its memory cannot be had.
+    pub fn to_cross(&self, face: usize) -> Result<Pfm, String> {
         let (w, h) = (3 * face, 4 * face);
-        let mut data = vec![0.0; 3 * w * h];
+        if (w as u64).saturating_mul(h as u64) > crate::image::MAX_PIXELS {
+            let max = crate::image::MAX_PIXELS;
+            return Err(format!("faces of {face} pixels make a {w}×{h} cross, more than the {max} pixels accepted"));
+        }
+        let mut data = crate::memory::try_vec(3 * w * h, 0.0, "the cross")?;
         for (col, row, direction) in FACES {
             for iv in 0..face {
                 for iu in 0..face {
@@ -131,7 +136,7 @@ impl Equirect {
                 }
             }
         }
-        Pfm { width: w, height: h, data }
+        Ok(Pfm { width: w, height: h, data })
     }
 }
 
@@ -206,7 +211,7 @@ mod tests {
     #[test]
     fn converted_cross_looks_the_same_way() {
         // Convert, then look directions up in the cross: each must find (nearly) itself.
-        let cross = Cubemap::new(direction_map(512, 256).to_cross(64), 1.0).unwrap();
+        let cross = Cubemap::new(direction_map(512, 256).to_cross(64).unwrap(), 1.0).unwrap();
         let mut worst: f32 = 0.0;
         for i in 0..2000 {
             let z = 1.0 - 2.0 * (i as f32 + 0.5) / 2000.0;

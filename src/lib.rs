@@ -23,6 +23,7 @@ pub mod image;
 pub mod input;
 pub mod light;
 pub mod math;
+pub mod memory;
 pub mod ray;
 pub mod render;
 pub mod sampler;

@@ -1,14 +1,20 @@
 //! The `ray2` command line: parse → Scene::load → accel::build → render → Image::save,
-//! and the cross-validation of accelerators. Exit codes: 0 success, 2 bad input or usage,
-//! 1 internal failure (and, for `crossval`, any disagreement).
+//! and the cross-validation of accelerators.
+//!
+//! Exit codes, a contract for scripts and render farms: 0 success; 2 bad input or usage
+//! (the same run fails the same way again: never worth retrying); 1 an internal or I/O
+//! failure such as a full disk (may succeed when retried; also `crossval`'s
+//! disagreements); 130 / 143 after SIGINT / SIGTERM (no temporary file is left). Every
+//! error is one line on stderr, `ray2: error: …`, with control characters escaped.
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use ray2::accel::{self, Accel, AccelKind, AnyAccel, BuildError};
 use ray2::crossval::{self, RayKind};
+use ray2::image::ImageError;
 use ray2::scene::{Scene, MAX_SAMPLES};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -48,8 +54,8 @@ struct BenchArgs {
     /// The scene file (Ray2 XML).
     scene: PathBuf,
     /// Runs per measurement (the best is reported).
-    #[arg(long, default_value_t = 3)]
-    repeats: usize,
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    repeats: u32,
 }
 
 #[derive(Args)]
@@ -62,9 +68,9 @@ struct RenderArgs {
     /// Acceleration structure: bvh, naive or embree (overrides the scene's <accelStruct>).
     #[arg(long, value_parser = parse_accel)]
     accel: Option<AccelKind>,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
+    /// Worker threads (default: all cores), at most 1024.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=MAX_THREADS))]
+    threads: Option<u16>,
     /// Samples per pixel, rounded to a square (overrides the scene's <samples>).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
     samples: Option<u32>,
@@ -77,9 +83,10 @@ struct RenderArgs {
 struct CrossvalArgs {
     /// The scene file (Ray2 XML).
     scene: PathBuf,
-    /// Rays of each kind (camera, random; secondary and shadow rays follow the camera rays).
-    #[arg(long, default_value_t = 100_000)]
-    rays: usize,
+    /// Rays of each kind (camera, random; secondary and shadow rays follow the camera
+    /// rays), at most 10^8.
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    rays: u32,
     /// Seed of the ray generator.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -87,6 +94,9 @@ struct CrossvalArgs {
 
 /// The naive oracle joins a cross-validation while rays × primitives stays below this.
 const NAIVE_WORK_LIMIT: usize = 2_000_000_000;
+
+/// The most worker threads `--threads` accepts.
+const MAX_THREADS: i64 = 1024;
 
 fn parse_accel(s: &str) -> Result<AccelKind, String> {
     AccelKind::from_name(s)
@@ -107,6 +117,23 @@ fn internal(e: impl ToString) -> Failure {
     Failure { code: 1, message: e.to_string() }
 }
 
+/// A failed save: a bad output path is bad input, a failed write an I/O failure.
+fn save_failure(e: ImageError) -> Failure {
+    match e {
+        ImageError::UnknownFormat { .. } | ImageError::BadOutput { .. } => bad_input(e),
+        ImageError::Io { .. } => internal(e),
+    }
+}
+
+/// Loads a scene that must have surfaces (for `crossval` and `bench`).
+fn load_with_surfaces(path: &Path) -> Result<Scene, Failure> {
+    let scene = Scene::load(path).map_err(bad_input)?;
+    if scene.geometry.primitive_count() == 0 {
+        return Err(bad_input(format!("{}: the scene has no surfaces to trace", path.display())));
+    }
+    Ok(scene)
+}
+
 fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<AnyAccel, Failure> {
     accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
         BuildError::EmbreeNotBuilt | BuildError::TooLarge(_) => bad_input(e),
@@ -124,13 +151,18 @@ fn built_in() -> Vec<AccelKind> {
 }
 
 fn render(args: RenderArgs) -> Result<(), Failure> {
-    if let Some(n) = args.threads {
+    let threads = args.threads.map(usize::from);
+    if let Some(n) = threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(internal)?;
     }
+    // Before any work: a missing scene, or a wrong output extension or folder, must not
+    // cost a render.
+    ray2::input::check_file(&args.scene).map_err(|m| bad_input(format!("{}: {m}", args.scene.display())))?;
     let output = args.output.unwrap_or_else(|| {
         let stem = args.scene.file_stem().unwrap_or_default();
         PathBuf::from(stem).with_extension("png")
     });
+    ray2::image::check_output(&output).map_err(bad_input)?;
 
     let show = !args.quiet && std::io::stderr().is_terminal();
     // A spinner while loading and building (a million-triangle mesh takes a while).
@@ -150,7 +182,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         "building the acceleration structure over {} primitives",
         scene.geometry.primitive_count()
     ));
-    let accel = build(args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT), &scene, args.threads)?;
+    let accel = build(args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT), &scene, threads)?;
     let t2 = Instant::now();
     spinner.finish_and_clear();
 
@@ -164,12 +196,16 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     } else {
         ProgressBar::hidden()
     };
-    let (image, stats) = ray2::render::render(&scene, &accel, &|n| bar.inc(n));
+    let (image, stats) = ray2::render::render(&scene, &accel, &|n| bar.inc(n)).map_err(internal)?;
     bar.finish_and_clear();
     accel.health().map_err(internal)?;
     let t3 = Instant::now();
-    image.save(&output).map_err(bad_input)?;
+    image.save(&output).map_err(save_failure)?;
 
+    let rejected = accel.rejected_rays();
+    if rejected > 0 {
+        eprintln!("ray2: warning: {rejected} rays were not finite (or beyond Embree's range) and counted as misses");
+    }
     if stats.non_finite > 0 {
         eprintln!(
             "ray2: warning: {} pixels were NaN or infinite and were written as black",
@@ -195,14 +231,16 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
 }
 
 fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
-    let scene = Scene::load(&args.scene).map_err(bad_input)?;
+    let scene = load_with_surfaces(&args.scene)?;
+    let rays = args.rays as usize;
     let mut kinds = built_in();
     // About 4 rays per requested ray in all (camera, random, secondary, shadow).
-    if 4 * args.rays * scene.geometry.primitive_count().max(1) <= NAIVE_WORK_LIMIT {
+    let work = rays.saturating_mul(4).saturating_mul(scene.geometry.primitive_count());
+    if work <= NAIVE_WORK_LIMIT {
         kinds.insert(0, AccelKind::Naive);
     }
     let accels = kinds.iter().map(|&k| build(k, &scene, None)).collect::<Result<Vec<_>, _>>()?;
-    let rays = crossval::ray_sets(&scene, &accels[0], args.rays, args.seed);
+    let rays = crossval::ray_sets(&scene, &accels[0], rays, args.seed).map_err(internal)?;
     let count = |k: RayKind| rays.iter().filter(|(kind, _)| *kind == k).count();
     let names: Vec<String> = kinds.iter().map(|k| format!("{k:?}")).collect();
     println!(
@@ -243,11 +281,11 @@ fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
 fn bench(args: BenchArgs) -> Result<(), Failure> {
     use ray2::bench::{measure, RaySets};
     let t = Instant::now();
-    let scene = Scene::load(&args.scene).map_err(bad_input)?;
+    let scene = load_with_surfaces(&args.scene)?;
     let load = t.elapsed();
     let kinds = built_in();
     let guide = build(kinds[0], &scene, None)?;
-    let rays = RaySets::new(&scene, &guide, 1);
+    let rays = RaySets::new(&scene, &guide, 1).map_err(internal)?;
     drop(guide);
     println!(
         "bench {}: {} primitives, {}×{}, load {:.3} s, {} threads; rays: primary {}, shadow {}, diffuse {}, random {}; best of {}",
@@ -268,7 +306,7 @@ fn bench(args: BenchArgs) -> Result<(), Failure> {
     println!("|---|---|---|---|---|---|---|---|");
     let mut all = Vec::new();
     for kind in kinds {
-        let f = measure(kind, &scene, &rays, args.repeats).map_err(internal)?;
+        let f = measure(kind, &scene, &rays, args.repeats as usize).map_err(internal)?;
         let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
         println!(
             "| {:?} | {:.3} | {} | {:.3} | {:.2} ({:.2} / {:.2} Mrays/s) |",
@@ -303,29 +341,60 @@ fn convert(args: ConvertArgs) -> Result<(), Failure> {
     let face = args.face_size.unwrap_or((image.width / 4).max(1)) as usize;
     let cross = ray2::environment::Equirect { image, filter: ray2::texture::Filter::Bilinear }
         .to_cross(face)
-        .to_image();
-    cross.save(&args.output).map_err(bad_input)
+        .and_then(|cross| cross.to_image())
+        .map_err(bad_input)?;
+    cross.save(&args.output).map_err(save_failure)
+}
+
+/// `message` on one line: control characters (newlines, terminal escapes) escaped.
+fn one_line(message: &str) -> String {
+    message.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
+}
+
+/// On SIGINT or SIGTERM: remove the temporary file of an output being written, then exit
+/// with 128 + the signal (130, 143) as a shell reports a process killed by it.
+fn exit_cleanly_on_signals() -> Result<(), Failure> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(internal)?;
+    std::thread::Builder::new()
+        .name("ray2-signals".to_string())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                ray2::image::remove_pending_outputs();
+                std::process::exit(128 + signal);
+            }
+        })
+        .map_err(internal)?;
+    Ok(())
 }
 
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        Err(e) => {
-            let code = if e.use_stderr() { 2 } else { 0 };
+        Err(e) if !e.use_stderr() => {
+            // --help and --version, as clap prints them.
             let _ = e.print();
-            return ExitCode::from(code);
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // Usage errors in the one-line form: clap's first line, without its prefix.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or_default();
+            let first = first.strip_prefix("error: ").unwrap_or(first);
+            eprintln!("ray2: error: {} (see ray2 --help)", one_line(first));
+            return ExitCode::from(2);
         }
     };
-    let result = match cli.command {
+    let result = exit_cleanly_on_signals().and_then(|()| match cli.command {
         Command::Render(args) => render(args),
         Command::Crossval(args) => crossval(args),
         Command::Bench(args) => bench(args),
         Command::Convert(args) => convert(args),
-    };
+    });
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("ray2: error: {}", f.message);
+            eprintln!("ray2: error: {}", one_line(&f.message));
             ExitCode::from(f.code)
         }
     }

@@ -134,7 +134,7 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
 }
 
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
-/// each finished tile, from any thread.
+/// each finished tile, from any thread. Fails only when the image's memory cannot be had.
 ///
 /// The image is split into bands of rows, one parallel task each, written in place: `TILE`
 /// rows, fewer when needed for `BANDS_PER_THREAD` bands per thread. A band is traced tile
@@ -143,14 +143,14 @@ pub fn render<A: Accel + ?Sized>(
     scene: &Scene,
     accel: &A,
     progress: &(dyn Fn(u64) + Sync),
-) -> (Image, RenderStats) {
+) -> Result<(Image, RenderStats), String> {
     let (w, h) = (scene.width, scene.height);
     let random = scene.camera.has_lens()
         || scene.lights.iter().any(|l| l.is_area())
         || scene.shaders.iter().any(|s| s.samples_directions());
     let threads = rayon::current_num_threads() as u32;
     let band_rows = (h / (BANDS_PER_THREAD * threads)).clamp(1, TILE);
-    let mut image = Image::new(w, h);
+    let mut image = Image::try_new(w, h)?;
     let stats = image
         .pixels
         .par_chunks_mut((w * band_rows) as usize)
@@ -180,5 +180,5 @@ pub fn render<A: Accel + ?Sized>(
             rays: a.rays + b.rays,
             non_finite: a.non_finite + b.non_finite,
         });
-    (image, stats)
+    Ok((image, stats))
 }

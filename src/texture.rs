@@ -83,8 +83,9 @@ pub fn bilinear(x: f32, y: f32, texel: impl Fn(i64, i64) -> Rgb) -> Rgb {
 pub struct Texture {
     pub width: u32,
     pub height: u32,
-    /// Top row first.
-    pub texels: Vec<Rgb>,
+    /// 8-bit RGB, top row first (a quarter of the memory of f32 texels; each lookup
+    /// divides by 255).
+    pub texels: Vec<[u8; 3]>,
     pub wrap: Wrap,
     pub filter: Filter,
 }
@@ -93,10 +94,7 @@ impl Texture {
     /// Loads a PNG texture.
     pub fn load(path: &Path, wrap: Wrap, filter: Filter) -> Result<Texture, ImageError> {
         let (width, height, rgb) = read_png_rgb8(path)?;
-        let texels = rgb
-            .chunks_exact(3)
-            .map(|p| Rgb::new(p[0] as f32, p[1] as f32, p[2] as f32) * (1.0 / 255.0))
-            .collect();
+        let texels = rgb.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect();
         Ok(Texture { width, height, texels, wrap, filter })
     }
 
@@ -112,7 +110,8 @@ impl Texture {
             Wrap::Repeat => i.rem_euclid(i64::from(size)) as usize,
             Wrap::Clamp => i.clamp(0, i64::from(size) - 1) as usize,
         };
-        self.texels[fit(j, self.height) * self.width as usize + fit(i, self.width)]
+        let [r, g, b] = self.texels[fit(j, self.height) * self.width as usize + fit(i, self.width)];
+        Rgb::new(r.into(), g.into(), b.into()) * (1.0 / 255.0)
     }
 }
 
@@ -129,12 +128,7 @@ mod tests {
         Texture {
             width: 2,
             height: 2,
-            texels: vec![
-                Rgb::new(1.0, 0.0, 0.0),
-                Rgb::new(0.0, 1.0, 0.0),
-                Rgb::new(0.0, 0.0, 1.0),
-                Rgb::WHITE,
-            ],
+            texels: vec![[255, 0, 0], [0, 255, 0], [0, 0, 255], [255, 255, 255]],
             wrap,
             filter,
         }

@@ -72,7 +72,7 @@ fn bad_numbers_and_sizes() {
     fails_with(
         "nan",
         &scene_with("<surface type=\"Sphere\"><radius>NaN</radius></surface>"),
-        "<radius> must be a positive number, found \"NaN\"",
+        "s.xml:4:24: <radius> must be a positive number at most 1e17, found \"NaN\"",
     );
     fails_with(
         "arity",
@@ -134,7 +134,7 @@ fn bad_extension_parameters() {
     fails_with(
         "negative-aperture",
         "<scene><camera type=\"PerspectiveCamera\"><aperture>-1</aperture></camera><image>4 4</image></scene>",
-        "s.xml:1:41: <aperture> must be a number ≥ 0, found \"-1\"",
+        "s.xml:1:41: <aperture> must be a number from 0 to 1e17, found \"-1\"",
     );
     fails_with(
         "aperture-on-parallel",

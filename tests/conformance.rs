@@ -122,7 +122,7 @@ fn demo_scenes_load_and_render() {
             assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
             (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 1);
             let accel = ray2::accel::build(AccelKind::Embree, &scene.geometry, None).unwrap();
-            let (image, stats) = ray2::render::render(&scene, &accel, &|_| {});
+            let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
             assert_eq!(stats.non_finite, 0, "{}", path.display());
             let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
             assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());

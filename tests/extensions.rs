@@ -18,7 +18,7 @@ fn parse(src: &str) -> Scene {
 fn render(scene: &Scene, threads: usize) -> Image {
     let accel = accel::build(AccelKind::Bvh, &scene.geometry, None).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-    pool.install(|| ray2::render::render(scene, &accel, &|_| {}).0)
+    pool.install(|| ray2::render::render(scene, &accel, &|_| {}).unwrap().0)
 }
 
 #[test]

@@ -23,7 +23,7 @@ pub fn conformance_dir() -> PathBuf {
 pub fn render_file(path: &Path, kind: AccelKind) -> Image {
     let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
     let accel = accel::build(kind, &scene.geometry, None).unwrap_or_else(|e| panic!("{e}"));
-    let (image, stats) = ray2::render::render(&scene, &accel, &|_| {});
+    let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
     accel.health().unwrap();
     assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", path.display());
     image

@@ -10,10 +10,26 @@ use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
 use std::collections::HashMap;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
 pub struct EmbreeAccel {
     scene: CommittedScene,
+    /// Rays refused by [`embree_accepts`] (answered as misses).
+    rejected: AtomicU64,
+}
+
+/// Embree's `FLT_LARGE`: the largest magnitude its traversal accepts in a ray's origin and
+/// direction (`RayK::valid()` in Embree's sources; a debug-checked Embree asserts on it).
+const EMBREE_RANGE: f32 = 1.844e18;
+
+/// Whether Embree may be handed `ray`: every origin and direction component within
+/// ±[`EMBREE_RANGE`] (which also excludes NaN), `t_min` and `t_max` not NaN, and a
+/// non-zero direction. The loader keeps scenes well inside this; it is the last line of
+/// defence against a NaN that shading made.
+fn embree_accepts(ray: &Ray) -> bool {
+    let inside = |v: Vec3| v.abs().cmple(Vec3::splat(EMBREE_RANGE)).all();
+    inside(ray.origin) && inside(ray.dir) && ray.dir != Vec3::ZERO && !ray.t_min.is_nan() && !ray.t_max.is_nan()
 }
 
 /// A primitive Embree reaches through user-geometry callbacks.
@@ -110,13 +126,17 @@ impl EmbreeAccel {
                 }
             }
         }
-        Ok(EmbreeAccel { scene: builder.commit()? })
+        Ok(EmbreeAccel { scene: builder.commit()?, rejected: AtomicU64::new(0) })
     }
 }
 
 impl Accel for EmbreeAccel {
     #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        if !embree_accepts(ray) {
+            self.rejected.fetch_add(1, Ordering::Relaxed);
+            return None;
+        }
         self.scene.intersect(&query(ray)).map(|h| Hit {
             t: h.t,
             geom: h.geom,
@@ -128,7 +148,15 @@ impl Accel for EmbreeAccel {
 
     #[inline]
     fn occluded(&self, ray: &Ray) -> bool {
+        if !embree_accepts(ray) {
+            self.rejected.fetch_add(1, Ordering::Relaxed);
+            return false;
+        }
         self.scene.occluded(&query(ray))
+    }
+
+    fn rejected_rays(&self) -> u64 {
+        self.rejected.load(Ordering::Relaxed)
     }
 
     fn health(&self) -> Result<(), String> {
@@ -136,5 +164,41 @@ impl Accel for EmbreeAccel {
             return Err("an Embree user-geometry callback panicked (its rays counted as misses)".into());
         }
         self.scene.check().map_err(|e| e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shader::ShaderId;
+
+    #[test]
+    fn rays_embree_would_abort_on_are_misses_and_counted() {
+        let sphere = Sphere {
+            center: Vec3::ZERO,
+            radius: 1.0,
+            transform: crate::geometry::Transform::IDENTITY,
+            shader: ShaderId(0),
+        };
+        let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE, ShaderId(0));
+        let geometry = Geometry { shapes: vec![Shape::Mesh(shape), Shape::Spheres(vec![sphere])] };
+        let accel = EmbreeAccel::new(&geometry, Some(1)).unwrap();
+        let good = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
+        assert!(accel.intersect(&good).is_some() && accel.occluded(&good));
+        let bad = [
+            Ray::new(Vec3::new(f32::NAN, 0.0, 5.0), -Vec3::Z),
+            Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::new(0.0, f32::NAN, -1.0)),
+            Ray::new(Vec3::new(0.0, 0.0, 2e18), -Vec3::Z),
+            Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::new(0.0, 0.0, -f32::INFINITY)),
+            Ray::new(Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO),
+            Ray { t_min: f32::NAN, ..good },
+            Ray { t_max: f32::NAN, ..good },
+        ];
+        for ray in &bad {
+            assert!(accel.intersect(ray).is_none(), "{ray:?}");
+            assert!(!accel.occluded(ray), "{ray:?}");
+        }
+        assert_eq!(accel.rejected_rays(), 2 * bad.len() as u64);
+        accel.health().unwrap();
     }
 }

@@ -33,6 +33,11 @@ pub trait Accel: Send + Sync {
     fn health(&self) -> Result<(), String> {
         Ok(())
     }
+    /// Rays refused as invalid (not finite, or outside the accelerator's range) and
+    /// answered as misses; only Embree needs this guard (its traversal asserts on them).
+    fn rejected_rays(&self) -> u64 {
+        0
+    }
 }
 
 /// Which accelerator to build.
@@ -114,6 +119,15 @@ impl Accel for AnyAccel {
             AnyAccel::Naive(a) => a.health(),
             #[cfg(feature = "embree")]
             AnyAccel::Embree(a) => a.health(),
+        }
+    }
+
+    fn rejected_rays(&self) -> u64 {
+        match self {
+            AnyAccel::Bvh(a) => a.rejected_rays(),
+            AnyAccel::Naive(a) => a.rejected_rays(),
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => a.rejected_rays(),
         }
     }
 }

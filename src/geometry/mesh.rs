@@ -48,9 +48,11 @@ impl Mesh {
     }
 
     /// The unit shading normal at barycentrics `(u, v)` of triangle `i`, interpolated from
-    /// the vertex normals, if the mesh has any (without, meshes are flat-shaded).
+    /// the vertex normals, if the mesh has any (without, meshes are flat-shaded). `None`
+    /// also where the interpolated normal is (nearly) zero, e.g. between opposite vertex
+    /// normals: the caller then shades with the geometric normal.
     pub fn interpolated_normal(&self, i: usize, u: f32, v: f32) -> Option<Vec3> {
-        Some(self.interpolate(self.normals.as_ref()?, i, u, v).normalize_or_zero())
+        self.interpolate(self.normals.as_ref()?, i, u, v).try_normalize()
     }
 
     /// Bounds of all positions.

@@ -24,16 +24,31 @@ pub fn write_exr(file: &mut File, img: &Image) -> std::result::Result<(), String
         .map_err(|e| e.to_string())
 }
 
-/// Reads the first RGB(A) layer of an EXR file (alpha is dropped).
-pub fn read_exr(path: &std::path::Path) -> std::result::Result<Image, String> {
-    let image = read_first_rgba_layer_from_file(
-        path,
-        |size, _| Image::new(size.0 as u32, size.1 as u32),
-        |img: &mut Image, Vec2(x, y), (r, g, b, _a): (f32, f32, f32, f32)| {
-            let w = img.width as usize;
-            img.pixels[y * w + x] = crate::math::Rgb::new(r, g, b);
-        },
-    )
-    .map_err(|e| e.to_string())?;
-    Ok(image.layer_data.channel_data.pixels)
+/// Parses the first RGB(A) layer of an EXR file (alpha is dropped). The header is read
+/// first: a layer larger than [`super::MAX_PIXELS`] is refused before any pixel is
+/// allocated (a 20 KB file may claim 40000×40000), and the image is allocated fallibly.
+pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
+    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
+        .map_err(|e| e.to_string())?;
+    for header in meta.headers.iter() {
+        let size = header.layer_size;
+        super::check_size(size.0 as u64, size.1 as u64)?;
+    }
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |size, _| Image::try_new(size.0 as u32, size.1 as u32),
+            |img: &mut std::result::Result<Image, String>, Vec2(x, y), (r, g, b, _a): (f32, f32, f32, f32)| {
+                if let Ok(img) = img {
+                    let w = img.width as usize;
+                    img.pixels[y * w + x] = crate::math::Rgb::new(r, g, b);
+                }
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| e.to_string())?;
+    image.layer_data.channel_data.pixels
 }

@@ -9,12 +9,29 @@ mod exr;
 mod pfm;
 mod png;
 
-pub use self::png::{read_png_rgb8, write_png};
+pub use self::png::{parse_png_rgb8, read_png_rgb8, write_png};
+pub use exr::parse_exr;
 pub use pfm::{parse_pfm, read_pfm, write_pfm, Pfm};
 
 use crate::math::Rgb;
 use std::fs::File;
 use std::path::{Path, PathBuf};
+
+/// The most pixels of any image ray2 reads or makes (output, textures, PFM, HDR and EXR
+/// maps, converted crosses): 2²⁸, 16384×16384; checked from a file's header before its
+/// pixels are read. As linear f32 RGB that is 3 GiB.
+pub const MAX_PIXELS: u64 = 1 << 28;
+
+/// Fails unless a `width`×`height` image is within 1 … [`MAX_PIXELS`] pixels.
+pub fn check_size(width: u64, height: u64) -> Result<(), String> {
+    if width == 0 || height == 0 {
+        return Err(format!("{width}×{height} pixels: an image needs at least one"));
+    }
+    match width.checked_mul(height) {
+        Some(n) if n <= MAX_PIXELS => Ok(()),
+        _ => Err(format!("{width}×{height} pixels is more than the {MAX_PIXELS} accepted")),
+    }
+}
 
 /// A linear RGB image, top row first.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +46,11 @@ pub struct Image {
 pub enum ImageError {
     #[error("{}: unknown output format \"{ext}\" (expected .png, .exr or .pfm)", path.display())]
     UnknownFormat { path: PathBuf, ext: String },
+    /// An output path that cannot be written to (bad input: exit 2).
+    #[error("{}: {message}", path.display())]
+    BadOutput { path: PathBuf, message: String },
+    /// A file that could not be read or written (a read is bad input, a failed write an
+    /// I/O failure: the CLI tells them apart by when they happen).
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },
 }
@@ -47,8 +69,17 @@ pub fn encode_8bit(c: f32) -> u8 {
 }
 
 impl Image {
+    /// A black image of a size the program chose (tests, small fixed maps).
     pub fn new(width: u32, height: u32) -> Image {
         Image { width, height, pixels: vec![Rgb::BLACK; width as usize * height as usize] }
+    }
+
+    /// A black image of a size an input chose: within [`MAX_PIXELS`] and allocated
+    /// fallibly, so an absurd size is an error, never an abort.
+    pub fn try_new(width: u32, height: u32) -> Result<Image, String> {
+        check_size(width.into(), height.into())?;
+        let pixels = crate::memory::try_vec(width as usize * height as usize, Rgb::BLACK, "the image")?;
+        Ok(Image { width, height, pixels })
     }
 
     /// 8-bit RGB bytes, top row first.
@@ -68,62 +99,106 @@ impl Image {
     }
 }
 
+/// Whether `path`'s extension names an output format ray2 writes; checked before a
+/// render, so a wrong name costs nothing.
+pub fn check_output(path: &Path) -> Result<(), ImageError> {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
+    if !matches!(ext.as_str(), "png" | "exr" | "pfm") {
+        return Err(ImageError::UnknownFormat { path: path.to_path_buf(), ext });
+    }
+    if !output_dir(path).is_dir() {
+        return Err(ImageError::BadOutput { path: path.to_path_buf(), message: "the output folder does not exist".into() });
+    }
+    Ok(())
+}
+
 /// Reads a linear float image by extension: `.hdr` (Radiance RGBE), `.exr` or `.pfm`.
 pub fn read_float_image(path: &Path) -> Result<Image, ImageError> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
-    crate::input::check_file(path).map_err(|m| ImageError::io(path, m))?;
-    match ext.as_str() {
-        "hdr" => {
-            let file = std::fs::File::open(path).map_err(|e| ImageError::io(path, e))?;
-            let loader =
-                radiant::Loader::new(std::io::BufReader::new(file)).map_err(|e| ImageError::io(path, e))?;
-            if (loader.width as u64) * (loader.height as u64) > pfm::MAX_PFM_PIXELS {
-                let message = format!(
-                    "{}×{} pixels is more than the {} accepted",
-                    loader.width,
-                    loader.height,
-                    pfm::MAX_PFM_PIXELS
-                );
-                return Err(ImageError::io(path, message));
-            }
-            let hdr = loader.load_image().map_err(|e| ImageError::io(path, e))?;
-            let pixels = hdr.data.iter().map(|p| Rgb::new(p.r, p.g, p.b)).collect();
-            Ok(Image { width: hdr.width as u32, height: hdr.height as u32, pixels })
-        }
-        "exr" => exr::read_exr(path).map_err(|e| ImageError::io(path, e)),
-        "pfm" => Ok(read_pfm(path)?.to_image()),
+    let parse: fn(&[u8]) -> Result<Image, String> = match ext.as_str() {
+        "hdr" => parse_hdr,
+        "exr" => parse_exr,
+        "pfm" => |bytes| parse_pfm(bytes)?.to_image(),
         _ => {
-            Err(ImageError::io(path, format!("unknown image format \"{ext}\" (expected .hdr, .exr or .pfm)")))
+            let message = format!("unknown image format \"{ext}\" (expected .hdr, .exr or .pfm)");
+            return Err(ImageError::io(path, message));
         }
+    };
+    let bytes = crate::input::read(path).map_err(|m| ImageError::io(path, m))?;
+    parse(&bytes).map_err(|m| ImageError::io(path, m))
+}
+
+/// Parses a Radiance `.hdr` (RGBE) file, one scanline at a time into an image allocated
+/// after its header is checked.
+pub fn parse_hdr(bytes: &[u8]) -> Result<Image, String> {
+    let loader = radiant::Loader::new(bytes).map_err(|e| e.to_string())?;
+    let (w, h) = (loader.width, loader.height);
+    check_size(w as u64, h as u64)?;
+    let mut image = Image::try_new(w as u32, h as u32)?;
+    let mut row = crate::memory::try_vec(w, radiant::Rgb::zero(), "a scanline")?;
+    let mut scanlines = loader.scanlines();
+    for out in image.pixels.chunks_exact_mut(w) {
+        scanlines.read_scanline(&mut row).map_err(|e| e.to_string())?;
+        for (o, p) in out.iter_mut().zip(&row) {
+            *o = Rgb::new(p.r, p.g, p.b);
+        }
+    }
+    Ok(image)
+}
+
+/// The folder an output file goes to.
+fn output_dir(path: &Path) -> &Path {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
     }
 }
 
+/// The temporary files being written now: what [`remove_pending_outputs`] removes when a
+/// signal ends the process (exit does not run destructors).
+static PENDING: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes the temporary files of writes under way (for a signal handler that exits).
+pub fn remove_pending_outputs() {
+    let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    for tmp in pending.iter() {
+        let _ = std::fs::remove_file(tmp);
+    }
+}
+
+/// Runs `f` with `tmp` registered as a pending output.
+fn while_pending<T>(tmp: &Path, f: impl FnOnce() -> T) -> T {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.to_path_buf());
+    let out = f();
+    PENDING.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != tmp);
+    out
+}
+
 /// Runs `write` on a temporary file in `path`'s folder, then renames it to `path`; on
-/// error the temporary file is removed.
+/// error (or a signal, see [`remove_pending_outputs`]) the temporary file is removed.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut File) -> Result<(), String>,
 ) -> Result<(), ImageError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        return Err(ImageError::io(path, "the output folder does not exist"));
-    }
+    check_output(path)?;
+    let dir = output_dir(path);
     let tmp =
         tempfile::Builder::new().prefix(".ray2-").tempfile_in(dir).map_err(|e| ImageError::io(path, e))?;
-    let mut tmp = tmp;
-    write(tmp.as_file_mut()).map_err(|e| ImageError::io(path, e))?;
-    // The temporary file is created private (0600); the result is an ordinary file.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let readable = std::fs::Permissions::from_mode(0o644);
-        tmp.as_file().set_permissions(readable).map_err(|e| ImageError::io(path, e))?;
-    }
-    tmp.persist(path).map_err(|e| ImageError::io(path, e.error))?;
-    Ok(())
+    let tmp_path = tmp.path().to_path_buf();
+    while_pending(&tmp_path, || {
+        let mut tmp = tmp;
+        write(tmp.as_file_mut()).map_err(|e| ImageError::io(path, e))?;
+        tmp.as_file().sync_all().map_err(|e| ImageError::io(path, e))?;
+        // The temporary file is created private (0600); the result is an ordinary file.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let readable = std::fs::Permissions::from_mode(0o644);
+            tmp.as_file().set_permissions(readable).map_err(|e| ImageError::io(path, e))?;
+        }
+        tmp.persist(path).map_err(|e| ImageError::io(path, e.error))?;
+        Ok(())
+    })
 }
 
 #[cfg(test)]
@@ -168,10 +243,10 @@ mod tests {
         }
         let pfm = dir.path().join("x.pfm");
         img.save(&pfm).unwrap();
-        assert_eq!(pfm::read_pfm(&pfm).unwrap().to_image(), img);
+        assert_eq!(pfm::read_pfm(&pfm).unwrap().to_image().unwrap(), img);
         let exr = dir.path().join("x.exr");
         img.save(&exr).unwrap();
-        assert_eq!(exr::read_exr(&exr).unwrap(), img);
+        assert_eq!(parse_exr(&std::fs::read(&exr).unwrap()).unwrap(), img);
         assert_eq!(read_float_image(&exr).unwrap(), img);
         assert_eq!(read_float_image(&pfm).unwrap(), img);
     }

@@ -9,9 +9,6 @@ use crate::math::Rgb;
 use std::io::Write;
 use std::path::Path;
 
-/// The largest PFM accepted: 2^28 pixels (3 GiB of RGB floats).
-pub const MAX_PFM_PIXELS: u64 = 1 << 28;
-
 /// A float RGB image in file order: row 0 is the first row stored (the bottom one).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pfm {
@@ -29,14 +26,14 @@ impl Pfm {
     }
 
     /// As an [`Image`] (top row first).
-    pub fn to_image(&self) -> Image {
-        let mut img = Image::new(self.width as u32, self.height as u32);
+    pub fn to_image(&self) -> Result<Image, String> {
+        let mut img = Image::try_new(self.width as u32, self.height as u32)?;
         for row in 0..self.height {
             for x in 0..self.width {
                 img.pixels[(self.height - 1 - row) * self.width + x] = self.get(x, row);
             }
         }
-        img
+        Ok(img)
     }
 }
 
@@ -65,9 +62,7 @@ pub fn parse_pfm(bytes: &[u8]) -> Result<Pfm, String> {
     let width: usize = w.parse().map_err(|_| format!("bad width \"{w}\""))?;
     let height: usize = h.parse().map_err(|_| format!("bad height \"{h}\""))?;
     let scale: f32 = scale.parse().map_err(|_| format!("bad scale \"{scale}\""))?;
-    if width == 0 || height == 0 || (width as u64) * (height as u64) > MAX_PFM_PIXELS {
-        return Err(format!("size {width}×{height} is outside 1 … {MAX_PFM_PIXELS} pixels"));
-    }
+    super::check_size(width as u64, height as u64)?;
     if scale == 0.0 || !scale.is_finite() {
         return Err(format!("bad scale {scale} (its sign gives the byte order)"));
     }
@@ -90,7 +85,12 @@ pub fn parse_pfm(bytes: &[u8]) -> Result<Pfm, String> {
             f32::from_be_bytes(b)
         }
     });
-    let data = if channels == 3 { values.collect() } else { values.flat_map(|v| [v, v, v]).collect() };
+    let mut data = crate::memory::try_with_capacity(3 * width * height, "the PFM's pixels")?;
+    if channels == 3 {
+        data.extend(values);
+    } else {
+        data.extend(values.flat_map(|v| [v, v, v]));
+    }
     Ok(Pfm { width, height, data })
 }
 
@@ -133,7 +133,7 @@ mod tests {
             let p = parse_pfm(&bytes).unwrap();
             assert_eq!(p.get(0, 0), Rgb::new(1.0, 2.0, 3.0));
             // File row 0 is the bottom: the image's top row is file row 1.
-            assert_eq!(p.to_image().pixels[0], Rgb::new(4.0, 5.0, 6.0));
+            assert_eq!(p.to_image().unwrap().pixels[0], Rgb::new(4.0, 5.0, 6.0));
         }
     }
 
@@ -150,7 +150,8 @@ mod tests {
         assert!(err(b"P6\n1 1\n255\n").contains("not a PFM"));
         assert!(err(b"PF\n1").contains("no height"));
         assert!(err(b"PF\n1 x\n-1\n").contains("bad height"));
-        assert!(err(b"PF\n100000 100000\n-1\n").contains("outside"));
+        assert!(err(b"PF\n100000 100000\n-1\n").contains("more than the 268435456 accepted"));
+        assert!(err(b"PF\n0 5\n-1\n").contains("needs at least one"));
         assert!(err(b"PF\n2 2\n-1\n\0\0\0\0").contains("truncated data"));
         assert!(err(b"PF\n1 1\n0\n").contains("bad scale"));
     }

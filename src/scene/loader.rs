@@ -12,6 +12,7 @@ use crate::accel::AccelKind;
 use crate::camera::{Camera, Projection, View};
 use crate::environment::Environment;
 use crate::geometry::{Cylinder, Instance, Mesh, Shape, Sphere};
+use crate::image::MAX_PIXELS;
 use crate::light::Light;
 use crate::math::{Affine3A, Rgb, Vec3};
 use crate::shader::{Shader, ShaderId};
@@ -20,11 +21,15 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Largest image accepted: 65,536 pixels a side and 2^28 pixels in all (3 GiB of f32 RGB).
+/// Largest image accepted: 65,536 pixels a side and [`MAX_PIXELS`] in all.
 pub const MAX_IMAGE_SIDE: u32 = 1 << 16;
-pub const MAX_IMAGE_PIXELS: u64 = 1 << 28;
 /// Largest `<samples>` accepted (per pixel).
 pub const MAX_SAMPLES: u32 = 1 << 16;
+/// Largest magnitude of a coordinate or length in a scene (positions, directions, sizes,
+/// and every surface's world-space bounds): 10¹⁷, a tenth of Embree's range for ray
+/// origins, directions and vertices (`FLT_LARGE` = 1.844·10¹⁸), so that the sums the
+/// camera and the shading form from a few of them stay inside that range.
+pub const MAX_COORDINATE: f32 = 1e17;
 
 /// What a name was registered as.
 #[derive(Clone, Copy)]
@@ -57,6 +62,8 @@ pub(super) struct Loader<'a> {
     /// The meshes loaded so far, by path.
     pub(super) mesh_files: HashMap<PathBuf, Arc<Mesh>>,
     pub(super) warnings: Vec<String>,
+    /// Primitives created so far (an instance counts its mesh's triangles).
+    pub(super) primitives: usize,
     lights: Vec<Light>,
 }
 
@@ -109,6 +116,7 @@ impl<'a> Loader<'a> {
             instances: Vec::new(),
             mesh_files: HashMap::new(),
             warnings: Vec::new(),
+            primitives: 0,
             lights: Vec::new(),
         }
     }
@@ -221,6 +229,33 @@ impl<'a> Loader<'a> {
         })
     }
 
+    /// A point, direction or scale: 3 numbers of magnitude at most [`MAX_COORDINATE`].
+    pub(super) fn coordinates(&mut self, e: &'a Element) -> Result<Vec3> {
+        let expected = format!("3 numbers of magnitude at most {MAX_COORDINATE:e}");
+        self.value(e, &expected, |s| {
+            let v: Vec<f32> = s.split_whitespace().map(finite).collect::<Option<_>>()?;
+            (v.len() == 3 && v.iter().all(|x| x.abs() <= MAX_COORDINATE)).then(|| Vec3::new(v[0], v[1], v[2]))
+        })
+    }
+
+    /// A length: a positive number at most [`MAX_COORDINATE`].
+    pub(super) fn length(&mut self, e: &'a Element) -> Result<f32> {
+        let expected = format!("a positive number at most {MAX_COORDINATE:e}");
+        self.value(e, &expected, |s| finite(s).filter(|x| *x > 0.0 && *x <= MAX_COORDINATE))
+    }
+
+    /// Fails unless `bounds` (a surface's world box) lies within ±[`MAX_COORDINATE`].
+    pub(super) fn within_range(&self, e: &Element, bounds: crate::geometry::Aabb) -> Result<()> {
+        let reach = bounds.min.abs().max(bounds.max.abs()).max_element();
+        if reach <= MAX_COORDINATE {
+            return Ok(());
+        }
+        let message = format!(
+            "the surface reaches {reach:e}, beyond the ±{MAX_COORDINATE:e} that ray2 accepts (Embree's range)"
+        );
+        Err(self.error(e, message))
+    }
+
     pub(super) fn rgb(&mut self, e: &'a Element) -> Result<Rgb> {
         self.vec3(e).map(|v| Rgb::from_array(v.to_array()))
     }
@@ -308,13 +343,13 @@ impl<'a> Loader<'a> {
 
     fn image(&mut self, e: &'a Element) -> Result<(u32, u32)> {
         let expected = format!(
-            "two whole numbers W H, each from 1 to {MAX_IMAGE_SIDE}, with W·H at most {MAX_IMAGE_PIXELS}"
+            "two whole numbers W H, each from 1 to {MAX_IMAGE_SIDE}, with W·H at most {MAX_PIXELS}"
         );
         self.value(e, &expected, |s| {
             let v: Vec<u32> = s.split_whitespace().map(|w| w.parse().ok()).collect::<Option<_>>()?;
             let ok = v.len() == 2
                 && v.iter().all(|n| (1..=MAX_IMAGE_SIDE).contains(n))
-                && u64::from(v[0]) * u64::from(v[1]) <= MAX_IMAGE_PIXELS;
+                && u64::from(v[0]) * u64::from(v[1]) <= MAX_PIXELS;
             ok.then(|| (v[0], v[1]))
         })
     }
@@ -340,26 +375,27 @@ impl<'a> Loader<'a> {
         let mut view = View::default();
         for (field, c) in self.fields(e, known)? {
             match field {
-                "viewPoint" => view.view_point = self.vec3(c)?,
-                "viewDir" => view.view_dir = self.vec3(c)?,
-                "viewUp" => view.view_up = self.vec3(c)?,
-                "projNormal" => view.proj_normal = self.vec3(c)?,
-                "viewWidth" => view.view_width = self.positive(c)?,
-                "viewHeight" => view.view_height = self.positive(c)?,
-                "projDistance" => view.proj_distance = self.positive(c)?,
-                "aperture" => view.aperture = self.non_negative(c)?,
-                "focusDistance" => view.focus_distance = Some(self.positive(c)?),
+                "viewPoint" => view.view_point = self.coordinates(c)?,
+                "viewDir" => view.view_dir = self.coordinates(c)?,
+                "viewUp" => view.view_up = self.coordinates(c)?,
+                "projNormal" => view.proj_normal = self.coordinates(c)?,
+                "viewWidth" => view.view_width = self.length(c)?,
+                "viewHeight" => view.view_height = self.length(c)?,
+                "projDistance" => view.proj_distance = self.length(c)?,
+                "aperture" => view.aperture = self.aperture(c)?,
+                "focusDistance" => view.focus_distance = Some(self.length(c)?),
                 _ => unreachable!("all VIEW_FIELDS are handled"),
             }
         }
-        if view.view_dir.length_squared() == 0.0 {
-            return Err(self.error(e, "the camera's viewDir is zero"));
-        }
-        if view.view_up.cross(view.view_dir).length_squared() == 0.0 {
-            return Err(self.error(e, "the camera's viewUp is zero or parallel to viewDir"));
-        }
+        let camera = Camera::new(projection, view).map_err(|m| self.error(e, m))?;
         self.register(e, "camera");
-        Ok(Camera::new(projection, view))
+        Ok(camera)
+    }
+
+    /// A lens diameter: 0 (a pinhole) or a length.
+    fn aperture(&mut self, e: &'a Element) -> Result<f32> {
+        let expected = format!("a number from 0 to {MAX_COORDINATE:e}");
+        self.value(e, &expected, |s| finite(s).filter(|x| (0.0..=MAX_COORDINATE).contains(x)))
     }
 
     fn light(&mut self, e: &'a Element) -> Result<Light> {
@@ -381,30 +417,30 @@ impl<'a> Loader<'a> {
         let (mut width, mut height) = (1.0, 1.0);
         for (field, c) in self.fields(e, known)? {
             match field {
-                "position" => position = self.vec3(c)?,
-                "direction" | "normalDir" => direction = self.vec3(c)?,
-                "upDir" => up = Some(self.vec3(c)?),
+                "position" => position = self.coordinates(c)?,
+                "direction" | "normalDir" => direction = self.coordinates(c)?,
+                "upDir" => up = Some(self.coordinates(c)?),
                 "intensity" => intensity = self.rgb(c)?,
                 "beamAngle" => beam = self.non_negative(c)?,
                 "falloffAngle" => falloff = self.non_negative(c)?,
-                "width" => width = self.positive(c)?,
-                "height" => height = self.positive(c)?,
+                "width" => width = self.length(c)?,
+                "height" => height = self.length(c)?,
                 _ => unreachable!(),
             }
         }
         self.register(e, "light");
-        if kind != "PointLight" && direction.length_squared() == 0.0 {
+        let unit = direction.try_normalize();
+        if kind != "PointLight" && unit.is_none() {
             let field = if kind == "RectangleLight" { "normalDir" } else { "direction" };
             return Err(self.error(e, format!("a {kind} needs a non-zero <{field}>")));
         }
+        let direction = unit.unwrap_or(Vec3::Z);
         Ok(match kind {
             "PointLight" => Light::Point { position, intensity },
             "DirectionalLight" => Light::Directional { direction, intensity },
-            "SpotLight" => {
-                Light::Spot { position, direction: direction.normalize(), intensity, beam, falloff }
-            }
+            "SpotLight" => Light::Spot { position, direction, intensity, beam, falloff },
             _ => {
-                let w = direction.normalize();
+                let w = direction;
                 // Without upDir: +y, or +z for a light facing (nearly) up or down.
                 let up = up.unwrap_or(if w.y.abs() > 0.9 { Vec3::Z } else { Vec3::Y });
                 let u = up.cross(w).try_normalize().ok_or_else(|| {

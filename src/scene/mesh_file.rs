@@ -40,7 +40,11 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         raw
     };
     let mesh = parse(&data)?;
-    let warnings = if is_obj {
+    let mut warnings = Vec::new();
+    if let Some(w) = check_attributes(&mesh)? {
+        warnings.push(format!("{}: {w}", path.display()));
+    }
+    warnings.extend(if is_obj {
         let dir = path.parent().unwrap_or(Path::new("."));
         missing_material_libraries(&data, dir)
             .into_iter()
@@ -53,6 +57,21 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
             .collect()
     } else {
         Vec::new()
-    };
+    });
     Ok((mesh, warnings))
+}
+
+/// Refuses vertex normals and texture coordinates that are not finite (they would reach
+/// shading as NaN); zero-length normals are accepted with a warning (where the normals
+/// interpolate to zero the geometric normal shades, see `Mesh::interpolated_normal`).
+fn check_attributes(mesh: &Mesh) -> Result<Option<String>, String> {
+    let normals = mesh.normals.as_deref().unwrap_or_default();
+    if let Some(i) = normals.iter().position(|n| !n.is_finite()) {
+        return Err(format!("vertex {i}: normal is not finite"));
+    }
+    if let Some(i) = mesh.uvs.as_deref().unwrap_or_default().iter().position(|t| !t.is_finite()) {
+        return Err(format!("vertex {i}: texture coordinate is not finite"));
+    }
+    let zero = normals.iter().filter(|n| n.try_normalize().is_none()).count();
+    Ok((zero > 0).then(|| format!("{zero} vertex normals have zero length (the face normal shades there)")))
 }

@@ -20,7 +20,8 @@ mod surfaces;
 pub mod xml;
 
 pub use error::LoadError;
-pub use loader::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE, MAX_SAMPLES};
+pub use loader::{MAX_COORDINATE, MAX_IMAGE_SIDE, MAX_SAMPLES};
+pub use surfaces::MAX_PRIMITIVES;
 pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
 pub use obj::parse_obj;
 pub use ply::parse_ply;

@@ -7,6 +7,7 @@
 //! checked against the data before anything is allocated for them.
 
 use crate::geometry::Mesh;
+use crate::memory::{try_grow, try_with_capacity};
 use crate::math::{Vec2, Vec3};
 
 /// A scalar type of the format.
@@ -227,9 +228,9 @@ fn read_vertices(body: &mut Body, e: &ElementDef, mesh: &mut Mesh) -> Result<(),
     let uv = [find(e, &["u", "s", "texture_u"]), find(e, &["v", "t", "texture_v"])];
     let normal = if let [Some(a), Some(b), Some(c)] = normal { Some([a, b, c]) } else { None };
     let uv = if let [Some(a), Some(b)] = uv { Some([a, b]) } else { None };
-    mesh.positions.reserve(e.count);
-    let mut normals = normal.map(|_| Vec::with_capacity(e.count));
-    let mut uvs = uv.map(|_| Vec::with_capacity(e.count));
+    try_grow(&mut mesh.positions, e.count, "the vertices")?;
+    let mut normals = normal.map(|_| try_with_capacity(e.count, "the normals")).transpose()?;
+    let mut uvs = uv.map(|_| try_with_capacity(e.count, "the texture coordinates")).transpose()?;
     let mut values = vec![0f32; e.props.len()];
     for i in 0..e.count {
         for (k, p) in e.props.iter().enumerate() {
@@ -267,7 +268,7 @@ fn read_faces(body: &mut Body, e: &ElementDef, vertices: usize, mesh: &mut Mesh)
         .iter()
         .position(|p| matches!(p, Property::List(n, _, _) if n == "vertex_indices" || n == "vertex_index"))
         .ok_or("faces need a vertex_indices list")?;
-    mesh.triangles.reserve(e.count);
+    try_grow(&mut mesh.triangles, e.count, "the faces")?;
     let mut polygon = Vec::new();
     for i in 0..e.count {
         for (k, p) in e.props.iter().enumerate() {

@@ -9,6 +9,18 @@ use std::sync::Arc;
 
 const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
 
+/// The most primitives a scene may hold, counting each instance of a mesh by its
+/// triangles: 2²⁸ (the sixteen-dragon demo has 1.4·10⁷). A few KB of groups that each
+/// `ref` the previous one twice would otherwise expand to 2⁴⁰ primitives.
+pub const MAX_PRIMITIVES: usize = 1 << 28;
+
+/// Pushes `x`, failing cleanly (not aborting) when the memory for it cannot be had.
+fn push<T>(v: &mut Vec<T>, x: T) -> std::result::Result<(), String> {
+    v.try_reserve(1).map_err(|_| "out of memory: the scene's surfaces do not fit".to_string())?;
+    v.push(x);
+    Ok(())
+}
+
 impl<'a> Loader<'a> {
     /// Adds the surface `e` placed by `world_from_parent`.
     pub(super) fn surface(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
@@ -30,10 +42,10 @@ impl<'a> Loader<'a> {
         for (field, c) in self.fields(e, known)? {
             match field {
                 "shader" => shader = Some(self.shader(c)?),
-                "center" | "minPt" => a = self.vec3(c)?,
-                "maxPt" => b = self.vec3(c)?,
-                "radius" => radius = self.positive(c)?,
-                "height" => height = self.positive(c)?,
+                "center" | "minPt" => a = self.coordinates(c)?,
+                "maxPt" => b = self.coordinates(c)?,
+                "radius" => radius = self.length(c)?,
+                "height" => height = self.length(c)?,
                 "data" => data = Some((c, self.file(c)?)),
                 _ => unreachable!(),
             }
@@ -44,13 +56,26 @@ impl<'a> Loader<'a> {
         };
         let transform = Transform::new(*world_from_parent);
         match kind {
-            "Sphere" => self.spheres.push(Sphere { center: a, radius, transform, shader }),
-            "Cylinder" => self.cylinders.push(Cylinder { center: a, radius, height, transform, shader }),
+            "Sphere" => {
+                let sphere = Sphere { center: a, radius, transform, shader };
+                self.within_range(e, sphere.bounds())?;
+                self.count_primitives(e, 1)?;
+                push(&mut self.spheres, sphere).map_err(|m| self.error(e, m))?;
+            }
+            "Cylinder" => {
+                let cylinder = Cylinder { center: a, radius, height, transform, shader };
+                self.within_range(e, cylinder.bounds())?;
+                self.count_primitives(e, 1)?;
+                push(&mut self.cylinders, cylinder).map_err(|m| self.error(e, m))?;
+            }
             "Box" => {
                 if a.cmpgt(b).any() {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
-                self.meshes.push(Shape::Mesh(cuboid_mesh(a, b, shader).transformed(&transform)));
+                let mesh = cuboid_mesh(a, b, shader).transformed(&transform);
+                self.within_range(e, mesh.bounds())?;
+                self.count_primitives(e, mesh.triangles.len())?;
+                push(&mut self.meshes, Shape::Mesh(mesh)).map_err(|m| self.error(e, m))?;
             }
             _ => {
                 let (at, path) = data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
@@ -65,10 +90,26 @@ impl<'a> Loader<'a> {
                         m
                     }
                 };
-                self.instances.push(Instance { mesh, transform, shader });
+                let instance = Instance { mesh, transform, shader };
+                self.within_range(e, instance.bounds())?;
+                self.count_primitives(e, instance.mesh.triangles.len())?;
+                push(&mut self.instances, instance).map_err(|m| self.error(e, m))?;
             }
         }
         self.register(e, "surface");
+        Ok(())
+    }
+
+    /// Counts `n` more primitives (a mesh instance counts its triangles) against
+    /// [`MAX_PRIMITIVES`]; `e` is the element that would cross it.
+    fn count_primitives(&mut self, e: &Element, n: usize) -> Result<()> {
+        self.primitives = self.primitives.saturating_add(n);
+        if self.primitives > MAX_PRIMITIVES {
+            return Err(self.error(
+                e,
+                format!("the scene has more than {MAX_PRIMITIVES} primitives (instanced triangles counted per instance)"),
+            ));
+        }
         Ok(())
     }
 
@@ -80,14 +121,14 @@ impl<'a> Loader<'a> {
         let mut m = Affine3A::IDENTITY;
         for &(field, c) in &fields {
             let x = match field {
-                "translate" => Affine3A::from_translation(self.vec3(c)?),
+                "translate" => Affine3A::from_translation(self.coordinates(c)?),
                 "rotate" => {
                     let [rx, ry, rz] = self.vec3(c)?.to_array().map(f32::to_radians);
                     Affine3A::from_rotation_z(rz)
                         * Affine3A::from_rotation_y(ry)
                         * Affine3A::from_rotation_x(rx)
                 }
-                "scale" => Affine3A::from_scale(self.vec3(c)?),
+                "scale" => Affine3A::from_scale(self.coordinates(c)?),
                 _ => continue,
             };
             m = x * m;
