@@ -148,12 +148,7 @@ pub struct Figures {
 }
 
 /// Measures `kind` on `scene` with the shared `rays`.
-pub fn measure(
-    kind: AccelKind,
-    scene: &Scene,
-    rays: &RaySets,
-    repeats: usize,
-) -> Result<Figures, String> {
+pub fn measure(kind: AccelKind, scene: &Scene, rays: &RaySets, repeats: usize) -> Result<Figures, String> {
     let (build, accel) = best(repeats, || accel::build(kind, &scene.geometry, None));
     let accel = accel.map_err(|e| e.to_string())?;
     let a = &accel;

@@ -74,7 +74,8 @@ impl Camera {
     /// too short, too long or parallel to the other gives none), and the error names the
     /// field at fault.
     pub fn new(projection: Projection, view: View) -> Result<Camera, &'static str> {
-        let dir = view.view_dir.try_normalize().ok_or("the camera's viewDir is zero or too short to normalize")?;
+        let dir =
+            view.view_dir.try_normalize().ok_or("the camera's viewDir is zero or too short to normalize")?;
         let w = match projection {
             Projection::Perspective => -dir,
             Projection::Parallel => {

@@ -71,7 +71,12 @@ pub fn random_ray(rng: &mut Pcg64Mcg, lo: Vec3, hi: Vec3) -> Ray {
 /// About `n` rays of each kind, reproducible from `seed`. Secondary and shadow rays start
 /// at the hits `guide` finds for the camera rays.
 /// Fails only when their memory cannot be had.
-pub fn ray_sets(scene: &Scene, guide: &dyn Accel, n: usize, seed: u64) -> Result<Vec<(RayKind, Ray)>, String> {
+pub fn ray_sets(
+    scene: &Scene,
+    guide: &dyn Accel,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<(RayKind, Ray)>, String> {
     let mut rng = Pcg64Mcg::seed_from_u64(seed);
     let per_camera_ray = 2 + scene.lights.len();
     let total = n.checked_mul(per_camera_ray + 1).ok_or("too many rays")?;

@@ -122,7 +122,9 @@ impl Equirect {
         let (w, h) = (3 * face, 4 * face);
         if (w as u64).saturating_mul(h as u64) > crate::image::MAX_PIXELS {
             let max = crate::image::MAX_PIXELS;
-            return Err(format!("faces of {face} pixels make a {w}×{h} cross, more than the {max} pixels accepted"));
+            return Err(format!(
+                "faces of {face} pixels make a {w}×{h} cross, more than the {max} pixels accepted"
+            ));
         }
         let mut data = crate::memory::try_vec(3 * w * h, 0.0, "the cross")?;
         for (col, row, direction) in FACES {

@@ -204,7 +204,9 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
 
     let rejected = accel.rejected_rays();
     if rejected > 0 {
-        eprintln!("ray2: warning: {rejected} rays were not finite (or beyond Embree's range) and counted as misses");
+        eprintln!(
+            "ray2: warning: {rejected} rays were not finite (or beyond Embree's range) and counted as misses"
+        );
     }
     if stats.non_finite > 0 {
         eprintln!(
@@ -348,7 +350,10 @@ fn convert(args: ConvertArgs) -> Result<(), Failure> {
 
 /// `message` on one line: control characters (newlines, terminal escapes) escaped.
 fn one_line(message: &str) -> String {
-    message.chars().map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() }).collect()
+    message
+        .chars()
+        .map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() })
+        .collect()
 }
 
 /// On SIGINT or SIGTERM: remove the temporary file of an output being written, then exit
@@ -377,11 +382,12 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            // Usage errors in the one-line form: clap's first line, without its prefix.
+            // Usage errors in the one-line form: clap's first paragraph, without its prefix.
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or_default();
-            let first = first.strip_prefix("error: ").unwrap_or(first);
-            eprintln!("ray2: error: {} (see ray2 --help)", one_line(first));
+            let words: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
+            let message = words.join(" ");
+            let message = message.strip_prefix("error: ").unwrap_or(&message);
+            eprintln!("ray2: error: {} (see ray2 --help)", one_line(message));
             return ExitCode::from(2);
         }
     };

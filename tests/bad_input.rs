@@ -7,7 +7,7 @@ use std::path::Path;
 
 /// Writes `scene` to a file, renders it through the CLI, and returns stderr; asserts the
 /// exit code and that no image appeared.
-fn fails_with(test: &str, scene: &str, expected: &str) {
+pub fn fails_with(test: &str, scene: &str, expected: &str) {
     let dir = scratch(&format!("bad-input-{test}"));
     let path = dir.join("s.xml");
     std::fs::write(&path, scene).unwrap();

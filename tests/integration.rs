@@ -5,6 +5,7 @@ mod cli;
 mod conformance;
 mod crossval;
 mod extensions;
+mod hardening;
 mod scene_loading;
 mod support;
 mod textures;

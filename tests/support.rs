@@ -41,3 +41,19 @@ pub fn scratch(name: &str) -> PathBuf {
 pub fn ray2_bin() -> std::process::Command {
     std::process::Command::new(env!("CARGO_BIN_EXE_ray2"))
 }
+
+/// Runs `cmd` to the end, failing the test if it takes longer than `limit` (a hang: an
+/// input that blocks, or work that should have been refused before it started).
+pub fn run_within(mut cmd: std::process::Command, limit: std::time::Duration) -> std::process::Output {
+    use std::process::Stdio;
+    let mut child = cmd.stdin(Stdio::null()).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let start = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("{cmd:?} still running after {limit:?}");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}

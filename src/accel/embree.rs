@@ -29,7 +29,11 @@ const EMBREE_RANGE: f32 = 1.844e18;
 /// defence against a NaN that shading made.
 fn embree_accepts(ray: &Ray) -> bool {
     let inside = |v: Vec3| v.abs().cmple(Vec3::splat(EMBREE_RANGE)).all();
-    inside(ray.origin) && inside(ray.dir) && ray.dir != Vec3::ZERO && !ray.t_min.is_nan() && !ray.t_max.is_nan()
+    inside(ray.origin)
+        && inside(ray.dir)
+        && ray.dir != Vec3::ZERO
+        && !ray.t_min.is_nan()
+        && !ray.t_max.is_nan()
 }
 
 /// A primitive Embree reaches through user-geometry callbacks.

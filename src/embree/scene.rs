@@ -33,7 +33,10 @@ impl Geometry {
         let raw = unsafe { sys::rtcNewGeometry(device.raw(), kind) };
         device.check()?;
         if raw.is_null() {
-            return Err(Error { code: "RTC_ERROR_UNKNOWN".to_string(), message: "rtcNewGeometry failed".into() });
+            return Err(Error {
+                code: "RTC_ERROR_UNKNOWN".to_string(),
+                message: "rtcNewGeometry failed".into(),
+            });
         }
         Ok(Geometry(raw))
     }

@@ -39,7 +39,9 @@ pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
         .largest_resolution_level()
         .rgba_channels(
             |size, _| Image::try_new(size.0 as u32, size.1 as u32),
-            |img: &mut std::result::Result<Image, String>, Vec2(x, y), (r, g, b, _a): (f32, f32, f32, f32)| {
+            |img: &mut std::result::Result<Image, String>,
+             Vec2(x, y),
+             (r, g, b, _a): (f32, f32, f32, f32)| {
                 if let Ok(img) = img {
                     let w = img.width as usize;
                     img.pixels[y * w + x] = crate::math::Rgb::new(r, g, b);

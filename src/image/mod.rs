@@ -107,7 +107,10 @@ pub fn check_output(path: &Path) -> Result<(), ImageError> {
         return Err(ImageError::UnknownFormat { path: path.to_path_buf(), ext });
     }
     if !output_dir(path).is_dir() {
-        return Err(ImageError::BadOutput { path: path.to_path_buf(), message: "the output folder does not exist".into() });
+        return Err(ImageError::BadOutput {
+            path: path.to_path_buf(),
+            message: "the output folder does not exist".into(),
+        });
     }
     Ok(())
 }

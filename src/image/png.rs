@@ -33,7 +33,8 @@ pub fn parse_png_rgb8(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
     let mut buf = crate::memory::try_vec(reader.output_buffer_size(), 0, "the PNG's pixels")?;
     let info = reader.next_frame(&mut buf).map_err(|e| e.to_string())?;
     let channels = info.color_type.samples();
-    let mut rgb = crate::memory::try_with_capacity(3 * info.width as usize * info.height as usize, "the PNG")?;
+    let mut rgb =
+        crate::memory::try_with_capacity(3 * info.width as usize * info.height as usize, "the PNG")?;
     rgb.extend(buf[..info.buffer_size()].chunks_exact(channels).flat_map(|p| match channels {
         1 | 2 => [p[0], p[0], p[0]],
         _ => [p[0], p[1], p[2]],

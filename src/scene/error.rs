@@ -35,6 +35,28 @@ impl fmt::Display for LoadError {
 
 impl std::error::Error for LoadError {}
 
+/// The longest echoed value, in characters: an error stays one short line.
+const MAX_ECHO: usize = 40;
+
+/// `value` as an error message echoes it: control characters escaped (a newline or a
+/// terminal escape never reaches the terminal raw) and cut to [`MAX_ECHO`] characters
+/// with "…".
+pub fn echo(value: &str) -> String {
+    let mut out = String::new();
+    for (k, c) in value.chars().enumerate() {
+        if k == MAX_ECHO {
+            out.push('…');
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// The candidate closest to `word` (case-insensitive edit distance at most 2, or a
 /// prefix), for "did you mean" hints.
 pub fn suggest<'a>(word: &str, candidates: &[&'a str]) -> Option<&'a str> {
@@ -74,6 +96,14 @@ mod tests {
         assert_eq!(suggest("phnog", &names), Some("Phong"));
         assert_eq!(suggest("Lamb", &names), Some("Lambertian"));
         assert_eq!(suggest("Mirror", &names), None);
+    }
+
+    #[test]
+    fn echoed_values_are_short_and_escaped() {
+        assert_eq!(echo("Glas"), "Glas");
+        assert_eq!(echo("a\nb\u{1b}[31m"), "a\\nb\\u{1b}[31m");
+        let long = "x".repeat(100);
+        assert_eq!(echo(&long), format!("{}…", "x".repeat(40)));
     }
 
     #[test]

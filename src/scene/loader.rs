@@ -5,7 +5,7 @@
 //! surface). Every unknown element or type is an error with a position and, where a known
 //! name is close, a suggestion.
 
-use super::error::suggest;
+use super::error::{echo, suggest};
 use super::xml::Element;
 use super::{LoadError, Scene};
 use crate::accel::AccelKind;
@@ -139,7 +139,8 @@ impl<'a> Loader<'a> {
                     let hint = suggest(&c.name, known)
                         .map(|s| format!(" (did you mean <{s}>?)"))
                         .unwrap_or_default();
-                    Err(self.error(c, format!("unknown element <{}> in <{}>{hint}", c.name, e.name)))
+                    let message = format!("unknown element <{}> in <{}>{hint}", echo(&c.name), echo(&e.name));
+                    Err(self.error(c, message))
                 }
             })
             .collect()
@@ -148,10 +149,12 @@ impl<'a> Loader<'a> {
     /// The `type=` of `e`, matched case-insensitively against `types`.
     pub(super) fn kind(&self, e: &Element, what: &str, types: &[&'static str]) -> Result<&'static str> {
         let Some(t) = e.attr("type") else {
-            return Err(self.error(e, format!("<{}> needs a type= (one of {})", e.name, types.join(", "))));
+            let message = format!("<{}> needs a type= (one of {})", echo(&e.name), types.join(", "));
+            return Err(self.error(e, message));
         };
         types.iter().find(|k| k.eq_ignore_ascii_case(t)).copied().ok_or_else(|| {
             let hint = suggest(t, types).map(|s| format!("did you mean \"{s}\"? ")).unwrap_or_default();
+            let t = echo(t);
             self.error(e, format!("unknown {what} type \"{t}\" ({hint}expected one of {})", types.join(", ")))
         })
     }
@@ -170,7 +173,8 @@ impl<'a> Loader<'a> {
     /// What `ref="name"` on `e` stands for; it must be a `what`.
     pub(super) fn lookup(&self, e: &Element, name: &str, what: &str) -> Result<Named<'a>> {
         let named = self.names.get(name).copied().ok_or_else(|| {
-            let message = format!("undefined reference \"{name}\" (names must be defined before use)");
+            let message =
+                format!("undefined reference \"{}\" (names must be defined before use)", echo(name));
             self.error(e, message)
         })?;
         let kind = match named {
@@ -179,7 +183,7 @@ impl<'a> Loader<'a> {
             Named::Element(_, kind) => kind,
         };
         if kind != what {
-            return Err(self.error(e, format!("\"{name}\" names a {kind}, not a {what}")));
+            return Err(self.error(e, format!("\"{}\" names a {kind}, not a {what}", echo(name))));
         }
         Ok(named)
     }
@@ -192,6 +196,8 @@ impl<'a> Loader<'a> {
     }
 
     /// A leaf value: the element's trimmed text parsed by `parse`, described as `expected`.
+    /// A `ref` to a value elsewhere is checked as this field: the error names the field
+    /// where the value is used, at the use's position.
     pub(super) fn value<T>(
         &mut self,
         e: &'a Element,
@@ -200,11 +206,16 @@ impl<'a> Loader<'a> {
     ) -> Result<T> {
         let target = self.deref(e, "value")?;
         if let Some(c) = target.children.first() {
-            return Err(self.error(c, format!("<{}> holds a value, not elements", target.name)));
+            return Err(self.error(c, format!("<{}> holds a value, not elements", echo(&target.name))));
         }
         let text = target.text.trim();
         let v = parse(text).ok_or_else(|| {
-            self.error(target, format!("<{}> must be {expected}, found \"{text}\"", target.name))
+            let source = match e.attr("ref") {
+                Some(name) => format!(" (the value of \"{}\")", echo(name)),
+                None => String::new(),
+            };
+            let message = format!("<{}> must be {expected}, found \"{}\"{source}", echo(&e.name), echo(text));
+            self.error(e, message)
         })?;
         self.register(e, "value");
         Ok(v)
@@ -342,9 +353,8 @@ impl<'a> Loader<'a> {
     }
 
     fn image(&mut self, e: &'a Element) -> Result<(u32, u32)> {
-        let expected = format!(
-            "two whole numbers W H, each from 1 to {MAX_IMAGE_SIDE}, with W·H at most {MAX_PIXELS}"
-        );
+        let expected =
+            format!("two whole numbers W H, each from 1 to {MAX_IMAGE_SIDE}, with W·H at most {MAX_PIXELS}");
         self.value(e, &expected, |s| {
             let v: Vec<u32> = s.split_whitespace().map(|w| w.parse().ok()).collect::<Option<_>>()?;
             let ok = v.len() == 2

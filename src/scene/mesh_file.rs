@@ -73,5 +73,10 @@ fn check_attributes(mesh: &Mesh) -> Result<Option<String>, String> {
         return Err(format!("vertex {i}: texture coordinate is not finite"));
     }
     let zero = normals.iter().filter(|n| n.try_normalize().is_none()).count();
-    Ok((zero > 0).then(|| format!("{zero} vertex normals have zero length (the face normal shades there)")))
+    Ok((zero > 0).then(|| {
+        format!(
+            "{zero} of the vertex normals {} zero length (the face normal shades there)",
+            if zero == 1 { "has" } else { "have" }
+        )
+    }))
 }

@@ -21,10 +21,10 @@ pub mod xml;
 
 pub use error::LoadError;
 pub use loader::{MAX_COORDINATE, MAX_IMAGE_SIDE, MAX_SAMPLES};
-pub use surfaces::MAX_PRIMITIVES;
 pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
 pub use obj::parse_obj;
 pub use ply::parse_ply;
+pub use surfaces::MAX_PRIMITIVES;
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;

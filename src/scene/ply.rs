@@ -7,8 +7,8 @@
 //! checked against the data before anything is allocated for them.
 
 use crate::geometry::Mesh;
-use crate::memory::{try_grow, try_with_capacity};
 use crate::math::{Vec2, Vec3};
+use crate::memory::{try_grow, try_with_capacity};
 
 /// A scalar type of the format.
 #[derive(Clone, Copy, Debug, PartialEq)]

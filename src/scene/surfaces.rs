@@ -9,10 +9,16 @@ use std::sync::Arc;
 
 const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
 
-/// The most primitives a scene may hold, counting each instance of a mesh by its
-/// triangles: 2²⁸ (the sixteen-dragon demo has 1.4·10⁷). A few KB of groups that each
-/// `ref` the previous one twice would otherwise expand to 2⁴⁰ primitives.
-pub const MAX_PRIMITIVES: usize = 1 << 28;
+/// The most primitives a scene may hold, in triangles: each instance of a mesh counts its
+/// triangles, a sphere or cylinder counts [`QUADRIC_WEIGHT`]. 2²⁷ (the sixteen-dragon
+/// demo has 1.4·10⁷); what the scene itself holds in memory stays below about 4 GB. A few
+/// KB of groups that each `ref` the previous one twice would otherwise expand to 2⁴⁰
+/// primitives.
+pub const MAX_PRIMITIVES: usize = 1 << 27;
+
+/// What a sphere or cylinder counts against [`MAX_PRIMITIVES`]: about its memory
+/// (~200 bytes with its transform) in triangles (~24 bytes each).
+pub const QUADRIC_WEIGHT: usize = 8;
 
 /// Pushes `x`, failing cleanly (not aborting) when the memory for it cannot be had.
 fn push<T>(v: &mut Vec<T>, x: T) -> std::result::Result<(), String> {
@@ -59,13 +65,13 @@ impl<'a> Loader<'a> {
             "Sphere" => {
                 let sphere = Sphere { center: a, radius, transform, shader };
                 self.within_range(e, sphere.bounds())?;
-                self.count_primitives(e, 1)?;
+                self.count_primitives(e, QUADRIC_WEIGHT)?;
                 push(&mut self.spheres, sphere).map_err(|m| self.error(e, m))?;
             }
             "Cylinder" => {
                 let cylinder = Cylinder { center: a, radius, height, transform, shader };
                 self.within_range(e, cylinder.bounds())?;
-                self.count_primitives(e, 1)?;
+                self.count_primitives(e, QUADRIC_WEIGHT)?;
                 push(&mut self.cylinders, cylinder).map_err(|m| self.error(e, m))?;
             }
             "Box" => {
@@ -100,14 +106,17 @@ impl<'a> Loader<'a> {
         Ok(())
     }
 
-    /// Counts `n` more primitives (a mesh instance counts its triangles) against
-    /// [`MAX_PRIMITIVES`]; `e` is the element that would cross it.
+    /// Counts `n` more primitives (in triangles, see [`MAX_PRIMITIVES`]); `e` is the
+    /// element that would cross the limit.
     fn count_primitives(&mut self, e: &Element, n: usize) -> Result<()> {
         self.primitives = self.primitives.saturating_add(n);
         if self.primitives > MAX_PRIMITIVES {
             return Err(self.error(
                 e,
-                format!("the scene has more than {MAX_PRIMITIVES} primitives (instanced triangles counted per instance)"),
+                format!(
+                    "the scene has more than {MAX_PRIMITIVES} primitives (triangles, instances counted \
+                     per instance, {QUADRIC_WEIGHT} a sphere or cylinder)"
+                ),
             ));
         }
         Ok(())
