@@ -77,7 +77,7 @@ fn bad_numbers_and_sizes() {
     fails_with(
         "arity",
         &scene_with("<surface type=\"Sphere\"><center>1 2</center></surface>"),
-        "<center> must be 3 numbers, found \"1 2\"",
+        "s.xml:4:24: <center> must be 3 numbers of magnitude at most 1e17, found \"1 2\"",
     );
     fails_with(
         "zero-image",
@@ -139,7 +139,7 @@ fn bad_extension_parameters() {
     fails_with(
         "aperture-on-parallel",
         "<scene><camera type=\"ParallelCamera\"><aperture>1</aperture></camera><image>4 4</image></scene>",
-        "aperture",
+        "s.xml:1:38: unknown element <aperture> in <camera>",
     );
     fails_with(
         "unknown-filter",
@@ -221,12 +221,12 @@ fn broken_textures_and_cubemaps() {
              <image>{}</image></texture></shader></surface>",
             at("fake.png")
         )),
-        "fake.png: ",
+        "fake.png: Invalid PNG signature.",
     );
     fails_with(
         "fake-exr",
         &scene_with(&format!("<cubemap><filename>{}</filename></cubemap>", at("fake.exr"))),
-        "fake.exr: ",
+        "fake.exr: not supported: too new file feature flags",
     );
     fails_with(
         "absurd-hdr",

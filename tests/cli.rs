@@ -41,7 +41,7 @@ fn samples_threads_and_accel_overrides() {
     };
     let (one, stats1) = run(&[]);
     let (naive, _) = run(&["--accel", "naive", "--threads", "1"]);
-    assert_eq!(one, naive, "Embree and the naive scan see the same sphere");
+    assert_eq!(one, naive, "the default accelerator and the naive scan see the same sphere");
     let (_, stats16) = run(&["--samples", "16"]);
     let rays = |s: &str| -> f64 {
         let part = s.split('|').nth(2).unwrap();
@@ -54,12 +54,16 @@ fn samples_threads_and_accel_overrides() {
 }
 
 #[test]
-fn version_names_embree() {
+fn version_names_the_embree_it_runs() {
     let out = ray2_bin().arg("--version").output().unwrap();
     let v = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success());
-    assert!(v.starts_with("ray2 0."), "{v}");
-    assert!(v.contains("Embree 3."), "{v}");
+    assert!(v.starts_with(&format!("ray2 {} (", env!("CARGO_PKG_VERSION"))), "{v}");
+    // The version of the library the binary links, as the library itself reports it.
+    #[cfg(feature = "embree")]
+    assert!(v.contains(&format!("(Embree {})", ray2::embree::VERSION)), "{v}");
+    #[cfg(not(feature = "embree"))]
+    assert!(v.contains("(built without Embree)"), "{v}");
 }
 
 #[test]
@@ -73,8 +77,11 @@ fn bench_reports_both_accelerators_side_by_side() {
     let out = ray2_bin().args(["bench", "s.xml", "--repeats", "1"]).current_dir(&dir).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
-    for row in ["| Embree |", "| Bvh |", "| Bvh / Embree |"] {
-        assert!(stdout.contains(row), "{row} missing: {stdout}");
+    for kind in crate::support::built_in() {
+        let row = format!("| {kind:?} |");
+        assert!(stdout.contains(&row), "{row} missing: {stdout}");
     }
+    // The ratio row compares the two, when both are built in.
+    assert_eq!(stdout.contains("| Bvh / Embree |"), cfg!(feature = "embree"), "{stdout}");
     assert!(!stdout.contains("hit counts differ"), "{stdout}");
 }

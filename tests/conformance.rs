@@ -56,20 +56,33 @@ fn check(set: &str, name: &str, kind: AccelKind) {
     }
 }
 
-/// One test per scene and accelerator: `name: set / scene => [accelerators]`.
+/// One test per scene and accelerator: `name: set / scene => [accelerators]`. The Embree
+/// tests exist only in a build with the `embree` feature.
 macro_rules! conformance {
     ($($test:ident: $set:literal / $name:literal => [$($accel:ident),*]),* $(,)?) => {$(
         mod $test {
             use super::*;
-            $(
-                #[test]
-                #[allow(non_snake_case)]
-                fn $accel() {
-                    check($set, $name, AccelKind::$accel);
-                }
-            )*
+            $(accel_test!($accel, $set, $name);)*
         }
     )*};
+}
+
+macro_rules! accel_test {
+    (Embree, $set:literal, $name:literal) => {
+        #[cfg(feature = "embree")]
+        #[test]
+        #[allow(non_snake_case)]
+        fn Embree() {
+            check($set, $name, AccelKind::Embree);
+        }
+    };
+    ($accel:ident, $set:literal, $name:literal) => {
+        #[test]
+        #[allow(non_snake_case)]
+        fn $accel() {
+            check($set, $name, AccelKind::$accel);
+        }
+    };
 }
 
 // The naive oracle runs where it finishes in seconds (it tests every primitive per ray).
@@ -103,7 +116,7 @@ fn every_reference_has_a_test() {
 #[test]
 fn bunny_shadow_scene_renders() {
     let path = conformance_dir().join("scenes/ray1/bunny-shadow-scene.xml");
-    let image = render_file(&path, AccelKind::Embree);
+    let image = render_file(&path, AccelKind::DEFAULT);
     assert!(image.pixels.iter().any(|p| !p.is_black()), "the render is all black");
 }
 
@@ -121,7 +134,7 @@ fn demo_scenes_load_and_render() {
                 ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
             assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
             (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 1);
-            let accel = ray2::accel::build(AccelKind::Embree, &scene.geometry, None).unwrap();
+            let accel = ray2::accel::build(AccelKind::DEFAULT, &scene.geometry, None).unwrap();
             let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
             assert_eq!(stats.non_finite, 0, "{}", path.display());
             let lit = image.pixels.iter().filter(|p| !p.is_black()).count();

@@ -1,7 +1,7 @@
 //! Cross-validation: Embree, the BVH and the naive oracle agree on conformance scenes, a
 //! real mesh and adversarial rays.
 
-use crate::support::{conformance_dir, ray2_bin};
+use crate::support::{built_in, conformance_dir, crossval_line, ray2_bin};
 use ray2::accel::{self, Accel, AccelKind};
 use ray2::crossval::{compare, RayKind};
 use ray2::geometry::{cuboid_mesh, Geometry, Mesh, Shape, Sphere, Transform};
@@ -21,8 +21,8 @@ fn conformance_scenes_agree_through_every_accelerator() {
     for scene in ["ray1/wire-box", "ray1/bunny-norms", "ray2/groups", "ray2/glass-ball", "ray2/overlap"] {
         let path = conformance_dir().join(format!("scenes/{scene}.xml"));
         let out = crossval_cli(&path, "20000");
-        assert!(out.contains("through Naive, Embree, Bvh"), "{out}");
-        assert_eq!(out.matches(": 0 mismatches").count(), 2, "{scene}: {out}");
+        assert!(out.contains(&crossval_line()), "{out}");
+        assert_eq!(out.matches(": 0 mismatches").count(), built_in().len(), "{scene}: {out}");
     }
 }
 
@@ -121,7 +121,7 @@ fn adversarial_rays_agree() {
         rays.push(Ray::new(Vec3::new(x, 0.0, 5.0), -Vec3::Z));
         rays.push(Ray::new(Vec3::new(x, 1e-7, -5.0), Vec3::new(0.0, 0.0, 1.0)));
     }
-    agree(&geometry, &[AccelKind::Bvh, AccelKind::Embree], &rays);
+    agree(&geometry, &built_in(), &rays);
     agree(&geometry, &[AccelKind::Bvh], &in_plane);
 }
 
@@ -162,15 +162,15 @@ fn instances_agree_with_the_oracle_and_with_flattened_copies() {
     assert_eq!(instances.len(), 3);
     assert!(std::sync::Arc::ptr_eq(&instances[0].mesh, &instances[2].mesh), "one mesh in memory");
     let out = crossval_cli(&dir.join("shared.xml"), "5000");
-    assert!(out.contains("through Naive, Embree, Bvh"), "{out}");
-    assert_eq!(out.matches(": 0 mismatches").count(), 2, "{out}");
+    assert!(out.contains(&crossval_line()), "{out}");
+    assert_eq!(out.matches(": 0 mismatches").count(), built_in().len(), "{out}");
 
     // The third from a copy of the file: two instances and one world-space mesh. Renders agree.
     std::fs::copy(&bunny, dir.join("copy.obj")).unwrap();
     std::fs::write(dir.join("copied.xml"), bunnies(&dir.join("copy.obj"))).unwrap();
     let copied = ray2::scene::Scene::load(&dir.join("copied.xml")).unwrap();
     assert_eq!(copied.geometry.shapes.iter().filter(|s| matches!(s, Shape::Instance(_))).count(), 2);
-    for kind in [AccelKind::Embree, AccelKind::Bvh] {
+    for kind in built_in() {
         let a = crate::support::render_file(&dir.join("shared.xml"), kind).to_rgb8();
         let b = crate::support::render_file(&dir.join("copied.xml"), kind).to_rgb8();
         let off = a.iter().zip(&b).filter(|(x, y)| x.abs_diff(**y) > 1).count();

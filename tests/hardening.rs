@@ -204,7 +204,7 @@ fn image_headers_are_checked_before_pixels_are_allocated() {
         &cubemap("bomb.exr"),
         "bomb.exr: 40000×40000 pixels is more than the 268435456 accepted",
     );
-    fails_with("zero-hdr", &cubemap("zero.hdr"), "zero.hdr: ");
+    fails_with("zero-hdr", &cubemap("zero.hdr"), "zero.hdr: 0×0 pixels: an image needs at least one");
     let out = ray2_in(&dir, &["render", "-q", "/dev/null"]);
     one_line_error(&out, 2, "/dev/null: is a device, expected a regular file");
 }
@@ -365,7 +365,7 @@ fn a_failed_write_is_an_io_failure_not_bad_input() {
     cmd.args(["-c", &format!("trap '' XFSZ; ulimit -f 8 && exec {bin} render s.xml -o out.pfm -q")])
         .current_dir(&dir);
     let out = run_within(cmd, Duration::from_secs(60));
-    one_line_error(&out, 1, "out.pfm: ");
+    one_line_error(&out, 1, "out.pfm: File too large");
     let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(files, vec![std::ffi::OsString::from("s.xml")]);
 }

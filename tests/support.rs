@@ -19,6 +19,22 @@ pub fn conformance_dir() -> PathBuf {
     dir
 }
 
+/// The fast accelerators this build has, as `ray2 crossval` and `bench` list them:
+/// Embree (with the `embree` feature) and the in-house BVH.
+pub fn built_in() -> Vec<AccelKind> {
+    let mut kinds = vec![AccelKind::Bvh];
+    if cfg!(feature = "embree") {
+        kinds.insert(0, AccelKind::Embree);
+    }
+    kinds
+}
+
+/// What `ray2 crossval` prints after "through " when the naive oracle joins.
+pub fn crossval_line() -> String {
+    let names: Vec<String> = built_in().iter().map(|k| format!("{k:?}")).collect();
+    format!("through Naive, {}", names.join(", "))
+}
+
 /// Loads and renders a scene file with accelerator `kind`.
 pub fn render_file(path: &Path, kind: AccelKind) -> Image {
     let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));

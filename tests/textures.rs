@@ -42,7 +42,7 @@ fn mesh_texture_follows_vt() {
          <texture type=\"ClampTexture\"><image>quad.png</image></texture></shader></surface>",
     );
     std::fs::write(dir.join("s.xml"), scene).unwrap();
-    let img = render_file(&dir.join("s.xml"), AccelKind::Embree);
+    let img = render_file(&dir.join("s.xml"), AccelKind::DEFAULT);
     // Pixel centres at u = ⅛ and ⅞: x = floor(2u + ½) = 0 and 2 → clamped to 1.
     let [tl, tr, bl, br] = quadrants(&img);
     assert_eq!(tl, Rgb::new(1.0, 0.0, 0.0));
@@ -63,7 +63,7 @@ fn sphere_texture_uses_the_object_normal() {
         <surface type=\"Sphere\"><shader type=\"Lambertian\"><texture type=\"ClampTexture\">\
         <image>quad.png</image></texture></shader></surface></scene>";
     std::fs::write(dir.join("s.xml"), scene).unwrap();
-    let img = render_file(&dir.join("s.xml"), AccelKind::Embree);
+    let img = render_file(&dir.join("s.xml"), AccelKind::DEFAULT);
     // Lit at n·l = cos 70° = 0.342.
     let [top, bottom] = [img.pixels[0], img.pixels[1]].map(|c| c.to_array().map(|v| (v / 0.342).round()));
     assert_eq!(top, [0.0, 1.0, 0.0], "top: texel (1, 0) is green");
@@ -85,7 +85,7 @@ fn missing_rays_see_the_cubemap_scaled() {
         <image>1 1</image><backColor>9 9 9</backColor>\
         <cubemap><filename>env.pfm</filename><scaleFactor>0.5</scaleFactor></cubemap></scene>";
     std::fs::write(dir.join("s.xml"), scene).unwrap();
-    let img = render_file(&dir.join("s.xml"), AccelKind::Embree);
+    let img = render_file(&dir.join("s.xml"), AccelKind::DEFAULT);
     // +Z is face (1, 0), scaled by ½.
     assert_eq!(img.pixels[0], Rgb::new(0.5, 0.0, 0.5));
 }

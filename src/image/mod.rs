@@ -131,22 +131,21 @@ pub fn read_float_image(path: &Path) -> Result<Image, ImageError> {
     parse(&bytes).map_err(|m| ImageError::io(path, m))
 }
 
-/// Parses a Radiance `.hdr` (RGBE) file, one scanline at a time into an image allocated
-/// after its header is checked.
+/// Parses a Radiance `.hdr` (RGBE) file, one scanline at a time, into pixels reserved
+/// (fallibly) once the header's size is checked and filled only as the data decodes: a
+/// short file claiming a huge size costs no more than it holds.
 pub fn parse_hdr(bytes: &[u8]) -> Result<Image, String> {
     let loader = radiant::Loader::new(bytes).map_err(|e| e.to_string())?;
     let (w, h) = (loader.width, loader.height);
     check_size(w as u64, h as u64)?;
-    let mut image = Image::try_new(w as u32, h as u32)?;
+    let mut pixels = crate::memory::try_with_capacity(w * h, "the HDR map")?;
     let mut row = crate::memory::try_vec(w, radiant::Rgb::zero(), "a scanline")?;
     let mut scanlines = loader.scanlines();
-    for out in image.pixels.chunks_exact_mut(w) {
+    for _ in 0..h {
         scanlines.read_scanline(&mut row).map_err(|e| e.to_string())?;
-        for (o, p) in out.iter_mut().zip(&row) {
-            *o = Rgb::new(p.r, p.g, p.b);
-        }
+        pixels.extend(row.iter().map(|p| Rgb::new(p.r, p.g, p.b)));
     }
-    Ok(image)
+    Ok(Image { width: w as u32, height: h as u32, pixels })
 }
 
 /// The folder an output file goes to.
