@@ -137,7 +137,7 @@ fn load_with_surfaces(path: &Path) -> Result<Scene, Failure> {
 fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<AnyAccel, Failure> {
     accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
         BuildError::EmbreeNotBuilt | BuildError::TooLarge(_) => bad_input(e),
-        BuildError::Embree(_) => internal(e),
+        BuildError::Embree(_) | BuildError::OutOfMemory(_) => internal(e),
     })
 }
 

@@ -40,7 +40,7 @@ fn real_mesh_agrees() {
     );
     std::fs::write(dir.join("bunny.xml"), scene).unwrap();
     let out = crossval_cli(&dir.join("bunny.xml"), "20000");
-    assert_eq!(out.matches(": 0 mismatches").count(), 2, "{out}");
+    assert_eq!(out.matches(": 0 mismatches").count(), built_in().len(), "{out}");
 }
 
 /// Builds the accelerators over `geometry` and checks they agree on `rays`.

@@ -185,6 +185,9 @@ fn image_headers_are_checked_before_pixels_are_allocated() {
     // A 20 KB EXR claiming 40000×40000 allocated 19 GB and aborted.
     std::fs::write(dir.join("bomb.exr"), exr_claiming(&dir, 40_000, 40_000)).unwrap();
     std::fs::write(dir.join("zero.hdr"), b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 0 +X 0\n").unwrap();
+    // Within the pixel limit, but far more pixels than a few hundred bytes can decode to.
+    std::fs::write(dir.join("bomb.png"), png_header(16_384, 16_384, 8, 2)).unwrap();
+    std::fs::write(dir.join("small-bomb.exr"), exr_claiming(&dir, 16_384, 16_384)).unwrap();
     let texture = |f: &str| {
         scene_with(&format!("<texture name=\"t\" type=\"ClampTexture\"><image>{}</image></texture>", at(f)))
     };
@@ -205,6 +208,16 @@ fn image_headers_are_checked_before_pixels_are_allocated() {
         "bomb.exr: 40000×40000 pixels is more than the 268435456 accepted",
     );
     fails_with("zero-hdr", &cubemap("zero.hdr"), "zero.hdr: 0×0 pixels: an image needs at least one");
+    fails_with(
+        "png-bomb",
+        &texture("bomb.png"),
+        "bomb.png: 45 bytes cannot hold the 805322752 bytes of pixels its header claims (at most 2048× expansion)",
+    );
+    fails_with(
+        "exr-small-bomb",
+        &cubemap("small-bomb.exr"),
+        "bytes of pixels its header claims (at most 2048× expansion)",
+    );
     let out = ray2_in(&dir, &["render", "-q", "/dev/null"]);
     one_line_error(&out, 2, "/dev/null: is a device, expected a regular file");
 }

@@ -80,6 +80,8 @@ pub enum BuildError {
     Embree(String),
     #[error("{0} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})")]
     TooLarge(usize),
+    #[error("{0}")]
+    OutOfMemory(String),
 }
 
 /// One of the built-in accelerators. Dispatched by `match`, so a renderer generic over
@@ -139,7 +141,7 @@ pub fn build(kind: AccelKind, geometry: &Geometry, threads: Option<usize>) -> Re
         AccelKind::Bvh if geometry.primitive_count() > MAX_PRIMITIVES => {
             Err(BuildError::TooLarge(geometry.primitive_count()))
         }
-        AccelKind::Bvh => Ok(AnyAccel::Bvh(Bvh::new(geometry))),
+        AccelKind::Bvh => Ok(AnyAccel::Bvh(Bvh::new(geometry).map_err(BuildError::OutOfMemory)?)),
         #[cfg(feature = "embree")]
         AccelKind::Embree => Ok(AnyAccel::Embree(
             EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?,

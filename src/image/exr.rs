@@ -33,6 +33,9 @@ pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
     for header in meta.headers.iter() {
         let size = header.layer_size;
         super::check_size(size.0 as u64, size.1 as u64)?;
+        let sample_bytes: u64 =
+            header.channels.list.iter().map(|c| c.sample_type.bytes_per_sample() as u64).sum();
+        super::check_expansion(bytes.len(), size.0 as u64 * size.1 as u64 * sample_bytes)?;
     }
     let image = read()
         .no_deep_data()

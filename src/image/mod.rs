@@ -33,6 +33,22 @@ pub fn check_size(width: u64, height: u64) -> Result<(), String> {
     }
 }
 
+/// How many times its own size a compressed image file may decode to: 2048, twice
+/// deflate's own limit (about 1032:1; PNG and the ZIP, PXR24 and DWA codecs of EXR use
+/// it, RLE and B44 stay far below). A small file whose header claims a size it cannot
+/// hold (a "decompression bomb") is refused before its pixel buffer is allocated.
+pub const MAX_EXPANSION: u64 = 2048;
+
+/// Fails when `decoded` bytes of pixels could not come from `file_len` bytes of file.
+pub fn check_expansion(file_len: usize, decoded: u64) -> Result<(), String> {
+    if decoded > (file_len as u64).saturating_mul(MAX_EXPANSION) {
+        return Err(format!(
+            "{file_len} bytes cannot hold the {decoded} bytes of pixels its header claims (at most {MAX_EXPANSION}× expansion)"
+        ));
+    }
+    Ok(())
+}
+
 /// A linear RGB image, top row first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {

@@ -30,6 +30,8 @@ pub fn parse_png_rgb8(bytes: &[u8]) -> Result<(u32, u32, Vec<u8>), String> {
     let mut reader = dec.read_info().map_err(|e| e.to_string())?;
     let (w, h) = reader.info().size();
     super::check_size(w.into(), h.into())?;
+    // The compressed stream decodes to the raw rows (before palette and depth expansion).
+    super::check_expansion(bytes.len(), reader.info().raw_bytes() as u64)?;
     let mut buf = crate::memory::try_vec(reader.output_buffer_size(), 0, "the PNG's pixels")?;
     let info = reader.next_frame(&mut buf).map_err(|e| e.to_string())?;
     let channels = info.color_type.samples();

@@ -116,14 +116,16 @@ impl Extent {
 
 /// Builds the binary tree over `refs` (at least one); returns its nodes (root first;
 /// unused slots stay empty) and the primitive order (leaf `first..first+count` indexes
-/// into it).
-pub fn build(mut refs: Vec<PrimRef>) -> (Vec<BuildNode>, Vec<u32>) {
+/// into it). Fails only when memory cannot be had.
+pub fn build(mut refs: Vec<PrimRef>) -> Result<(Vec<BuildNode>, Vec<u32>), String> {
     let n = refs.len();
     // A subtree over k primitives uses at most 2k − 1 nodes.
-    let mut nodes = vec![BuildNode::EMPTY; (2 * n).max(2) - 1];
+    let mut nodes = crate::memory::try_vec((2 * n).max(2) - 1, BuildNode::EMPTY, "the BVH's build nodes")?;
     let extent = Extent::of(&refs);
     subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
-    (nodes, refs.iter().map(PrimRef::index).collect())
+    let mut order = crate::memory::try_with_capacity(n, "the BVH's order")?;
+    order.extend(refs.iter().map(PrimRef::index));
+    Ok((nodes, order))
 }
 
 /// Builds the subtree over `refs` (whose first element is primitive position `offset`)

@@ -14,6 +14,7 @@ mod wide;
 use super::Accel;
 use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere, Transform, TriangleRay};
 use crate::math::{BVec4A, Vec3, Vec4};
+use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
 use std::collections::HashMap;
@@ -69,6 +70,12 @@ struct Input {
 }
 
 impl Input {
+    /// Room for `n` more primitives, allocated fallibly.
+    fn reserve(&mut self, n: usize) -> Result<(), String> {
+        try_grow(&mut self.prims, n, "the BVH's primitives")?;
+        try_grow(&mut self.refs, n, "the BVH's primitive references")
+    }
+
     fn add_mesh(&mut self, g: u32, m: &Mesh) {
         for (p, tri) in m.triangles.iter().enumerate() {
             let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
@@ -85,17 +92,26 @@ impl Input {
 
     /// Builds the tree and lays the primitives out in leaf order; `corners` gives a
     /// triangle primitive's three corners.
-    fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Bvh {
+    /// Fails only when memory cannot be had (every buffer is allocated fallibly).
+    fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Result<Bvh, String> {
         let Input { prims, refs, quadrics } = self;
         if prims.is_empty() {
-            return Bvh { nodes: Vec::new(), prims, corners: Vec::new(), quadrics };
+            return Ok(Bvh { nodes: Vec::new(), prims, corners: Vec::new(), quadrics });
         }
-        let (tree, order) = build::build(refs);
-        let nodes = wide::collapse(&tree);
-        let prims: Vec<Prim> = order.iter().map(|&i| prims[i as usize]).collect();
-        let corners =
-            prims.iter().map(|p| if p.slot & QUADRIC == 0 { corners(p) } else { [Vec3::NAN; 3] }).collect();
-        Bvh { nodes, prims, corners, quadrics }
+        let (tree, order) = build::build(refs)?;
+        let nodes = wide::collapse(&tree)?;
+        drop(tree);
+        let mut ordered = try_with_capacity(order.len(), "the BVH's leaves")?;
+        ordered.extend(order.iter().map(|&i| prims[i as usize]));
+        let mut leaf_corners = try_with_capacity(ordered.len(), "the BVH's triangles")?;
+        leaf_corners.extend(ordered.iter().map(|p| {
+            if p.slot & QUADRIC == 0 {
+                corners(p)
+            } else {
+                [Vec3::NAN; 3]
+            }
+        }));
+        Ok(Bvh { nodes, prims: ordered, corners: leaf_corners, quadrics })
     }
 }
 
@@ -149,9 +165,12 @@ impl Bvh {
     /// Builds the hierarchy over every primitive of `geometry` (at most
     /// [`MAX_PRIMITIVES`]; `accel::build` checks). Each mesh shared by instances gets one
     /// bottom-level BVH of its own (object space); every instance is one primitive of this
-    /// top level, with its world bounds.
-    pub fn new(geometry: &Geometry) -> Bvh {
+    /// top level, with its world bounds. Fails only when memory cannot be had.
+    pub fn new(geometry: &Geometry) -> Result<Bvh, String> {
         let mut input = Input::default();
+        input.reserve(
+            geometry.shapes.iter().map(|s| if let Shape::Instance(_) = s { 1 } else { s.len() }).sum(),
+        )?;
         let mut children: HashMap<*const Mesh, Arc<Bvh>> = HashMap::new();
         for (g, shape) in geometry.shapes.iter().enumerate() {
             let g = g as u32;
@@ -164,10 +183,15 @@ impl Bvh {
                     input.add_quadric(g, p as u32, Quadric::Cylinder(*c), c.bounds());
                 }),
                 Shape::Instance(i) => {
-                    let child = children
-                        .entry(Arc::as_ptr(&i.mesh))
-                        .or_insert_with(|| Arc::new(Bvh::over_mesh(&i.mesh)));
-                    input.add_quadric(g, 0, Quadric::Instance(Arc::clone(child), i.transform), i.bounds());
+                    let child = match children.get(&Arc::as_ptr(&i.mesh)) {
+                        Some(child) => Arc::clone(child),
+                        None => {
+                            let child = Arc::new(Bvh::over_mesh(&i.mesh)?);
+                            children.insert(Arc::as_ptr(&i.mesh), Arc::clone(&child));
+                            child
+                        }
+                    };
+                    input.add_quadric(g, 0, Quadric::Instance(child, i.transform), i.bounds());
                 }
             }
         }
@@ -178,8 +202,9 @@ impl Bvh {
     }
 
     /// A bottom-level hierarchy over one object-space mesh (geometry id 0).
-    fn over_mesh(mesh: &Mesh) -> Bvh {
+    fn over_mesh(mesh: &Mesh) -> Result<Bvh, String> {
         let mut input = Input::default();
+        input.reserve(mesh.triangles.len())?;
         input.add_mesh(0, mesh);
         input.finish(|p| mesh.corners(p.prim as usize))
     }

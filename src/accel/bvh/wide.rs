@@ -53,14 +53,18 @@ impl Node {
     }
 }
 
-/// Collapses the binary tree (root at `build[0]`) into 4-wide nodes, root first.
-pub fn collapse(build: &[BuildNode]) -> Vec<Node> {
-    let mut out = Vec::with_capacity(build.len() / 4 + 1);
+/// Collapses the binary tree (root at `build[0]`) into 4-wide nodes, root first. Fails
+/// only when memory cannot be had.
+pub fn collapse(build: &[BuildNode]) -> Result<Vec<Node>, String> {
+    // Each wide node stands for at least one interior binary node, and a full binary tree
+    // has one interior node fewer than it has leaves.
+    let leaves = build.iter().filter(|n| n.count > 0).count();
+    let mut out = crate::memory::try_with_capacity(leaves.max(1), "the BVH's nodes")?;
     out.push(Node::EMPTY);
     let root = &build[0];
     if root.count > 0 {
         out[0].set(0, root, leaf_ref(root.first, root.count));
-        return out;
+        return Ok(out);
     }
     // (binary interior node, the wide node it becomes)
     let mut stack = vec![(0usize, 0usize)];
@@ -90,5 +94,5 @@ pub fn collapse(build: &[BuildNode]) -> Vec<Node> {
             }
         }
     }
-    out
+    Ok(out)
 }
