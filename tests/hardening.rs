@@ -427,7 +427,9 @@ fn signal_during(dir: &Path, args: &[&str], ready: impl Fn(&[String]) -> bool, s
         assert!(start.elapsed() < Duration::from_secs(120), "never got ready");
         std::thread::sleep(Duration::from_millis(2));
     }
-    let status = std::process::Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap();
+    // The shell's own kill (no procps needed).
+    let kill = format!("kill {signal} {}", child.id());
+    let status = std::process::Command::new("sh").args(["-c", &kill]).status().unwrap();
     assert!(status.success());
     child.wait().unwrap().code()
 }
