@@ -11,11 +11,15 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use ray2::accel::{self, Accel, AccelKind, AnyAccel, BuildError};
 use ray2::crossval::{self, RayKind};
-use ray2::image::ImageError;
+use ray2::image::{read_part, write_part, ImageError, PartInfo};
+use ray2::merge;
+use ray2::region::Region;
 use ray2::scene::{Scene, MAX_SAMPLES};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 #[derive(Parser)]
@@ -35,6 +39,21 @@ enum Command {
     Bench(BenchArgs),
     /// Convert an equirectangular environment map (.hdr, .exr, .pfm) to the 3×4 cubemap cross.
     Convert(ConvertArgs),
+    /// Assemble the parts of a render (EXR files from render --tile or --crop).
+    Merge(MergeArgs),
+}
+
+#[derive(Args)]
+struct MergeArgs {
+    /// The parts.
+    #[arg(required = true)]
+    parts: Vec<PathBuf>,
+    /// The merged image (.png, .exr or .pfm).
+    #[arg(short, long, required_unless_present = "missing")]
+    output: Option<PathBuf>,
+    /// Print the missing tile indices in Slurm's --array syntax (nothing when complete).
+    #[arg(long, conflicts_with = "output")]
+    missing: bool,
 }
 
 #[derive(Args)]
@@ -77,6 +96,12 @@ struct RenderArgs {
     /// No progress bar and no stats line.
     #[arg(short, long)]
     quiet: bool,
+    /// Render only tile I of N (0-based; bands of whole rows) into an EXR part (-o x.exr).
+    #[arg(long, value_name = "I/N", value_parser = parse_tile, conflicts_with = "crop")]
+    tile: Option<(u32, u32)>,
+    /// Render only the pixels X0,X1,Y0,Y1 (half-open, y from the top) into an EXR part.
+    #[arg(long, value_name = "X0,X1,Y0,Y1")]
+    crop: Option<String>,
 }
 
 #[derive(Args)]
@@ -97,6 +122,32 @@ const NAIVE_WORK_LIMIT: usize = 2_000_000_000;
 
 /// The most worker threads `--threads` accepts.
 const MAX_THREADS: i64 = 1024;
+
+/// How often a render without a terminal prints a progress line.
+const PROGRESS_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
+
+fn parse_tile(s: &str) -> Result<(u32, u32), String> {
+    let parse = |w: &str| w.trim().parse::<u32>().ok();
+    match s.split_once('/').map(|(i, n)| (parse(i), parse(n))) {
+        Some((Some(i), Some(n))) if i < n => Ok((i, n)),
+        _ => Err(format!("expected I/N with 0 ≤ I < N, found \"{s}\"")),
+    }
+}
+
+/// The worker threads: `--threads`, else `SLURM_CPUS_PER_TASK` when set (a task must not
+/// take every core of a shared node), else all cores (`None`).
+fn thread_count(arg: Option<u16>) -> Result<Option<usize>, Failure> {
+    if let Some(n) = arg {
+        return Ok(Some(n.into()));
+    }
+    let Ok(v) = std::env::var("SLURM_CPUS_PER_TASK") else { return Ok(None) };
+    match v.trim().parse::<i64>() {
+        Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(Some(n as usize)),
+        _ => Err(bad_input(format!(
+            "SLURM_CPUS_PER_TASK=\"{v}\" is not a thread count from 1 to {MAX_THREADS}"
+        ))),
+    }
+}
 
 fn parse_accel(s: &str) -> Result<AccelKind, String> {
     AccelKind::from_name(s)
@@ -151,7 +202,7 @@ fn built_in() -> Vec<AccelKind> {
 }
 
 fn render(args: RenderArgs) -> Result<(), Failure> {
-    let threads = args.threads.map(usize::from);
+    let threads = thread_count(args.threads)?;
     if let Some(n) = threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(internal)?;
     }
@@ -163,6 +214,12 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         PathBuf::from(stem).with_extension("png")
     });
     ray2::image::check_output(&output).map_err(bad_input)?;
+    let part = args.tile.is_some() || args.crop.is_some();
+    if part && !output.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        let message =
+            format!("{}: a part (--tile, --crop) is written as OpenEXR: name it .exr", output.display());
+        return Err(bad_input(message));
+    }
 
     let show = !args.quiet && std::io::stderr().is_terminal();
     // A spinner while loading and building (a million-triangle mesh takes a while).
@@ -174,6 +231,26 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     if let Some(n) = args.samples {
         scene.samples = Scene::samples_per_axis(n);
     }
+    let (w, h) = (scene.width, scene.height);
+    let region = match (args.tile, &args.crop) {
+        (Some((i, n)), _) => Region::tile(i, n, w, h),
+        (None, Some(spec)) => Region::crop(spec, w, h),
+        (None, None) => Ok(Region::full(w, h)),
+    }
+    .map_err(|m| bad_input(format!("{}: {m}", args.scene.display())))?;
+    let info = if part {
+        let scene_hash = scene.fingerprint().map_err(bad_input)?;
+        Some(PartInfo {
+            scene: scene_hash,
+            samples: scene.samples,
+            version: ray2::VERSION.into(),
+            tile: args.tile,
+            width: w,
+            height: h,
+        })
+    } else {
+        None
+    };
     let t1 = Instant::now();
     for w in &scene.warnings {
         spinner.suspend(|| eprintln!("ray2: warning: {w}"));
@@ -186,7 +263,7 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     let t2 = Instant::now();
     spinner.finish_and_clear();
 
-    let pixels = u64::from(scene.width) * u64::from(scene.height);
+    let pixels = u64::from(region.width()) * u64::from(region.height());
     let bar = if show {
         ProgressBar::new(pixels).with_style(
             ProgressStyle::with_template("{spinner} rendering [{bar:40}] {percent:>3}% eta {eta}")
@@ -196,11 +273,27 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     } else {
         ProgressBar::hidden()
     };
-    let (image, stats) = ray2::render::render(&scene, &accel, &|n| bar.inc(n)).map_err(internal)?;
+    // Without a terminal (a farm's log), a progress line at most every few seconds.
+    let lines = !args.quiet && !show;
+    let (done, last) = (AtomicU64::new(0), Mutex::new(Instant::now()));
+    let progress = |n: u64| {
+        bar.inc(n);
+        let done = done.fetch_add(n, Ordering::Relaxed) + n;
+        if let (true, Ok(mut last)) = (lines, last.try_lock()) {
+            if last.elapsed() >= PROGRESS_EVERY {
+                *last = Instant::now();
+                eprintln!("ray2: progress {}%", done * 100 / pixels.max(1));
+            }
+        }
+    };
+    let (image, stats) = ray2::render::render_region(&scene, &accel, region, &progress).map_err(internal)?;
     bar.finish_and_clear();
     accel.health().map_err(internal)?;
     let t3 = Instant::now();
-    image.save(&output).map_err(save_failure)?;
+    match &info {
+        Some(info) => write_part(&output, &image, region, info).map_err(save_failure)?,
+        None => image.save(&output).map_err(save_failure)?,
+    }
 
     let rejected = accel.rejected_rays();
     if rejected > 0 {
@@ -219,8 +312,8 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
         eprintln!(
             "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s | {} rays, {:.2} Mrays/s",
             output.display(),
-            scene.width,
-            scene.height,
+            region.width(),
+            region.height(),
             scene.geometry.primitive_count(),
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
@@ -348,6 +441,28 @@ fn convert(args: ConvertArgs) -> Result<(), Failure> {
     cross.save(&args.output).map_err(save_failure)
 }
 
+fn merge(args: MergeArgs) -> Result<(), Failure> {
+    if let Some(out) = &args.output {
+        ray2::image::check_output(out).map_err(bad_input)?;
+    }
+    let mut parts = Vec::new();
+    for path in &args.parts {
+        parts.push((path.clone(), read_part(path).map_err(bad_input)?));
+    }
+    if args.missing {
+        let Some(count) = merge::check_same_render(&parts).map_err(bad_input)? else {
+            return Err(bad_input("--missing needs tiles (parts made by render --tile)"));
+        };
+        let missing = merge::missing_tiles(&parts, count);
+        if !missing.is_empty() {
+            println!("{}", merge::array_syntax(&missing));
+        }
+        return Ok(());
+    }
+    let image = merge::merge(&parts).map_err(bad_input)?;
+    image.save(args.output.as_deref().expect("clap requires -o without --missing")).map_err(save_failure)
+}
+
 /// `message` on one line: control characters (newlines, terminal escapes) escaped.
 fn one_line(message: &str) -> String {
     message
@@ -396,6 +511,7 @@ fn main() -> ExitCode {
         Command::Crossval(args) => crossval(args),
         Command::Bench(args) => bench(args),
         Command::Convert(args) => convert(args),
+        Command::Merge(args) => merge(args),
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,

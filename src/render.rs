@@ -17,6 +17,7 @@ use crate::accel::Accel;
 use crate::image::Image;
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
+use crate::region::Region;
 use crate::sampler::Sampler;
 use crate::scene::{Scene, SurfacePoint};
 use crate::shader::Local;
@@ -135,16 +136,29 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
 
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
 /// each finished tile, from any thread. Fails only when the image's memory cannot be had.
-///
-/// The image is split into bands of rows, one parallel task each, written in place: `TILE`
-/// rows, fewer when needed for `BANDS_PER_THREAD` bands per thread. A band is traced tile
-/// by tile (`TILE` pixels wide), so neighbouring rays stay coherent.
 pub fn render<A: Accel + ?Sized>(
     scene: &Scene,
     accel: &A,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Image, RenderStats), String> {
-    let (w, h) = (scene.width, scene.height);
+    render_region(scene, accel, Region::full(scene.width, scene.height), progress)
+}
+
+/// Renders the pixels of `region` (within the scene's image) into an image of the
+/// region's size. Every pixel is computed from its global coordinates with its own
+/// random numbers, so the parts of an image are bit-identical to the same pixels of a
+/// whole render, for any split and thread count.
+///
+/// The region is split into bands of rows, one parallel task each, written in place:
+/// `TILE` rows, fewer when needed for `BANDS_PER_THREAD` bands per thread. A band is
+/// traced tile by tile (`TILE` pixels wide), so neighbouring rays stay coherent.
+pub fn render_region<A: Accel + ?Sized>(
+    scene: &Scene,
+    accel: &A,
+    region: Region,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Image, RenderStats), String> {
+    let (w, h) = (region.width(), region.height());
     let random = scene.camera.has_lens()
         || scene.lights.iter().any(|l| l.is_area())
         || scene.shaders.iter().any(|s| s.samples_directions());
@@ -164,7 +178,8 @@ pub fn render<A: Accel + ?Sized>(
                 let x1 = (x0 + TILE).min(w);
                 for row in 0..rows {
                     for x in x0..x1 {
-                        let mut c = tracer.pixel(x, h - 1 - (row0 + row));
+                        let y = region.y0 + row0 + row;
+                        let mut c = tracer.pixel(region.x0 + x, scene.height - 1 - y);
                         if !c.is_finite() {
                             non_finite += 1;
                             c = Rgb::BLACK;

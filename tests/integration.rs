@@ -9,3 +9,4 @@ mod hardening;
 mod scene_loading;
 mod support;
 mod textures;
+mod tiles;

@@ -6,11 +6,13 @@
 //! never leaves a half-written file behind.
 
 mod exr;
+mod part;
 mod pfm;
 mod png;
 
 pub use self::png::{parse_png_rgb8, read_png_rgb8, write_png};
 pub use exr::parse_exr;
+pub use part::{read_part, write_part, Part, PartInfo};
 pub use pfm::{parse_pfm, read_pfm, write_pfm, Pfm};
 
 use crate::math::Rgb;

@@ -17,6 +17,7 @@ use crate::light::Light;
 use crate::math::{Affine3A, Rgb, Vec3};
 use crate::shader::{Shader, ShaderId};
 use crate::texture::{Texture, TextureId};
+use sha2::{Digest, Sha256};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -64,6 +65,8 @@ pub(super) struct Loader<'a> {
     pub(super) warnings: Vec<String>,
     /// Primitives created so far (an instance counts its mesh's triangles).
     pub(super) primitives: usize,
+    /// The files read so far (meshes, textures, maps), in order.
+    pub(super) inputs: Vec<PathBuf>,
     lights: Vec<Light>,
 }
 
@@ -117,6 +120,7 @@ impl<'a> Loader<'a> {
             mesh_files: HashMap::new(),
             warnings: Vec::new(),
             primitives: 0,
+            inputs: Vec::new(),
             lights: Vec::new(),
         }
     }
@@ -349,6 +353,8 @@ impl<'a> Loader<'a> {
             warnings: self.warnings,
             geometry: crate::geometry::Geometry { shapes },
             accel,
+            source_digest: Sha256::digest(self.src.as_bytes()).into(),
+            inputs: self.inputs,
         })
     }
 

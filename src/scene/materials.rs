@@ -127,6 +127,7 @@ impl<'a> Loader<'a> {
         }
         let (at, path) = file.ok_or_else(|| self.error(e, "a texture needs <image>file.png</image>"))?;
         let texture = Texture::load(&path, wrap, filter).map_err(|err| self.error(at, err.to_string()))?;
+        self.inputs.push(path);
         let id = TextureId(self.textures.len() as u32);
         self.textures.push(texture);
         if let Some(name) = e.attr("name") {
@@ -157,6 +158,7 @@ impl<'a> Loader<'a> {
         let beside = self.dir.join(&name);
         let path = if beside.exists() { beside } else { PathBuf::from(&name) };
         let is_pfm = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("pfm"));
+        self.inputs.push(path.clone());
         if !is_pfm {
             let image = read_float_image(&path).map_err(|err| self.error(at, err.to_string()))?;
             let filter = filter.unwrap_or(Filter::Bilinear);

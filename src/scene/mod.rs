@@ -35,6 +35,7 @@ use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray};
 use crate::shader::{Shader, ShaderId};
 use crate::texture::Texture;
+use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// The loader thread's stack: 4 KiB per level of the deepest accepted nesting.
@@ -64,6 +65,10 @@ pub struct Scene {
     pub geometry: Geometry,
     /// The `<accelStruct>` the scene asks for, if it names one.
     pub accel: Option<AccelKind>,
+    /// SHA-256 of the scene's XML text.
+    pub source_digest: [u8; 32],
+    /// Every file the scene read (meshes, textures, maps), in order.
+    pub inputs: Vec<PathBuf>,
 }
 
 /// Relative size of the offset that lifts a secondary ray's origin off its surface (see
@@ -125,6 +130,22 @@ impl Scene {
                 .map_err(|e| LoadError::file(path, format!("cannot start the loader thread: {e}")))?;
             loader.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
         })
+    }
+
+    /// The scene's fingerprint, in hex: SHA-256 over the digest of its XML and, for each
+    /// file it read, the file's name (not its folder: a copy of the scene elsewhere is the
+    /// same scene), its length and its bytes. Parts of one render carry it, so a merge
+    /// can refuse parts of different scenes.
+    pub fn fingerprint(&self) -> Result<String, LoadError> {
+        let mut h = Sha256::new();
+        h.update(self.source_digest);
+        for path in &self.inputs {
+            let bytes = crate::input::read(path).map_err(|m| LoadError::file(path, m))?;
+            h.update(path.file_name().unwrap_or_default().as_encoded_bytes());
+            h.update((bytes.len() as u64).to_le_bytes());
+            h.update(&bytes);
+        }
+        Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
     }
 
     /// `s = round(√n)` samples per axis for `<samples>n</samples>`, at least 1.

@@ -92,6 +92,7 @@ impl<'a> Loader<'a> {
                             .map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
                         self.warnings.extend(warnings);
                         let m = Arc::new(m);
+                        self.inputs.push(path.clone());
                         self.mesh_files.insert(path, Arc::clone(&m));
                         m
                     }

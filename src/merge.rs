@@ -1,0 +1,163 @@
+//! `ray2 merge`: assembles image parts (see [`crate::image::Part`]) into the whole image
+//! by their data windows. It knows images and part headers only, never scenes.
+//!
+//! Parts must agree on the scene fingerprint, sample count, ray2 version, image size and
+//! tile count; they must not overlap and must cover the image. A hole made by missing
+//! tiles is reported by their indices in Slurm's `--array` syntax (`3,9-11`), the list a
+//! retry resubmits.
+
+use crate::image::{Image, Part};
+use std::path::PathBuf;
+
+/// A part and the file it came from (for messages).
+pub type NamedPart = (PathBuf, Part);
+
+/// The indices of `0..count` that no part has, in ascending order.
+pub fn missing_tiles(parts: &[NamedPart], count: u32) -> Vec<u32> {
+    let mut present = vec![false; count as usize];
+    for (_, p) in parts {
+        if let Some((i, _)) = p.info.tile {
+            if let Some(slot) = present.get_mut(i as usize) {
+                *slot = true;
+            }
+        }
+    }
+    (0..count).filter(|&i| !present[i as usize]).collect()
+}
+
+/// `indices` (ascending) in Slurm's `--array` syntax: runs of consecutive indices as
+/// `a-b`, the rest listed, comma-separated (`3,9-11`); empty for none.
+pub fn array_syntax(indices: &[u32]) -> String {
+    let mut runs: Vec<(u32, u32)> = Vec::new();
+    for &i in indices {
+        match runs.last_mut() {
+            Some((_, end)) if *end + 1 == i => *end = i,
+            _ => runs.push((i, i)),
+        }
+    }
+    let run = |&(a, b): &(u32, u32)| if a == b { a.to_string() } else { format!("{a}-{b}") };
+    runs.iter().map(run).collect::<Vec<_>>().join(",")
+}
+
+/// The tile count the parts agree on (`None` for crops), after checking that every part
+/// belongs to the same render as the first.
+pub fn check_same_render(parts: &[NamedPart]) -> Result<Option<u32>, String> {
+    let Some((first_path, first)) = parts.first() else {
+        return Err("no parts to merge".to_string());
+    };
+    let f = &first.info;
+    for (path, p) in &parts[1..] {
+        let i = &p.info;
+        let differs = if i.scene != f.scene {
+            Some("scene")
+        } else if (i.width, i.height) != (f.width, f.height) {
+            Some("image size")
+        } else if i.samples != f.samples {
+            Some("sample count")
+        } else if i.version != f.version {
+            Some("ray2 version")
+        } else if i.tile.map(|t| t.1) != f.tile.map(|t| t.1) {
+            Some("tile count")
+        } else {
+            None
+        };
+        if let Some(what) = differs {
+            return Err(format!(
+                "{}: a part of another render than {} (its {what} differs)",
+                path.display(),
+                first_path.display()
+            ));
+        }
+    }
+    Ok(f.tile.map(|t| t.1))
+}
+
+/// Assembles `parts` into the whole image: refuses parts of different renders, overlaps
+/// (naming both parts) and holes (naming the missing tiles, or counting the pixels).
+pub fn merge(parts: &[NamedPart]) -> Result<Image, String> {
+    let tiles = check_same_render(parts)?;
+    let info = &parts[0].1.info;
+    let (w, h) = (info.width, info.height);
+    let mut image = Image::try_new(w, h)?;
+    // Which part (1-based) covers each pixel; 0 for none yet.
+    let mut owner = crate::memory::try_vec(w as usize * h as usize, 0u32, "the coverage map")?;
+    for (k, (path, p)) in parts.iter().enumerate() {
+        let r = p.window;
+        for y in r.y0..r.y1 {
+            let row = (y * w) as usize;
+            for x in r.x0..r.x1 {
+                let at = row + x as usize;
+                if owner[at] != 0 {
+                    let other = &parts[owner[at] as usize - 1].0;
+                    return Err(format!("{} overlaps {} (pixel {x}, {y})", path.display(), other.display()));
+                }
+                owner[at] = k as u32 + 1;
+                image.pixels[at] = p.image.pixels[((y - r.y0) * p.image.width + (x - r.x0)) as usize];
+            }
+        }
+    }
+    let holes = owner.iter().filter(|&&o| o == 0).count();
+    if holes > 0 {
+        return Err(match tiles {
+            Some(n) => format!("missing tiles {} of {n}", array_syntax(&missing_tiles(parts, n))),
+            None => format!("{holes} pixels are covered by no part"),
+        });
+    }
+    Ok(image)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::image::PartInfo;
+    use crate::math::Rgb;
+    use crate::region::Region;
+
+    fn part(tile: Option<(u32, u32)>, window: Region, value: f32) -> NamedPart {
+        let mut image = Image::new(window.width(), window.height());
+        image.pixels.iter_mut().for_each(|p| *p = Rgb::splat(value));
+        let info = PartInfo { scene: "s".into(), samples: 1, version: "v".into(), tile, width: 4, height: 6 };
+        (PathBuf::from(format!("p{value}.exr")), Part { info, window, image })
+    }
+
+    fn tile(i: u32, n: u32) -> NamedPart {
+        part(Some((i, n)), Region::tile(i, n, 4, 6).unwrap(), i as f32)
+    }
+
+    #[test]
+    fn array_syntax_joins_runs() {
+        assert_eq!(array_syntax(&[]), "");
+        assert_eq!(array_syntax(&[3]), "3");
+        assert_eq!(array_syntax(&[3, 9, 10, 11]), "3,9-11");
+        assert_eq!(array_syntax(&[0, 1, 2, 5, 7, 8]), "0-2,5,7-8");
+    }
+
+    #[test]
+    fn tiles_merge_in_place_and_holes_name_the_missing() {
+        let all: Vec<NamedPart> = (0..3).map(|i| tile(i, 3)).collect();
+        let img = merge(&all).unwrap();
+        // Rows 0–1 are tile 0, rows 2–3 tile 1, rows 4–5 tile 2.
+        assert_eq!(img.pixels[0].r, 0.0);
+        assert_eq!(img.pixels[4 * 3].r, 1.0);
+        assert_eq!(img.pixels[4 * 5 + 3].r, 2.0);
+        let some = [tile(1, 3)];
+        assert_eq!(merge(&some).unwrap_err(), "missing tiles 0,2 of 3");
+        assert_eq!(missing_tiles(&some, 3), vec![0, 2]);
+    }
+
+    #[test]
+    fn overlaps_and_other_renders_are_refused() {
+        let overlap = [tile(0, 3), part(None, Region { x0: 1, x1: 2, y0: 1, y1: 3 }, 9.0)];
+        assert!(merge(&overlap).unwrap_err().contains("tile count"), "a crop among tiles");
+        let crops = [
+            part(None, Region { x0: 0, x1: 4, y0: 0, y1: 4 }, 1.0),
+            part(None, Region { x0: 1, x1: 2, y0: 3, y1: 6 }, 2.0),
+        ];
+        assert_eq!(merge(&crops).unwrap_err(), "p2.exr overlaps p1.exr (pixel 1, 3)");
+        let mut other = tile(1, 3);
+        other.1.info.samples = 4;
+        assert!(merge(&[tile(0, 3), other]).unwrap_err().contains("its sample count differs"));
+        let holes = [part(None, Region { x0: 0, x1: 4, y0: 0, y1: 5 }, 1.0)];
+        assert_eq!(merge(&holes).unwrap_err(), "4 pixels are covered by no part");
+    }
+}

@@ -1,0 +1,149 @@
+//! Parts of a render (`--tile`, `--crop`) merge into exactly the whole render, and
+//! `ray2 merge` refuses what does not fit.
+
+use crate::support::{conformance_dir, ray2_bin, scratch};
+use std::path::Path;
+use std::process::Output;
+
+fn ray2(dir: &Path, args: &[&str]) -> Output {
+    ray2_bin().args(args).current_dir(dir).output().unwrap()
+}
+
+fn ok(out: Output) -> Output {
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    out
+}
+
+/// The pixel bits of an EXR file.
+fn bits(path: &Path) -> Vec<u32> {
+    let img = ray2::image::parse_exr(&std::fs::read(path).unwrap()).unwrap();
+    img.pixels.iter().flat_map(|p| p.to_array().map(f32::to_bits)).collect()
+}
+
+/// Renders `scene` whole and as `n` tiles (alternating 1 and 2 threads), merges the tiles,
+/// and checks the merged EXR and PNG equal the whole render bit for bit.
+fn tiles_merge_exactly(scene: &Path, n: u32, dir: &Path) {
+    let scene = scene.display().to_string();
+    ok(ray2(dir, &["render", &scene, "-q", "-o", "whole.exr"]));
+    ok(ray2(dir, &["render", &scene, "-q", "-o", "whole.png"]));
+    let mut parts = Vec::new();
+    for i in 0..n {
+        let name = format!("part-{i}.exr");
+        let threads = if i % 2 == 0 { "1" } else { "2" };
+        ok(ray2(
+            dir,
+            &["render", &scene, "-q", "--tile", &format!("{i}/{n}"), "--threads", threads, "-o", &name],
+        ));
+        parts.push(name);
+    }
+    let merge = |out: &str| {
+        let mut args = vec!["merge", "-o", out];
+        args.extend(parts.iter().map(String::as_str));
+        ok(ray2(dir, &args));
+    };
+    merge("merged.exr");
+    merge("merged.png");
+    assert!(bits(&dir.join("merged.exr")) == bits(&dir.join("whole.exr")), "{scene}: merged floats differ");
+    let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert!(png("merged.png") == png("whole.png"), "{scene}: merged PNG differs");
+}
+
+#[test]
+fn seven_tiles_merge_bit_identically() {
+    let dir = scratch("tiles-conformance");
+    // Supersampling, glass and nested groups; then soft shadows and a lens (random numbers).
+    tiles_merge_exactly(&conformance_dir().join("scenes/ray2/groups-aa.xml"), 7, &dir);
+    let soft = "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 1 4</viewPoint><viewDir>0 -0.2 -1</viewDir>\
+                <aperture>0.2</aperture><focusDistance>4</focusDistance></camera><image>40 31</image><samples>4</samples>\
+                <light type=\"RectangleLight\"><position>0 3 0</position><normalDir>0 -1 0</normalDir></light>\
+                <surface type=\"Sphere\"/><surface type=\"Box\"><minPt>-3 -1.5 -3</minPt><maxPt>3 -1 3</maxPt></surface></scene>";
+    std::fs::write(dir.join("soft.xml"), soft).unwrap();
+    tiles_merge_exactly(&dir.join("soft.xml"), 7, &dir);
+}
+
+#[test]
+fn merge_refuses_holes_overlaps_and_other_renders() {
+    let dir = scratch("tiles-refusals");
+    let scene =
+        "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 0 5</viewPoint></camera><image>8 8</image>\
+                 <surface type=\"Sphere\"/><light><position>0 0 5</position></light></scene>";
+    std::fs::write(dir.join("a.xml"), scene).unwrap();
+    std::fs::write(dir.join("b.xml"), scene.replace("0 0 5</position>", "1 0 5</position>")).unwrap();
+    for i in [0, 1, 2, 4, 6] {
+        ok(ray2(&dir, &["render", "a.xml", "-q", "--tile", &format!("{i}/7"), "-o", &format!("t{i}.exr")]));
+    }
+    ok(ray2(&dir, &["render", "b.xml", "-q", "--tile", "3/7", "-o", "other.exr"]));
+    ok(ray2(&dir, &["render", "a.xml", "-q", "--crop", "0,8,0,4", "-o", "top.exr"]));
+    ok(ray2(&dir, &["render", "a.xml", "-q", "--crop", "2,3,3,8", "-o", "strip.exr"]));
+    let tiles = ["t0.exr", "t1.exr", "t2.exr", "t4.exr", "t6.exr"];
+    let fails = |args: &[&str], expected: &str| {
+        let out = ray2(&dir, args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.trim(), format!("ray2: error: {expected}"));
+        assert!(!dir.join("m.png").exists());
+    };
+    let with = |extra: &[&'static str]| [&["merge", "-o", "m.png"][..], &tiles, extra].concat();
+    fails(&with(&[]), "missing tiles 3,5 of 7");
+    fails(&with(&["other.exr"]), "other.exr: a part of another render than t0.exr (its scene differs)");
+    fails(&["merge", "-o", "m.png", "top.exr", "strip.exr"], "strip.exr overlaps top.exr (pixel 2, 3)");
+    fails(&["merge", "-o", "m.png", "top.exr"], "32 pixels are covered by no part");
+    // The retry list, in Slurm's --array syntax; nothing once complete.
+    let missing = ok(ray2(&dir, &[&["merge", "--missing"][..], &tiles].concat()));
+    assert_eq!(String::from_utf8_lossy(&missing.stdout), "3,5\n");
+    for i in [3, 5] {
+        ok(ray2(&dir, &["render", "a.xml", "-q", "--tile", &format!("{i}/7"), "-o", &format!("t{i}.exr")]));
+    }
+    let all: Vec<String> = (0..7).map(|i| format!("t{i}.exr")).collect();
+    let all: Vec<&str> = all.iter().map(String::as_str).collect();
+    let missing = ok(ray2(&dir, &[&["merge", "--missing"][..], &all].concat()));
+    assert_eq!(missing.stdout, b"");
+    ok(ray2(&dir, &[&["merge", "-o", "m.png"][..], &all].concat()));
+}
+
+#[test]
+fn part_options_are_checked_before_rendering() {
+    let dir = scratch("tiles-options");
+    let scene =
+        "<scene><camera type=\"PerspectiveCamera\"/><image>8 8</image><surface type=\"Sphere\"/></scene>";
+    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    let fails = |args: &[&str], env: Option<&str>, expected: &str| {
+        let mut cmd = ray2_bin();
+        cmd.args(args).current_dir(&dir);
+        if let Some(v) = env {
+            cmd.env("SLURM_CPUS_PER_TASK", v);
+        }
+        let out = cmd.output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(stderr.contains(expected) && stderr.lines().count() == 1, "{expected:?} in {stderr:?}");
+    };
+    fails(
+        &["render", "s.xml", "--tile", "1/3", "-o", "p.png"],
+        None,
+        "p.png: a part (--tile, --crop) is written as OpenEXR",
+    );
+    fails(
+        &["render", "s.xml", "--tile", "3/3", "-o", "p.exr"],
+        None,
+        "expected I/N with 0 ≤ I < N, found \"3/3\"",
+    );
+    fails(
+        &["render", "s.xml", "--tile", "0/9", "-o", "p.exr"],
+        None,
+        "s.xml: 9 tiles are more than the image's 8 rows",
+    );
+    fails(
+        &["render", "s.xml", "--crop", "0,9,0,1", "-o", "p.exr"],
+        None,
+        "is not a non-empty region of the 8×8 image",
+    );
+    fails(
+        &["render", "s.xml", "-q"],
+        Some("0"),
+        "SLURM_CPUS_PER_TASK=\"0\" is not a thread count from 1 to 1024",
+    );
+    let out =
+        ray2_bin().args(["render", "s.xml", "-q"]).env("SLURM_CPUS_PER_TASK", "1").current_dir(&dir).output();
+    assert!(out.unwrap().status.success());
+}
