@@ -123,8 +123,12 @@ const NAIVE_WORK_LIMIT: usize = 2_000_000_000;
 /// The most worker threads `--threads` accepts.
 const MAX_THREADS: i64 = 1024;
 
-/// How often a render without a terminal prints a progress line.
-const PROGRESS_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
+/// How often a render without a terminal prints a progress line: `RAY2_PROGRESS_SECONDS`
+/// (a whole number), default 5.
+fn progress_every() -> std::time::Duration {
+    let seconds = std::env::var("RAY2_PROGRESS_SECONDS").ok().and_then(|v| v.trim().parse().ok());
+    std::time::Duration::from_secs(seconds.unwrap_or(5))
+}
 
 fn parse_tile(s: &str) -> Result<(u32, u32), String> {
     let parse = |w: &str| w.trim().parse::<u32>().ok();
@@ -275,12 +279,12 @@ fn render(args: RenderArgs) -> Result<(), Failure> {
     };
     // Without a terminal (a farm's log), a progress line at most every few seconds.
     let lines = !args.quiet && !show;
-    let (done, last) = (AtomicU64::new(0), Mutex::new(Instant::now()));
+    let (done, last, every) = (AtomicU64::new(0), Mutex::new(Instant::now()), progress_every());
     let progress = |n: u64| {
         bar.inc(n);
         let done = done.fetch_add(n, Ordering::Relaxed) + n;
         if let (true, Ok(mut last)) = (lines, last.try_lock()) {
-            if last.elapsed() >= PROGRESS_EVERY {
+            if last.elapsed() >= every {
                 *last = Instant::now();
                 eprintln!("ray2: progress {}%", done * 100 / pixels.max(1));
             }

@@ -7,6 +7,7 @@ mod crossval;
 mod extensions;
 mod hardening;
 mod scene_loading;
+mod slurm;
 mod support;
 mod textures;
 mod tiles;

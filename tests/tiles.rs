@@ -51,8 +51,8 @@ fn tiles_merge_exactly(scene: &Path, n: u32, dir: &Path) {
 #[test]
 fn seven_tiles_merge_bit_identically() {
     let dir = scratch("tiles-conformance");
-    // Supersampling, glass and nested groups; then soft shadows and a lens (random numbers).
-    tiles_merge_exactly(&conformance_dir().join("scenes/ray2/groups-aa.xml"), 7, &dir);
+    // Glass and nested groups; then supersampling, soft shadows and a lens (random numbers).
+    tiles_merge_exactly(&conformance_dir().join("scenes/ray2/groups.xml"), 7, &dir);
     let soft = "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 1 4</viewPoint><viewDir>0 -0.2 -1</viewDir>\
                 <aperture>0.2</aperture><focusDistance>4</focusDistance></camera><image>40 31</image><samples>4</samples>\
                 <light type=\"RectangleLight\"><position>0 3 0</position><normalDir>0 -1 0</normalDir></light>\
@@ -146,4 +146,21 @@ fn part_options_are_checked_before_rendering() {
     let out =
         ray2_bin().args(["render", "s.xml", "-q"]).env("SLURM_CPUS_PER_TASK", "1").current_dir(&dir).output();
     assert!(out.unwrap().status.success());
+}
+
+#[test]
+fn without_a_terminal_progress_comes_as_lines() {
+    let dir = scratch("tiles-progress");
+    let scene =
+        "<scene><camera type=\"PerspectiveCamera\"/><image>64 64</image><surface type=\"Sphere\"/></scene>";
+    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    // Every finished tile may print (the default is at most one line every 5 s).
+    let out =
+        ray2_bin().args(["render", "s.xml"]).env("RAY2_PROGRESS_SECONDS", "0").current_dir(&dir).output();
+    let out = ok(out.unwrap());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("ray2: progress ")).collect();
+    assert!(!lines.is_empty() && lines.iter().all(|l| l.ends_with('%')), "{stderr}");
+    let quiet = ok(ray2(&dir, &["render", "s.xml", "-q"]));
+    assert!(quiet.stderr.is_empty());
 }
