@@ -1,0 +1,140 @@
+//! `ray2 crossval` and `ray2 bench`: the built-in accelerators compared, for agreement
+//! and for speed.
+
+use super::{build, built_in, internal, load_with_surfaces, Failure};
+use clap::Args;
+use ray2::accel::{Accel, AccelKind};
+use ray2::crossval::{self, RayKind};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args)]
+pub(crate) struct CrossvalArgs {
+    /// The scene file (Ray2 XML).
+    pub(crate) scene: PathBuf,
+    /// Rays of each kind (camera, random; secondary and shadow rays follow the camera
+    /// rays), at most 10^8.
+    #[arg(long, default_value_t = 100_000, value_parser = clap::value_parser!(u32).range(1..=100_000_000))]
+    pub(crate) rays: u32,
+    /// Seed of the ray generator.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+}
+
+#[derive(Args)]
+pub(crate) struct BenchArgs {
+    /// The scene file (Ray2 XML).
+    pub(crate) scene: PathBuf,
+    /// Runs per measurement (the best is reported).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u32).range(1..=1000))]
+    pub(crate) repeats: u32,
+}
+
+/// The naive oracle joins a cross-validation while rays × primitives stays below this.
+const NAIVE_WORK_LIMIT: usize = 2_000_000_000;
+
+pub(crate) fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
+    let scene = load_with_surfaces(&args.scene)?;
+    let rays = args.rays as usize;
+    let mut kinds = built_in();
+    // About 4 rays per requested ray in all (camera, random, secondary, shadow).
+    let work = rays.saturating_mul(4).saturating_mul(scene.geometry.primitive_count());
+    if work <= NAIVE_WORK_LIMIT {
+        kinds.insert(0, AccelKind::Naive);
+    }
+    let accels = kinds.iter().map(|&k| build(k, &scene, None)).collect::<Result<Vec<_>, _>>()?;
+    let rays = crossval::ray_sets(&scene, &accels[0], rays, args.seed).map_err(internal)?;
+    let count = |k: RayKind| rays.iter().filter(|(kind, _)| *kind == k).count();
+    let names: Vec<String> = kinds.iter().map(|k| format!("{k:?}")).collect();
+    println!(
+        "crossval {}: {} rays ({}) through {}",
+        args.scene.display(),
+        rays.len(),
+        RayKind::ALL.map(|k| format!("{k:?} {}", count(k))).join(", "),
+        names.join(", "),
+    );
+    let mut failed = 0;
+    for (accel, name) in accels.iter().zip(&names).skip(1) {
+        let r = crossval::compare(&scene.geometry, &accels[0], accel, &rays);
+        println!(
+            "{name} vs {}: {} mismatches (hit/miss {}, t {}, normal {}, primitive {}, occlusion {}); {} ties; {} grazes; worst relative t difference {:.2e}",
+            names[0],
+            r.mismatches(),
+            r.hit_miss,
+            r.t,
+            r.normal,
+            r.primitive,
+            r.occlusion,
+            r.ties,
+            r.grazes,
+            r.worst_t,
+        );
+        for (kind, ray, a, b) in &r.examples {
+            println!("  {kind:?} ray {ray:?}: {} {a:?}, {name} {b:?}", names[0]);
+        }
+        failed += r.mismatches();
+        accel.health().map_err(internal)?;
+    }
+    if failed > 0 {
+        return Err(internal(format!("{failed} mismatches")));
+    }
+    Ok(())
+}
+
+pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
+    use ray2::bench::{measure, RaySets};
+    let t = Instant::now();
+    let scene = load_with_surfaces(&args.scene)?;
+    let load = t.elapsed();
+    let kinds = built_in();
+    let guide = build(kinds[0], &scene, None)?;
+    let rays = RaySets::new(&scene, &guide, 1).map_err(internal)?;
+    drop(guide);
+    println!(
+        "bench {}: {} primitives, {}×{}, load {:.3} s, {} threads; rays: primary {}, shadow {}, diffuse {}, random {}; best of {}",
+        args.scene.display(),
+        scene.geometry.primitive_count(),
+        scene.width,
+        scene.height,
+        load.as_secs_f64(),
+        rayon::current_num_threads(),
+        rays.primary.len(),
+        rays.shadow.len(),
+        rays.diffuse.len(),
+        rays.random.len(),
+        args.repeats,
+    );
+    println!();
+    println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays |");
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut all = Vec::new();
+    for kind in kinds {
+        let f = measure(kind, &scene, &rays, args.repeats as usize).map_err(internal)?;
+        let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
+        println!(
+            "| {:?} | {:.3} | {} | {:.3} | {:.2} ({:.2} / {:.2} Mrays/s) |",
+            f.kind,
+            f.build.as_secs_f64(),
+            m.join(" | "),
+            f.render.as_secs_f64(),
+            f.render_rate / f.replay,
+            f.render_rate / 1e6,
+            f.replay / 1e6,
+        );
+        all.push(f);
+    }
+    if let [e, b] = all.as_slice() {
+        let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
+        println!(
+            "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) | |",
+            b.build.as_secs_f64() / e.build.as_secs_f64(),
+            (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
+            b.render.as_secs_f64() / e.render.as_secs_f64()
+        );
+        let hits = |f: &ray2::bench::Figures| f.throughput.map(|(_, h)| h);
+        if hits(e) != hits(b) {
+            println!("\nnote: hit counts differ (Embree {:?}, Bvh {:?})", hits(e), hits(b));
+        }
+    }
+    Ok(())
+}
