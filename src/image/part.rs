@@ -135,12 +135,15 @@ mod tests {
             version: "0.1.0 (test)".into(),
             tile: Some((2, 9)),
             width: 10,
-            height: 8,
+            height: 12,
         };
         let path = dir.path().join("p.exr");
         write_part(&path, &image, window, &info).unwrap();
         let part = read_part(&path).unwrap();
         assert_eq!(part, Part { info: info.clone(), window, image: image.clone() });
+        // More tiles than rows cannot come from `--tile`.
+        write_part(&path, &image, window, &PartInfo { tile: Some((2, 13)), ..info }).unwrap();
+        assert!(read_part(&path).unwrap_err().to_string().contains("bad tile attributes 2/13"));
         // A plain EXR is not a part.
         image.save(&dir.path().join("plain.exr")).unwrap();
         let e = read_part(&dir.path().join("plain.exr")).unwrap_err().to_string();
