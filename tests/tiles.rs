@@ -101,12 +101,19 @@ fn merge_refuses_holes_overlaps_and_other_renders() {
     ok(ray2(&dir, &[&["merge", "-o", "m.png"][..], &all].concat()));
 }
 
+/// A scratch folder `test` holding `s.xml`: one sphere in a `size`×`size` image.
+fn sphere_scene(test: &str, size: u32) -> std::path::PathBuf {
+    let dir = scratch(test);
+    let scene = format!(
+        "<scene><camera type=\"PerspectiveCamera\"/><image>{size} {size}</image><surface type=\"Sphere\"/></scene>"
+    );
+    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    dir
+}
+
 #[test]
 fn part_options_are_checked_before_rendering() {
-    let dir = scratch("tiles-options");
-    let scene =
-        "<scene><camera type=\"PerspectiveCamera\"/><image>8 8</image><surface type=\"Sphere\"/></scene>";
-    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    let dir = sphere_scene("tiles-options", 8);
     let fails = |args: &[&str], env: Option<&str>, expected: &str| {
         let mut cmd = ray2_bin();
         cmd.args(args).current_dir(&dir);
@@ -118,31 +125,16 @@ fn part_options_are_checked_before_rendering() {
         assert_eq!(out.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains(expected) && stderr.lines().count() == 1, "{expected:?} in {stderr:?}");
     };
-    fails(
-        &["render", "s.xml", "--tile", "1/3", "-o", "p.png"],
-        None,
-        "p.png: a part (--tile, --crop) is written as OpenEXR",
-    );
-    fails(
-        &["render", "s.xml", "--tile", "3/3", "-o", "p.exr"],
-        None,
-        "expected I/N with 0 ≤ I < N, found \"3/3\"",
-    );
-    fails(
-        &["render", "s.xml", "--tile", "0/9", "-o", "p.exr"],
-        None,
-        "s.xml: 9 tiles are more than the image's 8 rows",
-    );
-    fails(
-        &["render", "s.xml", "--crop", "0,9,0,1", "-o", "p.exr"],
-        None,
-        "is not a non-empty region of the 8×8 image",
-    );
-    fails(
-        &["render", "s.xml", "-q"],
-        Some("0"),
-        "SLURM_CPUS_PER_TASK=\"0\" is not a thread count from 1 to 1024",
-    );
+    let cases: [(&[&str], Option<&str>, &str); 5] = [
+        (&["--tile", "1/3", "-o", "p.png"], None, "p.png: a part (--tile, --crop) is written as OpenEXR"),
+        (&["--tile", "3/3", "-o", "p.exr"], None, "expected I/N with 0 ≤ I < N, found \"3/3\""),
+        (&["--tile", "0/9", "-o", "p.exr"], None, "s.xml: 9 tiles are more than the image's 8 rows"),
+        (&["--crop", "0,9,0,1", "-o", "p.exr"], None, "is not a non-empty region of the 8×8 image"),
+        (&["-q"], Some("0"), "SLURM_CPUS_PER_TASK=\"0\" is not a thread count from 1 to 1024"),
+    ];
+    for (args, env, expected) in cases {
+        fails(&[&["render", "s.xml"][..], args].concat(), env, expected);
+    }
     let out =
         ray2_bin().args(["render", "s.xml", "-q"]).env("SLURM_CPUS_PER_TASK", "1").current_dir(&dir).output();
     assert!(out.unwrap().status.success());
@@ -150,10 +142,7 @@ fn part_options_are_checked_before_rendering() {
 
 #[test]
 fn without_a_terminal_progress_comes_as_lines() {
-    let dir = scratch("tiles-progress");
-    let scene =
-        "<scene><camera type=\"PerspectiveCamera\"/><image>64 64</image><surface type=\"Sphere\"/></scene>";
-    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    let dir = sphere_scene("tiles-progress", 64);
     // Every finished tile may print (the default is at most one line every 5 s).
     let out =
         ray2_bin().args(["render", "s.xml"]).env("RAY2_PROGRESS_SECONDS", "0").current_dir(&dir).output();
