@@ -45,14 +45,14 @@ fn not_regular(metadata: &std::fs::Metadata) -> Option<&'static str> {
 
 /// Fails unless `path` is an existing regular file (following symlinks); the message
 /// says why. Nothing is opened.
-pub fn check_file(path: &Path) -> Result<u64, String> {
+pub fn check_file(path: &Path) -> Result<(), String> {
     let metadata = std::fs::metadata(path).map_err(|e| format!("cannot open: {}", io_reason(&e)))?;
     match not_regular(&metadata) {
         Some(why) => Err(why.to_string()),
         None if metadata.len() > MAX_INPUT_BYTES => {
             Err(format!("is {} bytes, more than the {MAX_INPUT_BYTES} accepted", metadata.len()))
         }
-        None => Ok(metadata.len()),
+        None => Ok(()),
     }
 }
 

@@ -24,10 +24,18 @@ pub fn write_exr(file: &mut File, img: &Image) -> std::result::Result<(), String
         .map_err(|e| e.to_string())
 }
 
-/// Parses the first RGB(A) layer of an EXR file (alpha is dropped). The header is read
-/// first: a layer larger than [`super::MAX_PIXELS`] is refused before any pixel is
-/// allocated (a 20 KB file may claim 40000×40000), and the image is allocated fallibly.
+/// Parses the first RGB(A) layer of an EXR file (alpha is dropped); see [`read_layer`].
 pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
+    read_layer(bytes).map(|(image, _, _)| image)
+}
+
+/// The first RGB(A) layer of an EXR file with the file's and the layer's attributes. The
+/// header is read first: a layer larger than [`super::MAX_PIXELS`], or than the file can
+/// decode to, is refused before any pixel is allocated (a 20 KB file may claim
+/// 40000×40000), and the image is allocated fallibly.
+pub(super) fn read_layer(
+    bytes: &[u8],
+) -> std::result::Result<(Image, ImageAttributes, LayerAttributes), String> {
     let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
         .map_err(|e| e.to_string())?;
     for header in meta.headers.iter() {
@@ -55,5 +63,5 @@ pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
         .all_attributes()
         .from_buffered(std::io::Cursor::new(bytes))
         .map_err(|e| e.to_string())?;
-    image.layer_data.channel_data.pixels
+    Ok((image.layer_data.channel_data.pixels?, image.attributes, image.layer_data.attributes))
 }

@@ -83,23 +83,19 @@ pub fn read_part(path: &Path) -> Result<Part, ImageError> {
 }
 
 fn parse_part(bytes: &[u8]) -> Result<Part, String> {
-    let pixels = super::parse_exr(bytes)?;
-    let meta = exr::meta::MetaData::read_from_buffered(std::io::Cursor::new(bytes), false)
-        .map_err(|e| e.to_string())?;
-    let header = meta.headers.first().ok_or("no layer")?;
-    let other = &header.own_attributes.other;
+    let (pixels, file, layer) = super::exr::read_layer(bytes)?;
     let missing = |name: &str| format!("not a ray2 part (no {name} attribute)");
-    let text = |name: &str| match other.get(&Text::from(name)) {
+    let text = |name: &str| match layer.other.get(&Text::from(name)) {
         Some(AttributeValue::Text(t)) => Ok(t.to_string()),
         _ => Err(missing(name)),
     };
-    let int = |name: &str| match other.get(&Text::from(name)) {
+    let int = |name: &str| match layer.other.get(&Text::from(name)) {
         Some(AttributeValue::I32(v)) => Ok(*v),
         _ => Err(missing(name)),
     };
-    let display = header.shared_attributes.display_window;
+    let display = file.display_window;
     let (width, height) = (display.size.0 as u32, display.size.1 as u32);
-    let position = header.own_attributes.layer_position;
+    let position = layer.layer_position;
     let inside = display.position == Vec2(0, 0) && position.0 >= 0 && position.1 >= 0;
     let (x0, y0) = (position.0 as u32, position.1 as u32);
     let window = Region { x0, x1: x0 + pixels.width, y0, y1: y0 + pixels.height };

@@ -259,18 +259,6 @@ impl<'a> Loader<'a> {
         self.value(e, &expected, |s| finite(s).filter(|x| *x > 0.0 && *x <= MAX_COORDINATE))
     }
 
-    /// Fails unless `bounds` (a surface's world box) lies within ±[`MAX_COORDINATE`].
-    pub(super) fn within_range(&self, e: &Element, bounds: crate::geometry::Aabb) -> Result<()> {
-        let reach = bounds.min.abs().max(bounds.max.abs()).max_element();
-        if reach <= MAX_COORDINATE {
-            return Ok(());
-        }
-        let message = format!(
-            "the surface reaches {reach:e}, beyond the ±{MAX_COORDINATE:e} that ray2 accepts (Embree's range)"
-        );
-        Err(self.error(e, message))
-    }
-
     pub(super) fn rgb(&mut self, e: &'a Element) -> Result<Rgb> {
         self.vec3(e).map(|v| Rgb::from_array(v.to_array()))
     }

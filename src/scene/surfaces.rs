@@ -1,9 +1,9 @@
 //! The loader's surface part: spheres, boxes, cylinders, meshes and groups (spec §6, §9).
 
-use super::loader::{Loader, Result};
+use super::loader::{Loader, Result, MAX_COORDINATE};
 use super::mesh_file::load_mesh;
 use super::xml::Element;
-use crate::geometry::{cuboid_mesh, Cylinder, Instance, Shape, Sphere, Transform};
+use crate::geometry::{cuboid_mesh, Aabb, Cylinder, Instance, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
 use std::sync::Arc;
 
@@ -64,14 +64,12 @@ impl<'a> Loader<'a> {
         match kind {
             "Sphere" => {
                 let sphere = Sphere { center: a, radius, transform, shader };
-                self.within_range(e, sphere.bounds())?;
-                self.count_primitives(e, QUADRIC_WEIGHT)?;
+                self.admit(e, sphere.bounds(), QUADRIC_WEIGHT)?;
                 push(&mut self.spheres, sphere).map_err(|m| self.error(e, m))?;
             }
             "Cylinder" => {
                 let cylinder = Cylinder { center: a, radius, height, transform, shader };
-                self.within_range(e, cylinder.bounds())?;
-                self.count_primitives(e, QUADRIC_WEIGHT)?;
+                self.admit(e, cylinder.bounds(), QUADRIC_WEIGHT)?;
                 push(&mut self.cylinders, cylinder).map_err(|m| self.error(e, m))?;
             }
             "Box" => {
@@ -79,8 +77,7 @@ impl<'a> Loader<'a> {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
                 let mesh = cuboid_mesh(a, b, shader).transformed(&transform);
-                self.within_range(e, mesh.bounds())?;
-                self.count_primitives(e, mesh.triangles.len())?;
+                self.admit(e, mesh.bounds(), mesh.triangles.len())?;
                 push(&mut self.meshes, Shape::Mesh(mesh)).map_err(|m| self.error(e, m))?;
             }
             _ => {
@@ -98,8 +95,7 @@ impl<'a> Loader<'a> {
                     }
                 };
                 let instance = Instance { mesh, transform, shader };
-                self.within_range(e, instance.bounds())?;
-                self.count_primitives(e, instance.mesh.triangles.len())?;
+                self.admit(e, instance.bounds(), instance.mesh.triangles.len())?;
                 push(&mut self.instances, instance).map_err(|m| self.error(e, m))?;
             }
         }
@@ -107,9 +103,17 @@ impl<'a> Loader<'a> {
         Ok(())
     }
 
-    /// Counts `n` more primitives (in triangles, see [`MAX_PRIMITIVES`]); `e` is the
-    /// element that would cross the limit.
-    fn count_primitives(&mut self, e: &Element, n: usize) -> Result<()> {
+    /// Admits a new surface of `e` whose world box is `bounds` and which counts `n`
+    /// primitives (in triangles, see [`MAX_PRIMITIVES`]): it must lie within
+    /// ±[`MAX_COORDINATE`] and keep the scene within the primitive limit. Errors name `e`.
+    fn admit(&mut self, e: &Element, bounds: Aabb, n: usize) -> Result<()> {
+        let reach = bounds.min.abs().max(bounds.max.abs()).max_element();
+        if reach > MAX_COORDINATE {
+            let message = format!(
+                "the surface reaches {reach:e}, beyond the ±{MAX_COORDINATE:e} that ray2 accepts (Embree's range)"
+            );
+            return Err(self.error(e, message));
+        }
         self.primitives = self.primitives.saturating_add(n);
         if self.primitives > MAX_PRIMITIVES {
             return Err(self.error(
