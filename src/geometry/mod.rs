@@ -40,7 +40,7 @@ impl Instance {
         self.mesh.bounds().transformed(&self.transform.world_from_object)
     }
 }
-pub use triangle::{intersect_triangle, TriangleRay};
+pub use triangle::{intersect_triangle, Hits4, TriangleRay, Triangles4};
 
 /// One entry of the scene's geometry list.
 #[derive(Clone, Debug)]

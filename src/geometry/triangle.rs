@@ -1,4 +1,5 @@
-//! The watertight ray–triangle test (Woop, Benthin & Wald, JCGT 2013).
+//! The watertight ray–triangle test (Woop, Benthin & Wald, JCGT 2013), four triangles at
+//! a time.
 //!
 //! The ray is turned into a shear transform that maps its direction onto +z; the three
 //! edge functions of the sheared triangle decide inside/outside, computed again in `f64`
@@ -11,9 +12,17 @@
 //! triangle seen from close by (a shadow ray leaving a floor), the edge-function `t` sums
 //! large terms that cancel and can be off by more than the ray's distance to the plane,
 //! which creates false self-hits; the plane form has no such cancellation.
+//!
+//! The test runs on four triangles in structure-of-arrays form ([`Triangles4`], one SSE
+//! lane each, the BVH's leaf layout); a single triangle is one lane of it, so every
+//! accelerator computes bit-identical answers.
 
-use crate::math::Vec3;
+use crate::math::{Vec3, Vec4};
 use crate::ray::Ray;
+
+/// Four triangles: `p[c][k]` holds coordinate `k` of corner `c`, one triangle per lane.
+/// A lane whose coordinates are NaN never hits.
+pub type Triangles4 = [[Vec4; 3]; 3];
 
 /// The per-ray constants of the test: the dominant axis `kz` of the direction, the two
 /// others `kx`, `ky` (swapped to keep the winding), and the shear `(Sₓ, S_y)`.
@@ -21,13 +30,47 @@ use crate::ray::Ray;
 pub struct TriangleRay {
     origin: Vec3,
     dir: Vec3,
-    /// The sheared x and y axes as row vectors: `Aₓ = mx·A = A[kx] − Sₓ·A[kz]`. The
-    /// other components are exactly 0 and 1, so the dot products round exactly as the
-    /// direct formula would (watertightness is kept) without indexing by `k` per triangle.
-    mx: Vec3,
-    my: Vec3,
+    /// `[kx, ky, kz]`.
+    axes: [usize; 3],
+    /// `Sₓ = −d[kx]/d[kz]`, `S_y = −d[ky]/d[kz]`.
+    shear: [f32; 2],
     t_min: f32,
     t_max: f32,
+}
+
+/// What [`TriangleRay::intersect4`] found: the lanes hit within `[t_min, t_max]` (a bit
+/// mask), and per lane `t`, the edge functions `v`, `w`, their sum `det` and the normal.
+#[derive(Clone, Copy, Debug)]
+pub struct Hits4 {
+    pub mask: u32,
+    pub t: Vec4,
+    v: Vec4,
+    w: Vec4,
+    det: Vec4,
+    n: [Vec4; 3],
+}
+
+impl Hits4 {
+    /// Lane `l`'s barycentrics `[u, v]` (Embree's convention: the hit is at
+    /// `(1 − u − v)·p0 + u·p1 + v·p2`) and unnormalized normal `(p1 − p0) × (p2 − p0)`.
+    pub fn lane(&self, l: usize) -> (f32, [f32; 2], Vec3) {
+        let inv = 1.0 / self.det[l];
+        (self.t[l], [self.v[l] * inv, self.w[l] * inv], Vec3::new(self.n[0][l], self.n[1][l], self.n[2][l]))
+    }
+
+    /// The hit lane with the smallest `t` (the first of equals), if any.
+    pub fn nearest(&self) -> Option<usize> {
+        let mut best: Option<usize> = None;
+        let mut mask = self.mask;
+        while mask != 0 {
+            let l = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            if best.is_none_or(|b| self.t[l] < self.t[b]) {
+                best = Some(l);
+            }
+        }
+        best
+    }
 }
 
 impl TriangleRay {
@@ -45,12 +88,14 @@ impl TriangleRay {
         if d[kz] < 0.0 {
             std::mem::swap(&mut kx, &mut ky);
         }
-        let (mut mx, mut my) = (Vec3::ZERO, Vec3::ZERO);
-        mx[kx] = 1.0;
-        mx[kz] = -(d[kx] / d[kz]);
-        my[ky] = 1.0;
-        my[kz] = -(d[ky] / d[kz]);
-        TriangleRay { origin: ray.origin, dir: d, mx, my, t_min: ray.t_min, t_max: ray.t_max }
+        TriangleRay {
+            origin: ray.origin,
+            dir: d,
+            axes: [kx, ky, kz],
+            shear: [-(d[kx] / d[kz]), -(d[ky] / d[kz])],
+            t_min: ray.t_min,
+            t_max: ray.t_max,
+        }
     }
 
     /// Narrows the accepted interval's far end (after a closer hit).
@@ -58,40 +103,65 @@ impl TriangleRay {
         self.t_max = t;
     }
 
-    /// Intersects triangle `(p0, p1, p2)`: returns `(t, [u, v], n)` with the hit at
-    /// `(1 − u − v)·p0 + u·p1 + v·p2` (Embree's convention), `t ∈ [t_min, t_max]`, and the
-    /// unnormalized normal `n = (p1 − p0) × (p2 − p0)`.
+    /// Intersects four triangles at once.
     ///
     /// With `A, B, C` the corners relative to the origin, sheared:
-    /// `Aₓ = A[kx] − Sₓ·A[kz]`, `A_y = A[ky] − S_y·A[kz]`; the edge functions are
-    /// `U = CₓB_y − C_yBₓ`, `V = AₓC_y − A_yCₓ`, `W = BₓA_y − B_yAₓ`; the ray misses
+    /// `Aₓ = A[kx] + Sₓ·A[kz]`, `A_y = A[ky] + S_y·A[kz]`; the edge functions are
+    /// `U = CₓB_y − C_yBₓ`, `V = AₓC_y − A_yCₓ`, `W = BₓA_y − B_yAₓ`; a lane misses
     /// unless all three share a sign; `det = U + V + W`, `u = V/det`, `v = W/det`, and
     /// `t` from the plane (see the module docs).
-    pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, [f32; 2], Vec3)> {
-        let (a, b, c) = (p0 - self.origin, p1 - self.origin, p2 - self.origin);
-        let (ax, ay) = (self.mx.dot(a), self.my.dot(a));
-        let (bx, by) = (self.mx.dot(b), self.my.dot(b));
-        let (cx, cy) = (self.mx.dot(c), self.my.dot(c));
+    #[inline(always)]
+    pub fn intersect4(&self, p: &Triangles4) -> Hits4 {
+        let o = self.origin.to_array();
+        let rel = |c: usize| -> [Vec4; 3] { [0, 1, 2].map(|k| p[c][k] - Vec4::splat(o[k])) };
+        let [kx, ky, kz] = self.axes;
+        let [sx, sy] = self.shear.map(Vec4::splat);
+        let sheared = |r: &[Vec4; 3]| (r[kx] + sx * r[kz], r[ky] + sy * r[kz]);
+        let (a, b, c) = (rel(0), rel(1), rel(2));
+        let ((ax, ay), (bx, by), (cx, cy)) = (sheared(&a), sheared(&b), sheared(&c));
         let mut u = cx * by - cy * bx;
         let mut v = ax * cy - ay * cx;
         let mut w = bx * ay - by * ax;
-        if u == 0.0 || v == 0.0 || w == 0.0 {
-            let f = f64::from;
-            u = (f(cx) * f(by) - f(cy) * f(bx)) as f32;
-            v = (f(ax) * f(cy) - f(ay) * f(cx)) as f32;
-            w = (f(bx) * f(ay) - f(by) * f(ax)) as f32;
+        let zero = u.cmpeq(Vec4::ZERO) | v.cmpeq(Vec4::ZERO) | w.cmpeq(Vec4::ZERO);
+        let mut redo = zero.bitmask();
+        while redo != 0 {
+            let l = redo.trailing_zeros() as usize;
+            redo &= redo - 1;
+            let f = |x: Vec4| f64::from(x[l]);
+            u[l] = (f(cx) * f(by) - f(cy) * f(bx)) as f32;
+            v[l] = (f(ax) * f(cy) - f(ay) * f(cx)) as f32;
+            w[l] = (f(bx) * f(ay) - f(by) * f(ax)) as f32;
         }
-        if (u < 0.0 || v < 0.0 || w < 0.0) && (u > 0.0 || v > 0.0 || w > 0.0) {
-            return None;
-        }
+        let negative = u.cmplt(Vec4::ZERO) | v.cmplt(Vec4::ZERO) | w.cmplt(Vec4::ZERO);
+        let positive = u.cmpgt(Vec4::ZERO) | v.cmpgt(Vec4::ZERO) | w.cmpgt(Vec4::ZERO);
         let det = u + v + w;
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let n = (p1 - p0).cross(p2 - p0);
-        let t = n.dot(a) / n.dot(self.dir);
-        let inv = 1.0 / det;
-        (t >= self.t_min && t <= self.t_max).then_some((t, [v * inv, w * inv], n))
+        let e1 = [0, 1, 2].map(|k| p[1][k] - p[0][k]);
+        let e2 = [0, 1, 2].map(|k| p[2][k] - p[0][k]);
+        let n = [
+            e1[1] * e2[2] - e2[1] * e1[2],
+            e1[2] * e2[0] - e2[2] * e1[0],
+            e1[0] * e2[1] - e2[0] * e1[1],
+        ];
+        let d = self.dir.to_array().map(Vec4::splat);
+        let t = (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
+        // NaN (padding lanes, degenerate input) fails every comparison below but `!=`,
+        // and `det.abs() < ∞` rejects it.
+        let valid = !(negative & positive)
+            & det.cmpne(Vec4::ZERO)
+            & det.abs().cmplt(Vec4::INFINITY)
+            & t.cmpge(Vec4::splat(self.t_min))
+            & t.cmple(Vec4::splat(self.t_max));
+        Hits4 { mask: valid.bitmask(), t, v, w, det, n }
+    }
+
+    /// Intersects triangle `(p0, p1, p2)`: returns `(t, [u, v], n)` with the hit at
+    /// `(1 − u − v)·p0 + u·p1 + v·p2` (Embree's convention), `t ∈ [t_min, t_max]`, and the
+    /// unnormalized normal `n = (p1 − p0) × (p2 − p0)`. One lane of [`Self::intersect4`].
+    pub fn intersect(&self, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, [f32; 2], Vec3)> {
+        let lane = |v: f32| Vec4::new(v, f32::NAN, f32::NAN, f32::NAN);
+        let p = [p0, p1, p2].map(|c| c.to_array().map(lane));
+        let hits = self.intersect4(&p);
+        (hits.mask & 1 != 0).then(|| hits.lane(0))
     }
 }
 
@@ -99,7 +169,6 @@ impl TriangleRay {
 pub fn intersect_triangle(ray: &Ray, p0: Vec3, p1: Vec3, p2: Vec3) -> Option<(f32, [f32; 2], Vec3)> {
     TriangleRay::new(ray).intersect(p0, p1, p2)
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;

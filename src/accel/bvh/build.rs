@@ -1,23 +1,25 @@
 //! Binned SAH construction (Wald 2007): at each node the primitive centroids are binned
 //! along each axis into [`BINS`] bins, and the split with the lowest surface-area cost
-//! `C = C_trav + (A_L·N_L + A_R·N_R)/A` is taken when it beats the leaf cost `N`.
+//! `C = C_trav + (A_L·⌈N_L/4⌉ + A_R·⌈N_R/4⌉)/A` is taken (the constant `C_trav` and the
+//! division by the node's area `A` do not change which split wins, so neither is computed).
+//! Costs count blocks of four primitives, which leaves test at once: a leaf of up to four
+//! costs one block, less than any split, so every subtree of at most [`MAX_LEAF`] = 4
+//! primitives becomes one leaf and every larger one is split.
 //!
 //! Primitives travel as 32-byte references (bounds and index) that are partitioned in
 //! place, so every pass over a node reads memory in order: one pass bins all three axes,
 //! one pass partitions and gathers the children's centroid bounds; the children's boxes
 //! come from the bins. The two halves of a large node are built in parallel
 //! (rayon::join) into disjoint parts of one preallocated node array; [`super::wide`]
-//! then collapses the binary tree into 4-wide nodes.
+//! then collapses the binary tree into 8-wide nodes.
 
 use crate::geometry::Aabb;
 use crate::math::{Vec3, Vec4};
 
 /// Bins per axis (small nodes use as many bins as they have primitives, at least 4).
 const BINS: usize = 16;
-/// Cost of one traversal step relative to one primitive test.
-const TRAVERSAL_COST: f32 = 1.0;
-/// Leaves never hold more primitives than this.
-pub const MAX_LEAF: usize = 8;
+/// Leaves hold at most this many primitives (one SIMD block).
+pub const MAX_LEAF: usize = 4;
 /// Nodes with fewer primitives than this are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
 /// Below this depth, nodes are split in half instead of by SAH, so the tree is never
@@ -92,6 +94,11 @@ impl PrimRef {
     }
 }
 
+/// Blocks of [`MAX_LEAF`] that `n` primitives fill: `⌈n/4⌉`.
+fn blocks(n: u32) -> f32 {
+    n.div_ceil(MAX_LEAF as u32) as f32
+}
+
 /// Half the surface area of `b`.
 pub fn area(b: &Aabb) -> f32 {
     let d = (b.max - b.min).max(Vec3::ZERO);
@@ -143,7 +150,7 @@ fn subtree(
     let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: refs.len() as u32 };
     let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
     let split = split.or_else(|| {
-        (refs.len() > MAX_LEAF || depth >= MAX_SAH_DEPTH && refs.len() > 1).then(|| {
+        (refs.len() > MAX_LEAF).then(|| {
             // No useful SAH split but too many for a leaf: halve the list.
             let mid = refs.len() / 2;
             (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
@@ -173,10 +180,11 @@ fn subtree(
 }
 
 /// The best binned-SAH split of `refs`, applied: returns where the right half starts and
-/// both halves' extents; `None` when a leaf is cheaper (or the centroids coincide).
+/// both halves' extents; `None` for a leaf (at most [`MAX_LEAF`] primitives) or when the
+/// centroids coincide.
 fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
     let n = refs.len();
-    if n <= 1 {
+    if n <= MAX_LEAF {
         return None;
     }
     let bins = n.clamp(4, BINS);
@@ -218,17 +226,13 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
             if left.1 == 0 || right[b].1 == 0 {
                 continue;
             }
-            let cost = left.0.area() * left.1 as f32 + right[b].0.area() * right[b].1 as f32;
+            let cost = left.0.area() * blocks(left.1) + right[b].0.area() * blocks(right[b].1);
             if best.is_none_or(|(c, ..)| cost < c) {
                 best = Some((cost, axis, b, left.0, right[b].0));
             }
         }
     }
-    let (cost, axis, boundary, left_box, right_box) = best?;
-    let sah = TRAVERSAL_COST + cost / extent.bounds.area().max(f32::MIN_POSITIVE);
-    if sah >= n as f32 && n <= MAX_LEAF {
-        return None;
-    }
+    let (_, axis, boundary, left_box, right_box) = best?;
     // Partition, gathering each side's centroid bounds on the way.
     let (mut i, mut left_centres, mut right_centres) = (0, Box4::EMPTY, Box4::EMPTY);
     for j in 0..n {

@@ -1,29 +1,29 @@
 //! The in-house bounding volume hierarchy over all primitives of a scene.
 //!
-//! Built by binned SAH as a binary tree ([`build`]) and collapsed into 4-wide nodes
-//! ([`wide`], 128 bytes, child boxes in SoA form). Triangles are copied into leaf order
-//! (three corners each, 36 bytes); spheres and cylinders keep their object-space
-//! definition and are tested by the same code as Embree's user callbacks. Traversal
-//! slab-tests the four child boxes of a node at once (glam's `Vec4`, SSE on x86-64),
-//! visits the hit children nearest first from a fixed stack and, for shadow rays, stops
-//! at the first hit.
+//! Built by binned SAH as a binary tree ([`build`]) and collapsed into 8-wide nodes
+//! ([`wide`], 256 bytes: child boxes in structure-of-arrays form and the children's
+//! front-to-back order per ray octant). Leaves hold up to four primitives in one [`Leaf`]:
+//! triangles' corners in SoA form, tested four at a time; spheres, cylinders and mesh
+//! instances keep their own definition and are flagged in the leaf reference.
+//! [`traverse`] walks the tree (AVX2 or SSE2, chosen at run time) and, for shadow rays,
+//! stops at the first hit.
 
 mod build;
+mod traverse;
 mod wide;
 
 use super::Accel;
-use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere, Transform, TriangleRay};
-use crate::math::{BVec4A, Vec3, Vec4};
+use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere, Transform, Triangles4};
+use crate::math::{Vec3, Vec4};
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
-use arrayvec::ArrayVec;
 use std::collections::HashMap;
 use std::sync::Arc;
-use wide::Node;
-use wide::{leaf_range, EMPTY, LEAF, WIDTH};
+use wide::{Node, LEAF, QUADRICS};
 
-/// The most primitives one BVH holds (leaf references keep 28 bits for the first).
-pub const MAX_PRIMITIVES: usize = wide::MAX_LEAF_FIRST as usize;
+/// The most primitives one BVH holds (the build's node array, `2n − 1` entries, and leaf
+/// indices stay well inside 32 bits).
+pub const MAX_PRIMITIVES: usize = 1 << 28;
 
 /// A primitive in leaf order: where it came from, and (bit 31 of `slot`) whether it is a
 /// quadric, whose data then sits at `quadrics[slot & !QUADRIC]`.
@@ -36,13 +36,43 @@ struct Prim {
 
 const QUADRIC: u32 = 1 << 31;
 
+impl Prim {
+    fn is_quadric(&self) -> bool {
+        self.slot & QUADRIC != 0
+    }
+
+    fn quadric(&self) -> usize {
+        (self.slot & !QUADRIC) as usize
+    }
+}
+
 /// A primitive test's answer: `t`, uv, the geometric normal (as [`Hit`] holds them) and
 /// the instanced mesh's primitive if any.
 type Found = (f32, [f32; 2], Vec3, Option<u32>);
 
-/// Traversal stack size: a node pushes at most `WIDTH − 1` entries more than it pops,
-/// and the tree is at most `MAX_SAH_DEPTH + 32` levels deep.
-const STACK: usize = (WIDTH - 1) * (build::MAX_SAH_DEPTH + 32) + WIDTH;
+/// A triangle hit as a [`Found`].
+fn triangle_found((t, uv, ng): (f32, [f32; 2], Vec3)) -> Found {
+    (t, uv, ng, None)
+}
+
+/// Up to four primitives: the triangles' corners in SoA lanes, and each lane's leaf-order
+/// position (`NO_PRIM` for padding). Lanes that are no triangle (padding, quadrics) hold
+/// NaN corners, which never hit.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(32))]
+struct Leaf {
+    corners: Triangles4,
+    index: [u32; 4],
+}
+
+const NO_PRIM: u32 = u32::MAX;
+
+impl Leaf {
+    /// The lanes holding a quadric: a real primitive with NaN corners.
+    fn quadric_lanes(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..4).filter(|&l| self.index[l] != NO_PRIM && self.corners[0][0][l].is_nan())
+    }
+}
 
 /// A primitive that is not a triangle of this level: a quadric, or an instance whose
 /// mesh has its own bottom-level BVH.
@@ -54,10 +84,8 @@ enum Quadric {
 
 pub struct Bvh {
     nodes: Vec<Node>,
+    leaves: Vec<Leaf>,
     prims: Vec<Prim>,
-    /// Corners of the triangle at each leaf-order position; NaN marks a quadric, so the
-    /// leaf loop reads only this array for triangles.
-    corners: Vec<[Vec3; 3]>,
     quadrics: Vec<Quadric>,
 }
 
@@ -96,68 +124,34 @@ impl Input {
     fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Result<Bvh, String> {
         let Input { prims, refs, quadrics } = self;
         if prims.is_empty() {
-            return Ok(Bvh { nodes: Vec::new(), prims, corners: Vec::new(), quadrics });
+            return Ok(Bvh { nodes: Vec::new(), leaves: Vec::new(), prims, quadrics });
         }
         let (tree, order) = build::build(refs)?;
-        let nodes = wide::collapse(&tree)?;
-        drop(tree);
-        let mut ordered = try_with_capacity(order.len(), "the BVH's leaves")?;
+        let mut ordered = try_with_capacity(order.len(), "the BVH's primitive order")?;
         ordered.extend(order.iter().map(|&i| prims[i as usize]));
-        let mut leaf_corners = try_with_capacity(ordered.len(), "the BVH's triangles")?;
-        leaf_corners.extend(ordered.iter().map(|p| {
-            if p.slot & QUADRIC == 0 {
-                corners(p)
-            } else {
-                [Vec3::NAN; 3]
+        drop((order, prims));
+        let leaf_count = tree.iter().filter(|n| n.count > 0).count();
+        let mut leaves: Vec<Leaf> = try_with_capacity(leaf_count, "the BVH's leaves")?;
+        let nodes = wide::collapse(&tree, |first, count| {
+            let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], index: [NO_PRIM; 4] };
+            let mut flags = LEAF;
+            for l in 0..count as usize {
+                let i = first as usize + l;
+                leaf.index[l] = i as u32;
+                if ordered[i].is_quadric() {
+                    flags |= QUADRICS;
+                    continue;
+                }
+                for (c, p) in corners(&ordered[i]).iter().enumerate() {
+                    for k in 0..3 {
+                        leaf.corners[c][k][l] = p[k];
+                    }
+                }
             }
-        }));
-        Ok(Bvh { nodes, prims: ordered, corners: leaf_corners, quadrics })
-    }
-}
-
-/// The ray's constants for the slab tests, splatted across the four lanes.
-struct SlabRay {
-    origin: [Vec4; 3],
-    inv_dir: [Vec4; 3],
-    t_min: Vec4,
-    /// Whether a direction component is zero (then 0·∞ = NaN can appear).
-    axis_parallel: bool,
-}
-
-impl SlabRay {
-    fn new(ray: &Ray) -> SlabRay {
-        let inv = ray.dir.recip();
-        SlabRay {
-            origin: ray.origin.to_array().map(Vec4::splat),
-            inv_dir: inv.to_array().map(Vec4::splat),
-            t_min: Vec4::splat(ray.t_min),
-            axis_parallel: ray.dir.cmpeq(Vec3::ZERO).any(),
-        }
-    }
-
-    /// Which of `n`'s (closed) child boxes the ray meets within `[t_min, t_max]`, and
-    /// where it enters each: the slabs `t = (bound − o)/d` intersected per lane. A zero
-    /// direction component gives ±∞, or NaN (0·∞) when the origin lies on that slab's
-    /// boundary: the ray then runs inside the slab's closed plane, and that slab does not
-    /// constrain it. The exit distance is widened by 2γ₃ (Ize 2013) so rounding never
-    /// loses a hit.
-    #[inline(always)]
-    fn enter(&self, n: &Node, t_max: f32) -> (BVec4A, Vec4) {
-        let mut near = self.t_min;
-        let mut far = Vec4::splat(t_max);
-        for k in 0..3 {
-            let t0 = (n.min[k] - self.origin[k]) * self.inv_dir[k];
-            let t1 = (n.max[k] - self.origin[k]) * self.inv_dir[k];
-            let (mut lo, mut hi) = (t0.min(t1), t0.max(t1));
-            if self.axis_parallel {
-                let nan = t0.is_nan_mask() | t1.is_nan_mask();
-                lo = Vec4::select(nan, Vec4::NEG_INFINITY, lo);
-                hi = Vec4::select(nan, Vec4::INFINITY, hi);
-            }
-            near = near.max(lo);
-            far = far.min(hi * (1.0 + 2.0 * 3.0 * f32::EPSILON));
-        }
-        (near.cmple(far), near)
+            leaves.push(leaf);
+            Ok(flags | (leaves.len() - 1) as u32)
+        })?;
+        Ok(Bvh { nodes, leaves, prims: ordered, quadrics })
     }
 }
 
@@ -208,90 +202,17 @@ impl Bvh {
         input.add_mesh(0, mesh);
         input.finish(|p| mesh.corners(p.prim as usize))
     }
-
-    /// Tests the primitive at leaf position `i` against `ray` with far end `t_max`: the
-    /// hit's `t`, uv and, inside an instance, the primitive of the instanced mesh.
-    #[inline(always)]
-    fn test<const ANY: bool>(&self, i: usize, ray: &Ray, tri: &TriangleRay, t_max: f32) -> Option<Found> {
-        let [a, b, c] = self.corners[i];
-        if !a.x.is_nan() {
-            return tri.intersect(a, b, c).map(|(t, uv, ng)| (t, uv, ng, None));
-        }
-        let r = Ray { t_max, ..*ray };
-        match &self.quadrics[(self.prims[i].slot & !QUADRIC) as usize] {
-            Quadric::Sphere(s) => s.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
-            Quadric::Cylinder(c) => c.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
-            Quadric::Instance(child, transform) => child
-                .traverse::<ANY>(&transform.object_ray(&r))
-                .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(child.prims[j].prim))),
-        }
-    }
-
-    /// The closest hit (or, with `ANY`, the first found) as its leaf position and what the
-    /// primitive test found.
-    #[inline(always)]
-    fn traverse<const ANY: bool>(&self, ray: &Ray) -> Option<(usize, Found)> {
-        if self.nodes.is_empty() {
-            return None;
-        }
-        let slab = SlabRay::new(ray);
-        let mut tri = TriangleRay::new(ray);
-        let mut t_max = ray.t_max;
-        let mut best = None;
-        // (child reference, entry distance); an ArrayVec, so the 2 KB are not zeroed per
-        // ray (that memset cost up to a fifth of the throughput).
-        let mut stack: ArrayVec<(u32, f32), STACK> = ArrayVec::new();
-        stack.push((0, ray.t_min));
-        while let Some((r, t_enter)) = stack.pop() {
-            if t_enter > t_max {
-                continue;
-            }
-            if r & LEAF != 0 {
-                let (first, count) = leaf_range(r);
-                for i in first..first + count {
-                    if let Some(found) = self.test::<ANY>(i, ray, &tri, t_max) {
-                        if ANY {
-                            return Some((i, found));
-                        }
-                        t_max = found.0;
-                        tri.set_t_max(t_max);
-                        best = Some((i, found));
-                    }
-                }
-                continue;
-            }
-            let node = &self.nodes[r as usize];
-            let (hit, near) = slab.enter(node, t_max);
-            let mask = hit.bitmask();
-            if mask == 0 {
-                continue;
-            }
-            // Push the hit children farthest first, so the nearest is popped next.
-            let base = stack.len();
-            for lane in 0..WIDTH {
-                if mask & (1 << lane) != 0 && node.child[lane] != EMPTY {
-                    let entry = (node.child[lane], near[lane]);
-                    let mut j = stack.len();
-                    while !ANY && j > base && stack[j - 1].1 < entry.1 {
-                        j -= 1;
-                    }
-                    stack.insert(j, entry);
-                }
-            }
-        }
-        best
-    }
 }
 
 impl Accel for Bvh {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        self.traverse::<false>(ray).map(|(i, (t, uv, ng, inner))| {
+        traverse::traverse::<false>(self, ray).map(|(i, (t, uv, ng, inner))| {
             let p = self.prims[i];
             Hit { t, geom: p.geom, prim: inner.unwrap_or(p.prim), uv, ng }
         })
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
-        self.traverse::<true>(ray).is_some()
+        traverse::traverse::<true>(self, ray).is_some()
     }
 }

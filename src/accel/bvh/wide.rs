@@ -1,61 +1,103 @@
-//! 4-wide nodes: the binary SAH tree collapsed so that each node holds up to four
-//! children, their boxes in structure-of-arrays form for one SIMD slab test of all four
-//! (the layout of Embree's BVH4). Collapsing repeatedly opens the child with the largest
-//! surface area until a node has four children or only leaves.
+//! 8-wide nodes: the binary SAH tree collapsed so that each node holds up to eight
+//! children, their boxes in structure-of-arrays form for one 8-lane slab test (the layout
+//! of Embree's BVH8, one AVX register per plane). Collapsing repeatedly opens the child
+//! with the largest surface area until a node has eight children or only leaves.
+//!
+//! Each node also stores, for each of the eight ray octants (the signs of the direction's
+//! components), its children sorted front to back along that octant's diagonal: the
+//! traversal reads the order instead of sorting the hit children per ray.
 
 use super::build::{area, BuildNode};
-use crate::math::Vec4;
+use crate::geometry::Aabb;
+use crate::math::Vec3;
 
 /// Children per node.
-pub const WIDTH: usize = 4;
+pub const WIDTH: usize = 8;
 
-/// A child reference: `EMPTY`, an interior node index, or (bit 31) a leaf holding
-/// primitives `first .. first + count` encoded as `LEAF | first << 3 | (count − 1)`.
-pub const EMPTY: u32 = u32::MAX;
+/// A child reference: an interior node index, or (bit 31) a leaf, with bit 30 set when
+/// the leaf holds a primitive that is not a triangle, and the leaf's index below.
 pub const LEAF: u32 = 1 << 31;
-/// Leaves hold at most 8 primitives (3 bits) starting below 2^28.
-pub const MAX_LEAF_FIRST: u32 = 1 << 28;
+pub const QUADRICS: u32 = 1 << 30;
+pub const INDEX: u32 = QUADRICS - 1;
+/// What an unused lane refers to (its box is empty, so no ray reaches it).
+const UNUSED: u32 = u32::MAX;
 
-/// The leaf reference of primitives `first .. first + count`.
-pub fn leaf_ref(first: u32, count: u32) -> u32 {
-    debug_assert!((1..=8).contains(&count) && first < MAX_LEAF_FIRST);
-    LEAF | first << 3 | (count - 1)
-}
-
-/// `(first, count)` of a leaf reference.
-pub fn leaf_range(r: u32) -> (usize, usize) {
-    (((r & !LEAF) >> 3) as usize, (r & 7) as usize + 1)
-}
-
-/// Four child boxes (lanes) and their references.
+/// Eight child boxes (lanes), their references and their per-octant order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(64))]
 pub struct Node {
-    /// Lower corners: x, y and z of the four children.
-    pub min: [Vec4; 3],
-    /// Upper corners.
-    pub max: [Vec4; 3],
+    /// The child boxes' planes: `planes[2k]` the lower and `planes[2k + 1]` the upper
+    /// bound on axis `k`, one lane per child. An unused lane holds the empty box
+    /// (`+∞` lower, `−∞` upper), which every ray misses.
+    pub planes: [[f32; WIDTH]; 6],
     pub child: [u32; WIDTH],
+    /// For octant `o` (bit `k` set: the direction's component `k` is negative), the
+    /// lanes front to back, 3 bits each, nearest in the lowest bits.
+    pub order: [u32; 8],
 }
 
-const _: () = assert!(std::mem::size_of::<Node>() == 128);
+const _: () = assert!(std::mem::size_of::<Node>() == 256);
 
 impl Node {
-    const EMPTY: Node =
-        Node { min: [Vec4::INFINITY; 3], max: [Vec4::NEG_INFINITY; 3], child: [EMPTY; WIDTH] };
+    const EMPTY: Node = Node {
+        planes: [
+            [f32::INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+            [f32::INFINITY; WIDTH],
+            [f32::NEG_INFINITY; WIDTH],
+        ],
+        child: [UNUSED; WIDTH],
+        order: [0; 8],
+    };
 
-    fn set(&mut self, lane: usize, b: &BuildNode, child: u32) {
+    fn set(&mut self, lane: usize, b: &Aabb, child: u32) {
         for k in 0..3 {
-            self.min[k][lane] = b.bounds.min[k];
-            self.max[k][lane] = b.bounds.max[k];
+            self.planes[2 * k][lane] = b.min[k];
+            self.planes[2 * k + 1][lane] = b.max[k];
         }
         self.child[lane] = child;
     }
+
+    /// Child `lane`'s box.
+    pub fn bounds(&self, lane: usize) -> Aabb {
+        let p = |i: usize| Vec3::new(self.planes[i][lane], self.planes[i + 2][lane], self.planes[i + 4][lane]);
+        Aabb::new(p(0), p(1))
+    }
+
+    /// The used lanes (they come first).
+    pub fn lanes(&self) -> usize {
+        self.child.iter().take_while(|&&c| c != UNUSED).count()
+    }
+
+    /// Fills `order`: for each octant, the used lanes by the position of their box centre
+    /// along the octant's diagonal `s` (`sₖ = −1` where the octant's bit `k` is set),
+    /// `s·(min + max)`, smallest first; unused lanes last.
+    fn sort_octants(&mut self) {
+        let used = self.lanes();
+        let centre: [Vec3; WIDTH] = std::array::from_fn(|l| self.bounds(l).min + self.bounds(l).max);
+        for octant in 0..8 {
+            let s = Vec3::new(
+                if octant & 1 != 0 { -1.0 } else { 1.0 },
+                if octant & 2 != 0 { -1.0 } else { 1.0 },
+                if octant & 4 != 0 { -1.0 } else { 1.0 },
+            );
+            let mut lanes: [usize; WIDTH] = std::array::from_fn(|l| l);
+            lanes[..used].sort_by(|&a, &b| s.dot(centre[a]).total_cmp(&s.dot(centre[b])));
+            self.order[octant] = lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
+        }
+    }
 }
 
-/// Collapses the binary tree (root at `build[0]`) into 4-wide nodes, root first. Fails
-/// only when memory cannot be had.
-pub fn collapse(build: &[BuildNode]) -> Result<Vec<Node>, String> {
+/// Collapses the binary tree (root at `build[0]`) into 8-wide nodes, root first and
+/// depth first; `leaf(first, count)` stores a leaf's primitives and returns its reference.
+/// The root is always an interior node (a tree of one leaf gets a root with one lane).
+/// Fails only when memory cannot be had.
+pub fn collapse(
+    build: &[BuildNode],
+    mut leaf: impl FnMut(u32, u32) -> Result<u32, String>,
+) -> Result<Vec<Node>, String> {
     // Each wide node stands for at least one interior binary node, and a full binary tree
     // has one interior node fewer than it has leaves.
     let leaves = build.iter().filter(|n| n.count > 0).count();
@@ -63,14 +105,15 @@ pub fn collapse(build: &[BuildNode]) -> Result<Vec<Node>, String> {
     out.push(Node::EMPTY);
     let root = &build[0];
     if root.count > 0 {
-        out[0].set(0, root, leaf_ref(root.first, root.count));
+        out[0].set(0, &root.bounds, leaf(root.first, root.count)?);
+        out[0].sort_octants();
         return Ok(out);
     }
     // (binary interior node, the wide node it becomes)
     let mut stack = vec![(0usize, 0usize)];
     while let Some((b, o)) = stack.pop() {
         let [l, r] = build[b].children;
-        let mut kids = [l as usize, r as usize, 0, 0];
+        let mut kids = [l as usize, r as usize, 0, 0, 0, 0, 0, 0];
         let mut len = 2;
         while len < WIDTH {
             let open = (0..len)
@@ -82,17 +125,21 @@ pub fn collapse(build: &[BuildNode]) -> Result<Vec<Node>, String> {
             kids[len] = r as usize;
             len += 1;
         }
+        // Siblings are consecutive in memory; the first interior child is collapsed next.
+        let first_new = stack.len();
         for (lane, &k) in kids[..len].iter().enumerate() {
             let node = &build[k];
-            if node.count > 0 {
-                out[o].set(lane, node, leaf_ref(node.first, node.count));
+            let r = if node.count > 0 {
+                leaf(node.first, node.count)?
             } else {
                 out.push(Node::EMPTY);
-                let index = out.len() - 1;
-                out[o].set(lane, node, index as u32);
-                stack.push((k, index));
-            }
+                stack.push((k, out.len() - 1));
+                (out.len() - 1) as u32
+            };
+            out[o].set(lane, &node.bounds, r);
         }
+        stack[first_new..].reverse();
+        out[o].sort_octants();
     }
     Ok(out)
 }

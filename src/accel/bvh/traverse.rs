@@ -1,0 +1,187 @@
+//! Traversal: an 8-lane slab test per node, the children visited front to back in the
+//! node's precomputed order for the ray's octant, and leaves of four triangles tested at
+//! once.
+//!
+//! The kernels are plain array loops that the compiler vectorizes; [`traverse`] is
+//! compiled twice, for AVX2 (one 256-bit register per plane) and for the x86-64 baseline
+//! (SSE2, two registers per plane), and picks the clone once, at run time, from what the
+//! CPU reports (the `multiversion` crate), as Embree picks its ISA. No build flag such as
+//! `-C target-cpu=native` is needed or used.
+
+use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
+use super::{Bvh, Found, Quadric};
+use crate::geometry::TriangleRay;
+use crate::math::{Vec3, Vec4};
+use crate::ray::Ray;
+use arrayvec::ArrayVec;
+use multiversion::multiversion;
+
+/// Traversal stack size: a node pushes at most `WIDTH − 1` entries more than it pops,
+/// and the tree is at most `MAX_SAH_DEPTH + 32` levels deep.
+pub const STACK: usize = (WIDTH - 1) * (super::build::MAX_SAH_DEPTH + 32) + WIDTH;
+
+/// `1 + 2γ₃` (γₙ = nε/(1 − nε), ε = 2⁻²⁴): widening a slab's exit distance by it
+/// keeps the box test conservative under the rounding of `(bound − o)·(1/d)` (Ize 2013).
+const WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
+
+/// The ray's constants for the slab tests.
+struct SlabRay {
+    origin: [f32; 3],
+    inv_dir: [f32; 3],
+    /// For each axis, the plane the ray enters through (`2k` lower, `2k + 1` upper: the
+    /// upper one when the direction's component is negative) and the one it leaves by.
+    near: [usize; 3],
+    far: [usize; 3],
+    t_min: f32,
+    /// Bit `k` set when the direction's component `k` is negative.
+    octant: usize,
+}
+
+impl SlabRay {
+    #[inline(always)]
+    fn new(ray: &Ray) -> SlabRay {
+        let negative = ray.dir.to_array().map(|d| d.is_sign_negative());
+        SlabRay {
+            origin: ray.origin.to_array(),
+            inv_dir: ray.dir.recip().to_array(),
+            near: [0, 1, 2].map(|k| 2 * k + negative[k] as usize),
+            far: [0, 1, 2].map(|k| 2 * k + 1 - negative[k] as usize),
+            t_min: ray.t_min,
+            octant: (0..3).fold(0, |o, k| o | (negative[k] as usize) << k),
+        }
+    }
+
+    /// Where the ray enters each of `n`'s child boxes within `[t_min, t_max]` (`+∞` for
+    /// the boxes it misses), and the hit lanes as a bit mask: per lane
+    /// `t_near = max(t_min, (near plane − o)·(1/d))` over the axes, `t_far` likewise with
+    /// `min`, widened by [`WIDEN`], and a hit where `t_near ≤ t_far`. The planes are
+    /// chosen once per ray by the direction's signs, so no lane swaps. A zero direction
+    /// component gives `±∞`, or NaN (`0·∞`) when the origin lies on a slab's plane; the
+    /// comparisons are written so that NaN leaves `t_near`/`t_far` unchanged: a ray
+    /// running inside a slab's closed plane is not constrained by it. An unused lane's
+    /// empty box gives `t_near = +∞`: never a hit.
+    ///
+    /// Written as whole-array steps, which the compiler turns into one 8-lane
+    /// instruction each (with AVX2); the mask comes from two 4-lane compares (glam's
+    /// SSE `movemask`), which it fuses into one.
+    #[inline(always)]
+    fn enter(&self, n: &Node, t_max: f32) -> (u32, [f32; WIDTH]) {
+        let mut near = [self.t_min; WIDTH];
+        let mut far = [t_max; WIDTH];
+        for k in 0..3 {
+            let (o, inv) = (self.origin[k], self.inv_dir[k]);
+            let (lo, hi) = (&n.planes[self.near[k]], &n.planes[self.far[k]]);
+            for l in 0..WIDTH {
+                let t0 = (lo[l] - o) * inv;
+                near[l] = if t0 > near[l] { t0 } else { near[l] };
+            }
+            for l in 0..WIDTH {
+                let t1 = (hi[l] - o) * inv * WIDEN;
+                far[l] = if t1 < far[l] { t1 } else { far[l] };
+            }
+        }
+        let entry: [f32; WIDTH] = std::array::from_fn(|l| if near[l] <= far[l] { near[l] } else { f32::INFINITY });
+        let hit = |half: &[f32]| Vec4::from_slice(half).cmplt(Vec4::INFINITY).bitmask();
+        (hit(&entry[..4]) | hit(&entry[4..]) << 4, entry)
+    }
+}
+
+/// The closest hit (or, with `ANY`, the first found) as its leaf-order position and what
+/// the primitive test found.
+#[multiversion(targets("x86_64+avx2"))]
+pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)> {
+    if bvh.nodes.is_empty() {
+        return None;
+    }
+    let slab = SlabRay::new(ray);
+    let mut tri = TriangleRay::new(ray);
+    let mut t_max = ray.t_max;
+    let mut best = None;
+    // (child reference, entry distance); an ArrayVec, so the stack is not zeroed per ray
+    // (that memset cost up to a fifth of the throughput).
+    let mut stack: ArrayVec<(u32, f32), STACK> = ArrayVec::new();
+    let mut current = 0u32;
+    loop {
+        if current & LEAF == 0 {
+            let node = &bvh.nodes[current as usize];
+            let (mut mask, near) = slab.enter(node, t_max);
+            if mask != 0 {
+                let first = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                if mask == 0 {
+                    // One child hit: straight on, the stack untouched.
+                    current = node.child[first];
+                    continue;
+                }
+                if ANY {
+                    // Any hit ends the search: no order, no entry distances.
+                    current = node.child[first];
+                    while mask != 0 {
+                        stack.push((node.child[mask.trailing_zeros() as usize], 0.0));
+                        mask &= mask - 1;
+                    }
+                    continue;
+                }
+                // Push the hit children back to front, then go on with the nearest.
+                let order = node.order[slab.octant];
+                let hit = mask | 1 << first;
+                for j in (0..WIDTH).rev() {
+                    let lane = (order >> (3 * j) & 7) as usize;
+                    if hit & 1 << lane != 0 {
+                        stack.push((node.child[lane], near[lane]));
+                    }
+                }
+                current = stack.pop().map_or(0, |(r, _)| r);
+                continue;
+            }
+        } else {
+            let leaf = &bvh.leaves[(current & INDEX) as usize];
+            let hits = tri.intersect4(&leaf.corners);
+            if ANY && hits.mask != 0 {
+                let l = hits.mask.trailing_zeros() as usize;
+                return Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
+            }
+            if let Some(l) = hits.nearest() {
+                t_max = hits.t[l];
+                tri.set_t_max(t_max);
+                best = Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
+            }
+            if current & QUADRICS != 0 {
+                for l in leaf.quadric_lanes() {
+                    let i = leaf.index[l] as usize;
+                    if let Some(found) = quadric::<ANY>(bvh, i, ray, t_max) {
+                        if ANY {
+                            return Some((i, found));
+                        }
+                        t_max = found.0;
+                        tri.set_t_max(t_max);
+                        best = Some((i, found));
+                    }
+                }
+            }
+        }
+        // Next: the nearest pending child not beyond the current hit.
+        loop {
+            match stack.pop() {
+                None => return best,
+                Some((r, t_enter)) if ANY || t_enter <= t_max => {
+                    current = r;
+                    break;
+                }
+                Some(_) => {}
+            }
+        }
+    }
+}
+
+/// Tests the quadric (sphere, cylinder or instance) at leaf-order position `i` against
+/// `ray` with far end `t_max`.
+fn quadric<const ANY: bool>(bvh: &Bvh, i: usize, ray: &Ray, t_max: f32) -> Option<Found> {
+    let r = Ray { t_max, ..*ray };
+    match &bvh.quadrics[bvh.prims[i].quadric()] {
+        Quadric::Sphere(s) => s.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
+        Quadric::Cylinder(c) => c.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
+        Quadric::Instance(child, transform) => traverse::<ANY>(child, &transform.object_ray(&r))
+            .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(child.prims[j].prim))),
+    }
+}
