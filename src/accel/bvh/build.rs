@@ -4,7 +4,8 @@
 //! division by the node's area `A` do not change which split wins, so neither is computed).
 //! Costs count blocks of four primitives, which leaves test at once: a leaf of up to four
 //! costs one block, less than any split, so every subtree of at most [`MAX_LEAF`] = 4
-//! primitives becomes one leaf and every larger one is split.
+//! triangles becomes one leaf and every larger one is split. Quadrics and instances get a
+//! leaf each, so their own box is tested before them.
 //!
 //! Primitives travel as 32-byte references (bounds and index) that are partitioned in
 //! place, so every pass over a node reads memory in order: one pass bins all three axes,
@@ -76,8 +77,14 @@ pub struct PrimRef {
 }
 
 impl PrimRef {
-    pub fn new(b: &Aabb, index: u32) -> PrimRef {
-        PrimRef { min: b.min.extend(f32::from_bits(index)), max: b.max.extend(0.0) }
+    /// A triangle's reference, or with `alone` one of a primitive that needs a leaf of
+    /// its own (a quadric or an instance: tested apart from the four-triangle blocks).
+    pub fn new(b: &Aabb, index: u32, alone: bool) -> PrimRef {
+        PrimRef { min: b.min.extend(f32::from_bits(index)), max: b.max.extend(if alone { 1.0 } else { 0.0 }) }
+    }
+
+    fn alone(&self) -> bool {
+        self.max.w != 0.0
     }
 
     fn index(&self) -> u32 {
@@ -150,7 +157,7 @@ fn subtree(
     let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: refs.len() as u32 };
     let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
     let split = split.or_else(|| {
-        (refs.len() > MAX_LEAF).then(|| {
+        (!is_leaf(refs)).then(|| {
             // No useful SAH split but too many for a leaf: halve the list.
             let mid = refs.len() / 2;
             (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
@@ -179,12 +186,17 @@ fn subtree(
     }
 }
 
+/// Whether `refs` make one leaf: at most [`MAX_LEAF`] triangles, or one primitive that
+/// needs a leaf of its own.
+fn is_leaf(refs: &[PrimRef]) -> bool {
+    refs.len() == 1 || refs.len() <= MAX_LEAF && !refs.iter().any(PrimRef::alone)
+}
+
 /// The best binned-SAH split of `refs`, applied: returns where the right half starts and
-/// both halves' extents; `None` for a leaf (at most [`MAX_LEAF`] primitives) or when the
-/// centroids coincide.
+/// both halves' extents; `None` for a leaf ([`is_leaf`]) or when the centroids coincide.
 fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
     let n = refs.len();
-    if n <= MAX_LEAF {
+    if is_leaf(refs) {
         return None;
     }
     let bins = n.clamp(4, BINS);

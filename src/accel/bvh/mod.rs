@@ -55,9 +55,9 @@ fn triangle_found((t, uv, ng): (f32, [f32; 2], Vec3)) -> Found {
     (t, uv, ng, None)
 }
 
-/// Up to four primitives: the triangles' corners in SoA lanes, and each lane's leaf-order
-/// position (`NO_PRIM` for padding). Lanes that are no triangle (padding, quadrics) hold
-/// NaN corners, which never hit.
+/// Up to four triangles' corners in SoA lanes and each lane's leaf-order position
+/// (`NO_PRIM` for padding, whose NaN corners never hit); or, flagged `QUADRICS` in the
+/// leaf reference, one quadric or instance in lane 0.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
 struct Leaf {
@@ -66,13 +66,6 @@ struct Leaf {
 }
 
 const NO_PRIM: u32 = u32::MAX;
-
-impl Leaf {
-    /// The lanes holding a quadric: a real primitive with NaN corners.
-    fn quadric_lanes(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..4).filter(|&l| self.index[l] != NO_PRIM && self.corners[0][0][l].is_nan())
-    }
-}
 
 /// A primitive that is not a triangle of this level: a quadric, or an instance whose
 /// mesh has its own bottom-level BVH.
@@ -108,13 +101,13 @@ impl Input {
         for (p, tri) in m.triangles.iter().enumerate() {
             let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
             self.prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
-            self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32));
+            self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, false));
         }
     }
 
     fn add_quadric(&mut self, g: u32, p: u32, q: Quadric, b: Aabb) {
         self.prims.push(Prim { geom: g, prim: p, slot: QUADRIC | self.quadrics.len() as u32 });
-        self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32));
+        self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, true));
         self.quadrics.push(q);
     }
 

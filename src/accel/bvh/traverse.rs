@@ -122,41 +122,44 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
                     }
                     continue;
                 }
-                // Push the hit children back to front, then go on with the nearest.
-                let order = node.order[slab.octant];
-                let hit = mask | 1 << first;
-                for j in (0..WIDTH).rev() {
-                    let lane = (order >> (3 * j) & 7) as usize;
-                    if hit & 1 << lane != 0 {
-                        stack.push((node.child[lane], near[lane]));
+                // Push the hit children sorted farthest first, then go on with the nearest.
+                let mut hit = mask | 1 << first;
+                let base = stack.len();
+                while hit != 0 {
+                    let lane = hit.trailing_zeros() as usize;
+                    hit &= hit - 1;
+                    let e = (node.child[lane], near[lane]);
+                    let mut j = stack.len();
+                    while j > base && stack[j - 1].1 < e.1 {
+                        j -= 1;
                     }
+                    stack.insert(j, e);
                 }
                 current = stack.pop().map_or(0, |(r, _)| r);
                 continue;
             }
         } else {
             let leaf = &bvh.leaves[(current & INDEX) as usize];
-            let hits = tri.intersect4(&leaf.corners);
-            if ANY && hits.mask != 0 {
-                let l = hits.mask.trailing_zeros() as usize;
-                return Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
-            }
-            if let Some(l) = hits.nearest() {
-                t_max = hits.t[l];
-                tri.set_t_max(t_max);
-                best = Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
-            }
             if current & QUADRICS != 0 {
-                for l in leaf.quadric_lanes() {
-                    let i = leaf.index[l] as usize;
-                    if let Some(found) = quadric::<ANY>(bvh, i, ray, t_max) {
-                        if ANY {
-                            return Some((i, found));
-                        }
-                        t_max = found.0;
-                        tri.set_t_max(t_max);
-                        best = Some((i, found));
+                let i = leaf.index[0] as usize;
+                if let Some(found) = quadric::<ANY>(bvh, i, ray, t_max) {
+                    if ANY {
+                        return Some((i, found));
                     }
+                    t_max = found.0;
+                    tri.set_t_max(t_max);
+                    best = Some((i, found));
+                }
+            } else {
+                let hits = tri.intersect4(&leaf.corners);
+                if ANY && hits.mask != 0 {
+                    let l = hits.mask.trailing_zeros() as usize;
+                    return Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
+                }
+                if let Some(l) = hits.nearest() {
+                    t_max = hits.t[l];
+                    tri.set_t_max(t_max);
+                    best = Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
                 }
             }
         }
