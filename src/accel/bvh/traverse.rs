@@ -122,18 +122,14 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
                     }
                     continue;
                 }
-                // Push the hit children sorted farthest first, then go on with the nearest.
-                let mut hit = mask | 1 << first;
-                let base = stack.len();
-                while hit != 0 {
-                    let lane = hit.trailing_zeros() as usize;
-                    hit &= hit - 1;
-                    let e = (node.child[lane], near[lane]);
-                    let mut j = stack.len();
-                    while j > base && stack[j - 1].1 < e.1 {
-                        j -= 1;
+                // Push the hit children back to front, then go on with the nearest.
+                let order = node.order[slab.octant];
+                let hit = mask | 1 << first;
+                for j in (0..WIDTH).rev() {
+                    let lane = (order >> (3 * j) & 7) as usize;
+                    if hit & 1 << lane != 0 {
+                        stack.push((node.child[lane], near[lane]));
                     }
-                    stack.insert(j, e);
                 }
                 current = stack.pop().map_or(0, |(r, _)| r);
                 continue;
