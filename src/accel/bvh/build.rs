@@ -128,18 +128,27 @@ impl Extent {
     }
 }
 
-/// Builds the binary tree over `refs` (at least one); returns its nodes (root first;
-/// unused slots stay empty) and the primitive order (leaf `first..first+count` indexes
-/// into it). Fails only when memory cannot be had.
-pub fn build(mut refs: Vec<PrimRef>) -> Result<(Vec<BuildNode>, Vec<u32>), String> {
+/// A built binary tree.
+pub struct Tree {
+    /// The nodes, root first; unused slots stay empty.
+    pub nodes: Vec<BuildNode>,
+    /// The primitive order: leaf `first..first + count` indexes into it.
+    pub order: Vec<u32>,
+    /// How many leaves the tree has.
+    pub leaves: usize,
+}
+
+/// Builds the binary tree over `refs` (at least one). Fails only when memory cannot be
+/// had.
+pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     let n = refs.len();
     // A subtree over k primitives uses at most 2k − 1 nodes.
     let mut nodes = crate::memory::try_vec((2 * n).max(2) - 1, BuildNode::EMPTY, "the BVH's build nodes")?;
     let extent = Extent::of(&refs);
-    subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
+    let leaves = subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
     let mut order = crate::memory::try_with_capacity(n, "the BVH's order")?;
     order.extend(refs.iter().map(PrimRef::index));
-    Ok((nodes, order))
+    Ok(Tree { nodes, order, leaves })
 }
 
 /// Builds the subtree over `refs` (whose first element is primitive position `offset`)
@@ -152,7 +161,7 @@ fn subtree(
     nodes: &mut [BuildNode],
     base: u32,
     depth: usize,
-) {
+) -> usize {
     let bounds = extent.bounds.aabb();
     let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: refs.len() as u32 };
     let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
@@ -165,7 +174,7 @@ fn subtree(
     });
     let Some((mid, left_extent, right_extent)) = split else {
         nodes[0] = leaf;
-        return;
+        return 1;
     };
     let (left, right) = refs.split_at_mut(mid);
     let left_slots = 2 * left.len() - 1;
@@ -179,10 +188,10 @@ fn subtree(
     let mut build_right =
         move || subtree(right, right_extent, right_offset, right_nodes, right_base, depth + 1);
     if parallel {
-        rayon::join(build_left, build_right);
+        let (l, r) = rayon::join(build_left, build_right);
+        l + r
     } else {
-        build_left();
-        build_right();
+        build_left() + build_right()
     }
 }
 

@@ -25,7 +25,7 @@ use wide::{Node, LEAF, QUADRICS};
 /// indices stay well inside 32 bits).
 pub const MAX_PRIMITIVES: usize = 1 << 28;
 
-/// A primitive in leaf order: where it came from, and (bit 31 of `slot`) whether it is a
+/// A primitive: where it came from, and (bit 31 of `slot`) whether it is a
 /// quadric, whose data then sits at `quadrics[slot & !QUADRIC]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Prim {
@@ -55,8 +55,9 @@ fn triangle_found((t, uv, ng): (f32, [f32; 2], Vec3)) -> Found {
     (t, uv, ng, None)
 }
 
-/// Up to four triangles' corners in SoA lanes and each lane's leaf-order position
-/// (`NO_PRIM` for padding, whose NaN corners never hit); or, flagged `QUADRICS` in the
+/// Up to four triangles' corners in SoA lanes and each lane's primitive (its position in
+/// [`Bvh::prims`]
+/// , `NO_PRIM` for padding, whose NaN corners never hit); or, flagged `QUADRICS` in the
 /// leaf reference, one quadric or instance in lane 0.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(32))]
@@ -111,7 +112,7 @@ impl Input {
         self.quadrics.push(q);
     }
 
-    /// Builds the tree and lays the primitives out in leaf order; `corners` gives a
+    /// Builds the tree and fills its leaves; `corners` gives a
     /// triangle primitive's three corners.
     /// Fails only when memory cannot be had (every buffer is allocated fallibly).
     fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Result<Bvh, String> {
@@ -119,23 +120,19 @@ impl Input {
         if prims.is_empty() {
             return Ok(Bvh { nodes: Vec::new(), leaves: Vec::new(), prims, quadrics });
         }
-        let (tree, order) = build::build(refs)?;
-        let mut ordered = try_with_capacity(order.len(), "the BVH's primitive order")?;
-        ordered.extend(order.iter().map(|&i| prims[i as usize]));
-        drop((order, prims));
-        let leaf_count = tree.iter().filter(|n| n.count > 0).count();
-        let mut leaves: Vec<Leaf> = try_with_capacity(leaf_count, "the BVH's leaves")?;
-        let nodes = wide::collapse(&tree, |first, count| {
+        let tree = build::build(refs)?;
+        let mut leaves: Vec<Leaf> = try_with_capacity(tree.leaves, "the BVH's leaves")?;
+        let nodes = wide::collapse(&tree.nodes, tree.leaves, |first, count| {
             let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], index: [NO_PRIM; 4] };
             let mut flags = LEAF;
             for l in 0..count as usize {
-                let i = first as usize + l;
-                leaf.index[l] = i as u32;
-                if ordered[i].is_quadric() {
+                let i = tree.order[first as usize + l];
+                leaf.index[l] = i;
+                if prims[i as usize].is_quadric() {
                     flags |= QUADRICS;
                     continue;
                 }
-                for (c, p) in corners(&ordered[i]).iter().enumerate() {
+                for (c, p) in corners(&prims[i as usize]).iter().enumerate() {
                     for k in 0..3 {
                         leaf.corners[c][k][l] = p[k];
                     }
@@ -144,7 +141,7 @@ impl Input {
             leaves.push(leaf);
             Ok(flags | (leaves.len() - 1) as u32)
         })?;
-        Ok(Bvh { nodes, leaves, prims: ordered, quadrics })
+        Ok(Bvh { nodes, leaves, prims, quadrics })
     }
 }
 

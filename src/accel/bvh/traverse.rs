@@ -86,7 +86,8 @@ impl SlabRay {
     }
 }
 
-/// The closest hit (or, with `ANY`, the first found) as its leaf-order position and what
+/// The closest hit (or, with `ANY`, the first found) as its primitive's position in
+/// `bvh.prims` and what
 /// the primitive test found.
 #[multiversion(targets("x86_64+avx2"))]
 pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)> {
@@ -173,7 +174,7 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
     }
 }
 
-/// Tests the quadric (sphere, cylinder or instance) at leaf-order position `i` against
+/// Tests the quadric (sphere, cylinder or instance) `bvh.prims[i]` against
 /// `ray` with far end `t_max`.
 fn quadric<const ANY: bool>(bvh: &Bvh, i: usize, ray: &Ray, t_max: f32) -> Option<Found> {
     let r = Ray { t_max, ..*ray };

@@ -90,17 +90,17 @@ impl Node {
     }
 }
 
-/// Collapses the binary tree (root at `build[0]`) into 8-wide nodes, root first and
-/// depth first; `leaf(first, count)` stores a leaf's primitives and returns its reference.
+/// Collapses the binary tree (root at `build[0]`, `leaves` leaves) into 8-wide nodes,
+/// root first; `leaf(first, count)` stores a leaf's primitives and returns its reference.
 /// The root is always an interior node (a tree of one leaf gets a root with one lane).
 /// Fails only when memory cannot be had.
 pub fn collapse(
     build: &[BuildNode],
+    leaves: usize,
     mut leaf: impl FnMut(u32, u32) -> Result<u32, String>,
 ) -> Result<Vec<Node>, String> {
     // Each wide node stands for at least one interior binary node, and a full binary tree
     // has one interior node fewer than it has leaves.
-    let leaves = build.iter().filter(|n| n.count > 0).count();
     let mut out = crate::memory::try_with_capacity(leaves.max(1), "the BVH's nodes")?;
     out.push(Node::EMPTY);
     let root = &build[0];
