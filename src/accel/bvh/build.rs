@@ -18,7 +18,7 @@ use crate::geometry::Aabb;
 use crate::math::{Vec3, Vec4};
 
 /// Bins per axis (small nodes use as many bins as they have primitives, at least 4).
-const BINS: usize = 16;
+const BINS: usize = 32;
 /// Leaves hold at most this many primitives (one SIMD block).
 pub const MAX_LEAF: usize = 4;
 /// Nodes with fewer primitives than this are built on the current thread.

@@ -73,19 +73,23 @@ impl Node {
 
     /// Fills `order`: for each octant, the used lanes by the position of their box centre
     /// along the octant's diagonal `s` (`sₖ = −1` where the octant's bit `k` is set),
-    /// `s·(min + max)`, smallest first; unused lanes last.
+    /// `s·(min + max)`, smallest first; unused lanes last. The opposite octant (`7 − o`,
+    /// the diagonal negated) takes the same used lanes in reverse.
     fn sort_octants(&mut self) {
         let used = self.lanes();
         let centre: [Vec3; WIDTH] = std::array::from_fn(|l| self.bounds(l).min + self.bounds(l).max);
-        for octant in 0..8 {
+        let pack = |lanes: &[usize; WIDTH]| lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
+        for octant in 0..4 {
             let s = Vec3::new(
                 if octant & 1 != 0 { -1.0 } else { 1.0 },
                 if octant & 2 != 0 { -1.0 } else { 1.0 },
-                if octant & 4 != 0 { -1.0 } else { 1.0 },
+                -1.0,
             );
             let mut lanes: [usize; WIDTH] = std::array::from_fn(|l| l);
             lanes[..used].sort_by(|&a, &b| s.dot(centre[a]).total_cmp(&s.dot(centre[b])));
-            self.order[octant] = lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
+            self.order[octant | 4] = pack(&lanes);
+            lanes[..used].reverse();
+            self.order[3 - octant] = pack(&lanes);
         }
     }
 }
