@@ -7,7 +7,6 @@ use ray2::crossval::{compare, RayKind};
 use ray2::geometry::{cuboid_mesh, Geometry, Mesh, Shape, Sphere, Transform};
 use ray2::math::Vec3;
 use ray2::ray::Ray;
-use ray2::shader::ShaderId;
 
 fn crossval_cli(scene: &std::path::Path, rays: &str) -> String {
     let out = ray2_bin().args(["crossval", &scene.display().to_string(), "--rays", rays]).output().unwrap();
@@ -64,9 +63,9 @@ fn mesh(shape: Mesh) -> Shape {
 
 #[test]
 fn adversarial_rays_agree() {
-    let cube = cuboid_mesh(Vec3::splat(-1.0), Vec3::splat(1.0), ShaderId(0));
+    let cube = cuboid_mesh(Vec3::splat(-1.0), Vec3::splat(1.0));
     // A fan with degenerate (zero-area) triangles mixed in.
-    let mut fan = Mesh {
+    let fan = Mesh {
         positions: vec![
             Vec3::new(3.0, 0.0, 0.0),
             Vec3::new(5.0, 0.0, 0.0),
@@ -76,13 +75,7 @@ fn adversarial_rays_agree() {
         triangles: vec![[0, 1, 2], [0, 3, 1], [2, 2, 2], [0, 1, 3]],
         ..Mesh::default()
     };
-    fan.shader = ShaderId(0);
-    let sphere = Sphere {
-        center: Vec3::new(0.0, 4.0, 0.0),
-        radius: 1.0,
-        transform: Transform::IDENTITY,
-        shader: ShaderId(0),
-    };
+    let sphere = Sphere { center: Vec3::new(0.0, 4.0, 0.0), radius: 1.0, transform: Transform::IDENTITY };
     let geometry = Geometry { shapes: vec![mesh(cube.clone()), mesh(fan), Shape::Spheres(vec![sphere])] };
 
     let mut rays = Vec::new();

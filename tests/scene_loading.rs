@@ -74,7 +74,8 @@ fn names_and_refs_share_values_and_shaders() {
            <surface type=\"Sphere\"><SHADER ref=\"red\"/></surface></surface>",
     );
     let sp = spheres(&s);
-    assert_eq!(sp[0].shader, sp[1].shader);
+    let shading = s.shading.last().unwrap();
+    assert_eq!(shading, &ray2::scene::Shading::PerPrimitive(vec![ray2::shader::ShaderId(0); 2]));
     assert_relative_eq!(sp[1].transform.point(Vec3::ZERO).x, 6.0);
     assert_eq!(s.shaders.len(), 1);
 }

@@ -6,7 +6,7 @@
 
 use super::Accel;
 use crate::embree::{self, CommittedScene, Device, Query, SceneBuilder, UserGeometry};
-use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere};
+use crate::geometry::{Geometry, Mesh, Shape};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
 use std::collections::HashMap;
@@ -36,40 +36,17 @@ fn embree_accepts(ray: &Ray) -> bool {
         && !ray.t_max.is_nan()
 }
 
-/// A primitive Embree reaches through user-geometry callbacks.
-trait Quadric: Send + Sync {
-    fn bounds(&self) -> Aabb;
-    fn intersect(&self, ray: &Ray) -> Option<f32>;
-}
+/// The quadrics of one shape (the sphere or the cylinder list) as one Embree user
+/// geometry, one primitive each, tested by [`Shape::intersect`].
+struct Quadrics(Shape);
 
-impl Quadric for Sphere {
-    fn bounds(&self) -> Aabb {
-        Sphere::bounds(self)
-    }
-    fn intersect(&self, ray: &Ray) -> Option<f32> {
-        Sphere::intersect(self, ray)
-    }
-}
-
-impl Quadric for Cylinder {
-    fn bounds(&self) -> Aabb {
-        Cylinder::bounds(self)
-    }
-    fn intersect(&self, ray: &Ray) -> Option<f32> {
-        Cylinder::intersect(self, ray)
-    }
-}
-
-/// A list of quadrics as one Embree user geometry, one primitive each.
-struct Quadrics<T>(Vec<T>);
-
-impl<T: Quadric> UserGeometry for Quadrics<T> {
+impl UserGeometry for Quadrics {
     fn count(&self) -> u32 {
         self.0.len() as u32
     }
 
     fn bounds(&self, prim: u32) -> ([f32; 3], [f32; 3]) {
-        let b = self.0[prim as usize].bounds();
+        let b = self.0.bounds(prim as usize);
         (b.min.to_array(), b.max.to_array())
     }
 
@@ -80,7 +57,7 @@ impl<T: Quadric> UserGeometry for Quadrics<T> {
             t_min: q.tnear,
             t_max: q.tfar,
         };
-        self.0[prim as usize].intersect(&ray)
+        self.0.intersect(prim as usize, &ray).map(|(t, ..)| t)
     }
 }
 
@@ -105,8 +82,9 @@ impl EmbreeAccel {
                 Shape::Mesh(m) => {
                     builder.add_triangles(id, m.positions.iter().map(|p| p.to_array()), &m.triangles)?
                 }
-                Shape::Spheres(s) => builder.add_user(id, Box::new(Quadrics(s.clone())))?,
-                Shape::Cylinders(c) => builder.add_user(id, Box::new(Quadrics(c.clone())))?,
+                Shape::Spheres(_) | Shape::Cylinders(_) => {
+                    builder.add_user(id, Box::new(Quadrics(shape.clone())))?
+                }
                 Shape::Instance(i) => {
                     let key = Arc::as_ptr(&i.mesh);
                     let child = match children.get(&key) {
@@ -174,17 +152,15 @@ impl Accel for EmbreeAccel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::shader::ShaderId;
 
     #[test]
     fn rays_embree_would_abort_on_are_misses_and_counted() {
-        let sphere = Sphere {
+        let sphere = crate::geometry::Sphere {
             center: Vec3::ZERO,
             radius: 1.0,
             transform: crate::geometry::Transform::IDENTITY,
-            shader: ShaderId(0),
         };
-        let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE, ShaderId(0));
+        let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE);
         let geometry = Geometry { shapes: vec![Shape::Mesh(shape), Shape::Spheres(vec![sphere])] };
         let accel = EmbreeAccel::new(&geometry, Some(1)).unwrap();
         let good = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);

@@ -18,8 +18,7 @@ mod embree;
 #[cfg(feature = "embree")]
 pub use self::embree::EmbreeAccel;
 
-use crate::geometry::{Geometry, Shape};
-use crate::math::Vec3;
+use crate::geometry::Geometry;
 use crate::ray::{Hit, Ray};
 
 /// Closest-hit and any-hit ray queries: Embree's two verbs.
@@ -150,24 +149,6 @@ pub fn build(kind: AccelKind, geometry: &Geometry, threads: Option<usize>) -> Re
         AccelKind::Embree => {
             let _ = threads; // only Embree's build takes a thread count
             Err(BuildError::EmbreeNotBuilt)
-        }
-    }
-}
-
-/// The exact test of one primitive: the same code for every accelerator. Returns `t`,
-/// uv and the geometric normal as [`Hit`] holds them.
-pub fn intersect_primitive(shape: &Shape, prim: usize, ray: &Ray) -> Option<(f32, [f32; 2], Vec3)> {
-    match shape {
-        Shape::Mesh(m) => {
-            let [a, b, c] = m.corners(prim);
-            crate::geometry::intersect_triangle(ray, a, b, c)
-        }
-        Shape::Spheres(s) => s[prim].intersect(ray).map(|t| (t, [0.0; 2], Vec3::ZERO)),
-        Shape::Cylinders(c) => c[prim].intersect(ray).map(|t| (t, [0.0; 2], Vec3::ZERO)),
-        Shape::Instance(i) => {
-            let local = i.transform.object_ray(ray);
-            let [a, b, c] = i.mesh.corners(prim);
-            crate::geometry::intersect_triangle(&local, a, b, c)
         }
     }
 }

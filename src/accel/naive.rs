@@ -1,7 +1,7 @@
 //! The naive accelerator (`NaiveAccelStruct`): every ray tests every primitive. Slow on
 //! purpose and obviously right, it is the oracle the others are checked against.
 
-use super::{intersect_primitive, Accel};
+use super::Accel;
 use crate::geometry::Geometry;
 use crate::ray::{Hit, Ray};
 
@@ -21,7 +21,7 @@ impl Accel for Naive {
         let mut best = None;
         for (g, shape) in self.geometry.shapes.iter().enumerate() {
             for p in 0..shape.len() {
-                if let Some((t, uv, ng)) = intersect_primitive(shape, p, &ray) {
+                if let Some((t, uv, ng)) = shape.intersect(p, &ray) {
                     ray.t_max = t;
                     best = Some(Hit { t, geom: g as u32, prim: p as u32, uv, ng });
                 }
@@ -31,6 +31,6 @@ impl Accel for Naive {
     }
 
     fn occluded(&self, ray: &Ray) -> bool {
-        self.geometry.shapes.iter().any(|s| (0..s.len()).any(|p| intersect_primitive(s, p, ray).is_some()))
+        self.geometry.shapes.iter().any(|s| (0..s.len()).any(|p| s.intersect(p, ray).is_some()))
     }
 }

@@ -7,7 +7,6 @@
 use super::{Aabb, Transform};
 use crate::math::Vec3;
 use crate::ray::Ray;
-use crate::shader::ShaderId;
 
 /// The solid `(x − cx)² + (y − cy)² ≤ r²`, `|z − cz| ≤ h/2` in object space.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,7 +15,6 @@ pub struct Cylinder {
     pub radius: f32,
     pub height: f32,
     pub transform: Transform,
-    pub shader: ShaderId,
 }
 
 impl Cylinder {
@@ -86,13 +84,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn cyl() -> Cylinder {
-        Cylinder {
-            center: Vec3::ZERO,
-            radius: 1.0,
-            height: 4.0,
-            transform: Transform::IDENTITY,
-            shader: ShaderId(0),
-        }
+        Cylinder { center: Vec3::ZERO, radius: 1.0, height: 4.0, transform: Transform::IDENTITY }
     }
 
     #[test]

@@ -2,7 +2,6 @@
 
 use super::{Aabb, Transform};
 use crate::math::{Vec2, Vec3};
-use crate::shader::ShaderId;
 
 /// Indexed triangles. `normals` and `uvs`, when present, have one entry per position.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -11,7 +10,6 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
     pub normals: Option<Vec<Vec3>>,
     pub uvs: Option<Vec<Vec2>>,
-    pub shader: ShaderId,
 }
 
 impl Mesh {

@@ -23,7 +23,8 @@ pub use mesh::Mesh;
 pub use sphere::Sphere;
 pub use transform::Transform;
 
-use crate::shader::ShaderId;
+use crate::math::Vec3;
+use crate::ray::Ray;
 use std::sync::Arc;
 
 /// One placement of a shared object-space mesh.
@@ -31,7 +32,6 @@ use std::sync::Arc;
 pub struct Instance {
     pub mesh: Arc<Mesh>,
     pub transform: Transform,
-    pub shader: ShaderId,
 }
 
 impl Instance {
@@ -68,6 +68,37 @@ impl Shape {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+
+    /// World bounds of primitive `prim`.
+    pub fn bounds(&self, prim: usize) -> Aabb {
+        let corners = |m: &Mesh| m.corners(prim).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p));
+        match self {
+            Shape::Mesh(m) => corners(m),
+            Shape::Spheres(s) => s[prim].bounds(),
+            Shape::Cylinders(c) => c[prim].bounds(),
+            Shape::Instance(i) => corners(&i.mesh).transformed(&i.transform.world_from_object),
+        }
+    }
+
+    /// The exact test of primitive `prim`, the one every accelerator calls (the naive scan,
+    /// the BVH's quadric leaves, Embree's user-geometry callbacks; triangles in bulk go
+    /// through [`TriangleRay::intersect4`], the same test). Returns `t`, uv and the
+    /// geometric normal as [`Hit`](crate::ray::Hit) holds them (zero for quadrics).
+    pub fn intersect(&self, prim: usize, ray: &Ray) -> Option<(f32, [f32; 2], Vec3)> {
+        let quadric = |t: Option<f32>| t.map(|t| (t, [0.0; 2], Vec3::ZERO));
+        match self {
+            Shape::Mesh(m) => {
+                let [a, b, c] = m.corners(prim);
+                intersect_triangle(ray, a, b, c)
+            }
+            Shape::Spheres(s) => quadric(s[prim].intersect(ray)),
+            Shape::Cylinders(c) => quadric(c[prim].intersect(ray)),
+            Shape::Instance(i) => {
+                let [a, b, c] = i.mesh.corners(prim);
+                intersect_triangle(&i.transform.object_ray(ray), a, b, c)
+            }
+        }
     }
 }
 

@@ -7,7 +7,6 @@
 use super::{Aabb, Transform};
 use crate::math::{Vec2, Vec3};
 use crate::ray::Ray;
-use crate::shader::ShaderId;
 
 /// A sphere `|p − center| = radius` in object space, placed by `transform`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,7 +14,6 @@ pub struct Sphere {
     pub center: Vec3,
     pub radius: f32,
     pub transform: Transform,
-    pub shader: ShaderId,
 }
 
 impl Sphere {
@@ -78,7 +76,7 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn unit(transform: Transform) -> Sphere {
-        Sphere { center: Vec3::ZERO, radius: 1.0, transform, shader: ShaderId(0) }
+        Sphere { center: Vec3::ZERO, radius: 1.0, transform }
     }
 
     #[test]

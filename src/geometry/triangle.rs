@@ -137,11 +137,7 @@ impl TriangleRay {
         let det = u + v + w;
         let e1 = [0, 1, 2].map(|k| p[1][k] - p[0][k]);
         let e2 = [0, 1, 2].map(|k| p[2][k] - p[0][k]);
-        let n = [
-            e1[1] * e2[2] - e2[1] * e1[2],
-            e1[2] * e2[0] - e2[2] * e1[0],
-            e1[0] * e2[1] - e2[0] * e1[1],
-        ];
+        let n = [e1[1] * e2[2] - e2[1] * e1[2], e1[2] * e2[0] - e2[2] * e1[0], e1[0] * e2[1] - e2[0] * e1[1]];
         let d = self.dir.to_array().map(Vec4::splat);
         let t = (n[0] * a[0] + n[1] * a[1] + n[2] * a[2]) / (n[0] * d[0] + n[1] * d[1] + n[2] * d[2]);
         // NaN (padding lanes, degenerate input) fails every comparison below but `!=`,

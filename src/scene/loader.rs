@@ -7,7 +7,7 @@
 
 use super::error::{echo, suggest};
 use super::xml::Element;
-use super::{LoadError, Scene};
+use super::{LoadError, Scene, Shading};
 use crate::accel::AccelKind;
 use crate::camera::{Camera, Projection, View};
 use crate::environment::Environment;
@@ -55,11 +55,14 @@ pub(super) struct Loader<'a> {
     pub(super) default_shader: Option<ShaderId>,
     pub(super) textures: Vec<Texture>,
     pub(super) environment: Option<Environment>,
-    pub(super) meshes: Vec<Shape>,
+    /// Boxes, each with its shader.
+    pub(super) meshes: Vec<(Shape, ShaderId)>,
     pub(super) spheres: Vec<Sphere>,
+    pub(super) sphere_shaders: Vec<ShaderId>,
     pub(super) cylinders: Vec<Cylinder>,
-    /// Every `<surface type="Mesh">`, sharing one loaded mesh per file.
-    pub(super) instances: Vec<Instance>,
+    pub(super) cylinder_shaders: Vec<ShaderId>,
+    /// Every `<surface type="Mesh">` and its shader, sharing one loaded mesh per file.
+    pub(super) instances: Vec<(Instance, ShaderId)>,
     /// The meshes loaded so far, by path.
     pub(super) mesh_files: HashMap<PathBuf, Arc<Mesh>>,
     pub(super) warnings: Vec<String>,
@@ -115,7 +118,9 @@ impl<'a> Loader<'a> {
             environment: None,
             meshes: Vec::new(),
             spheres: Vec::new(),
+            sphere_shaders: Vec::new(),
             cylinders: Vec::new(),
+            cylinder_shaders: Vec::new(),
             instances: Vec::new(),
             mesh_files: HashMap::new(),
             warnings: Vec::new(),
@@ -308,23 +313,24 @@ impl<'a> Loader<'a> {
         }
         let camera = camera.ok_or_else(|| self.error(root, "the scene has no <camera>"))?;
         let (width, height) = image.ok_or_else(|| self.error(root, "the scene has no <image>"))?;
-        let mut shapes = self.meshes;
+        let (mut shapes, mut shading): (Vec<Shape>, Vec<Shading>) =
+            self.meshes.into_iter().map(|(m, s)| (m, Shading::One(s))).unzip();
         // A mesh file used once is moved to world space; shared ones stay instances.
         drop(self.mesh_files);
-        for i in self.instances {
+        for (i, shader) in self.instances {
             shapes.push(match Arc::try_unwrap(i.mesh) {
-                Ok(mut mesh) => {
-                    mesh.shader = i.shader;
-                    Shape::Mesh(mesh.transformed(&i.transform))
-                }
+                Ok(mesh) => Shape::Mesh(mesh.transformed(&i.transform)),
                 Err(mesh) => Shape::Instance(Instance { mesh, ..i }),
             });
+            shading.push(Shading::One(shader));
         }
         if !self.spheres.is_empty() {
             shapes.push(Shape::Spheres(self.spheres));
+            shading.push(Shading::PerPrimitive(self.sphere_shaders));
         }
         if !self.cylinders.is_empty() {
             shapes.push(Shape::Cylinders(self.cylinders));
+            shading.push(Shading::PerPrimitive(self.cylinder_shaders));
         }
         Ok(Scene {
             path: self.path.to_path_buf(),
@@ -340,6 +346,7 @@ impl<'a> Loader<'a> {
             textures: self.textures,
             warnings: self.warnings,
             geometry: crate::geometry::Geometry { shapes },
+            shading,
             accel,
             source_digest: Sha256::digest(self.src.as_bytes()).into(),
             inputs: self.inputs,

@@ -63,6 +63,8 @@ pub struct Scene {
     /// Things worth telling the user that did not stop the load (printed by the CLI).
     pub warnings: Vec<String>,
     pub geometry: Geometry,
+    /// The shader of each shape of `geometry`, by the same index.
+    pub shading: Vec<Shading>,
     /// The `<accelStruct>` the scene asks for, if it names one.
     pub accel: Option<AccelKind>,
     /// SHA-256 of the scene's XML text.
@@ -80,6 +82,25 @@ const ORIGIN_OFFSET: f32 = 1e-5;
 /// The part of the offset that covers the rounding of `o + t·d` (≈8 ulps of its terms),
 /// relative to `max|oᵢ| + max|t·dᵢ|`: it matters only when the ray came from far away.
 const ORIGIN_ROUNDING: f32 = 1e-6;
+
+/// Which shader a shape of the geometry wears (the accelerators know shapes, never
+/// shaders): one for a mesh or an instance, one per primitive for the scene's sphere and
+/// cylinder lists.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shading {
+    One(ShaderId),
+    PerPrimitive(Vec<ShaderId>),
+}
+
+impl Shading {
+    /// The shader of primitive `prim`.
+    pub fn of(&self, prim: usize) -> ShaderId {
+        match self {
+            Shading::One(s) => *s,
+            Shading::PerPrimitive(s) => s[prim],
+        }
+    }
+}
 
 /// What the shaders need to know about a hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -171,29 +192,30 @@ impl Scene {
         let p = ray.at(hit.t);
         let travel = ray.origin.abs().max_element() + (hit.t * ray.dir).abs().max_element();
         let offset = (1.0 + p.abs().max_element()) * ORIGIN_OFFSET + travel * ORIGIN_ROUNDING;
-        let (n, ng, uv, shader) = match &self.geometry.shapes[hit.geom as usize] {
+        let (n, ng, uv) = match &self.geometry.shapes[hit.geom as usize] {
             Shape::Mesh(m) => {
                 let ng = hit.ng.normalize_or_zero();
-                (m.interpolated_normal(prim, u, v).unwrap_or(ng), ng, m.uv(prim, u, v), m.shader)
+                (m.interpolated_normal(prim, u, v).unwrap_or(ng), ng, m.uv(prim, u, v))
             }
             Shape::Instance(i) => {
                 let t = &i.transform;
                 let ng = t.normal(hit.ng);
                 let n = i.mesh.interpolated_normal(prim, u, v).map_or(ng, |n| t.normal(n));
-                (n, ng, i.mesh.uv(prim, u, v), i.shader)
+                (n, ng, i.mesh.uv(prim, u, v))
             }
             Shape::Spheres(s) => {
                 let s = &s[prim];
                 let on = s.object_normal(p);
                 let n = s.transform.normal(on);
-                (n, n, Some(Sphere::uv(on)), s.shader)
+                (n, n, Some(Sphere::uv(on)))
             }
             Shape::Cylinders(c) => {
                 let c = &c[prim];
                 let n = c.normal(p);
-                (n, n, None, c.shader)
+                (n, n, None)
             }
         };
+        let shader = self.shading[hit.geom as usize].of(prim);
         SurfacePoint { p, offset, n, ng, uv, shader }
     }
 }

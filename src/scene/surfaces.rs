@@ -63,22 +63,24 @@ impl<'a> Loader<'a> {
         let transform = Transform::new(*world_from_parent);
         match kind {
             "Sphere" => {
-                let sphere = Sphere { center: a, radius, transform, shader };
+                let sphere = Sphere { center: a, radius, transform };
                 self.admit(e, sphere.bounds(), QUADRIC_WEIGHT)?;
                 push(&mut self.spheres, sphere).map_err(|m| self.error(e, m))?;
+                push(&mut self.sphere_shaders, shader).map_err(|m| self.error(e, m))?;
             }
             "Cylinder" => {
-                let cylinder = Cylinder { center: a, radius, height, transform, shader };
+                let cylinder = Cylinder { center: a, radius, height, transform };
                 self.admit(e, cylinder.bounds(), QUADRIC_WEIGHT)?;
                 push(&mut self.cylinders, cylinder).map_err(|m| self.error(e, m))?;
+                push(&mut self.cylinder_shaders, shader).map_err(|m| self.error(e, m))?;
             }
             "Box" => {
                 if a.cmpgt(b).any() {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
-                let mesh = cuboid_mesh(a, b, shader).transformed(&transform);
+                let mesh = cuboid_mesh(a, b).transformed(&transform);
                 self.admit(e, mesh.bounds(), mesh.triangles.len())?;
-                push(&mut self.meshes, Shape::Mesh(mesh)).map_err(|m| self.error(e, m))?;
+                push(&mut self.meshes, (Shape::Mesh(mesh), shader)).map_err(|m| self.error(e, m))?;
             }
             _ => {
                 let (at, path) = data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
@@ -94,9 +96,9 @@ impl<'a> Loader<'a> {
                         m
                     }
                 };
-                let instance = Instance { mesh, transform, shader };
+                let instance = Instance { mesh, transform };
                 self.admit(e, instance.bounds(), instance.mesh.triangles.len())?;
-                push(&mut self.instances, instance).map_err(|m| self.error(e, m))?;
+                push(&mut self.instances, (instance, shader)).map_err(|m| self.error(e, m))?;
             }
         }
         self.register(e, "surface");

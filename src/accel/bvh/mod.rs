@@ -13,7 +13,7 @@ mod traverse;
 mod wide;
 
 use super::Accel;
-use crate::geometry::{Aabb, Cylinder, Geometry, Mesh, Shape, Sphere, Transform, Triangles4};
+use crate::geometry::{Aabb, Geometry, Mesh, Shape, Transform, Triangles4};
 use crate::math::{Vec3, Vec4};
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
@@ -50,8 +50,8 @@ impl Prim {
 /// the instanced mesh's primitive if any.
 type Found = (f32, [f32; 2], Vec3, Option<u32>);
 
-/// A triangle hit as a [`Found`].
-fn triangle_found((t, uv, ng): (f32, [f32; 2], Vec3)) -> Found {
+/// A hit outside any instance as a [`Found`].
+fn found((t, uv, ng): (f32, [f32; 2], Vec3)) -> Found {
     (t, uv, ng, None)
 }
 
@@ -68,11 +68,12 @@ struct Leaf {
 
 const NO_PRIM: u32 = u32::MAX;
 
-/// A primitive that is not a triangle of this level: a quadric, or an instance whose
-/// mesh has its own bottom-level BVH.
+/// A primitive that is not a triangle of this level: one of a list of quadrics, or an
+/// instance whose mesh has its own bottom-level BVH.
 enum Quadric {
-    Sphere(Sphere),
-    Cylinder(Cylinder),
+    /// The primitive of `shapes[i]` (a copy of the scene's sphere or cylinder list),
+    /// tested by [`Shape::intersect`].
+    Listed(usize),
     Instance(Arc<Bvh>, Transform),
 }
 
@@ -81,6 +82,7 @@ pub struct Bvh {
     leaves: Vec<Leaf>,
     prims: Vec<Prim>,
     quadrics: Vec<Quadric>,
+    shapes: Vec<Shape>,
 }
 
 /// The primitives of one level before building.
@@ -89,6 +91,7 @@ struct Input {
     prims: Vec<Prim>,
     refs: Vec<build::PrimRef>,
     quadrics: Vec<Quadric>,
+    shapes: Vec<Shape>,
 }
 
 impl Input {
@@ -116,9 +119,9 @@ impl Input {
     /// triangle primitive's three corners.
     /// Fails only when memory cannot be had (every buffer is allocated fallibly).
     fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Result<Bvh, String> {
-        let Input { prims, refs, quadrics } = self;
+        let Input { prims, refs, quadrics, shapes } = self;
         if prims.is_empty() {
-            return Ok(Bvh { nodes: Vec::new(), leaves: Vec::new(), prims, quadrics });
+            return Ok(Bvh { nodes: Vec::new(), leaves: Vec::new(), prims, quadrics, shapes });
         }
         let tree = build::build(refs)?;
         let mut leaves: Vec<Leaf> = try_with_capacity(tree.leaves, "the BVH's leaves")?;
@@ -141,7 +144,7 @@ impl Input {
             leaves.push(leaf);
             Ok(flags | (leaves.len() - 1) as u32)
         })?;
-        Ok(Bvh { nodes, leaves, prims, quadrics })
+        Ok(Bvh { nodes, leaves, prims, quadrics, shapes })
     }
 }
 
@@ -160,12 +163,13 @@ impl Bvh {
             let g = g as u32;
             match shape {
                 Shape::Mesh(m) => input.add_mesh(g, m),
-                Shape::Spheres(s) => s.iter().enumerate().for_each(|(p, s)| {
-                    input.add_quadric(g, p as u32, Quadric::Sphere(*s), s.bounds());
-                }),
-                Shape::Cylinders(c) => c.iter().enumerate().for_each(|(p, c)| {
-                    input.add_quadric(g, p as u32, Quadric::Cylinder(*c), c.bounds());
-                }),
+                Shape::Spheres(_) | Shape::Cylinders(_) => {
+                    let k = input.shapes.len();
+                    for p in 0..shape.len() {
+                        input.add_quadric(g, p as u32, Quadric::Listed(k), shape.bounds(p));
+                    }
+                    input.shapes.push(shape.clone());
+                }
                 Shape::Instance(i) => {
                     let child = match children.get(&Arc::as_ptr(&i.mesh)) {
                         Some(child) => Arc::clone(child),

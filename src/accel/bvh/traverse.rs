@@ -11,7 +11,7 @@
 use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
 use super::{Bvh, Found, Quadric};
 use crate::geometry::TriangleRay;
-use crate::math::{Vec3, Vec4};
+use crate::math::Vec4;
 use crate::ray::Ray;
 use arrayvec::ArrayVec;
 use multiversion::multiversion;
@@ -80,7 +80,8 @@ impl SlabRay {
                 far[l] = if t1 < far[l] { t1 } else { far[l] };
             }
         }
-        let entry: [f32; WIDTH] = std::array::from_fn(|l| if near[l] <= far[l] { near[l] } else { f32::INFINITY });
+        let entry: [f32; WIDTH] =
+            std::array::from_fn(|l| if near[l] <= far[l] { near[l] } else { f32::INFINITY });
         let hit = |half: &[f32]| Vec4::from_slice(half).cmplt(Vec4::INFINITY).bitmask();
         (hit(&entry[..4]) | hit(&entry[4..]) << 4, entry)
     }
@@ -151,12 +152,12 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
                 let hits = tri.intersect4(&leaf.corners);
                 if ANY && hits.mask != 0 {
                     let l = hits.mask.trailing_zeros() as usize;
-                    return Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
+                    return Some((leaf.index[l] as usize, super::found(hits.lane(l))));
                 }
                 if let Some(l) = hits.nearest() {
                     t_max = hits.t[l];
                     tri.set_t_max(t_max);
-                    best = Some((leaf.index[l] as usize, super::triangle_found(hits.lane(l))));
+                    best = Some((leaf.index[l] as usize, super::found(hits.lane(l))));
                 }
             }
         }
@@ -178,9 +179,9 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
 /// `ray` with far end `t_max`.
 fn quadric<const ANY: bool>(bvh: &Bvh, i: usize, ray: &Ray, t_max: f32) -> Option<Found> {
     let r = Ray { t_max, ..*ray };
-    match &bvh.quadrics[bvh.prims[i].quadric()] {
-        Quadric::Sphere(s) => s.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
-        Quadric::Cylinder(c) => c.intersect(&r).map(|t| (t, [0.0; 2], Vec3::ZERO, None)),
+    let p = bvh.prims[i];
+    match &bvh.quadrics[p.quadric()] {
+        Quadric::Listed(k) => bvh.shapes[*k].intersect(p.prim as usize, &r).map(super::found),
         Quadric::Instance(child, transform) => traverse::<ANY>(child, &transform.object_ray(&r))
             .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(child.prims[j].prim))),
     }

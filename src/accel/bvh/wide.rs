@@ -62,7 +62,8 @@ impl Node {
 
     /// Child `lane`'s box.
     pub fn bounds(&self, lane: usize) -> Aabb {
-        let p = |i: usize| Vec3::new(self.planes[i][lane], self.planes[i + 2][lane], self.planes[i + 4][lane]);
+        let p =
+            |i: usize| Vec3::new(self.planes[i][lane], self.planes[i + 2][lane], self.planes[i + 4][lane]);
         Aabb::new(p(0), p(1))
     }
 
@@ -78,7 +79,8 @@ impl Node {
     fn sort_octants(&mut self) {
         let used = self.lanes();
         let centre: [Vec3; WIDTH] = std::array::from_fn(|l| self.bounds(l).min + self.bounds(l).max);
-        let pack = |lanes: &[usize; WIDTH]| lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
+        let pack =
+            |lanes: &[usize; WIDTH]| lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
         for octant in 0..4 {
             let s = Vec3::new(
                 if octant & 1 != 0 { -1.0 } else { 1.0 },
