@@ -192,6 +192,30 @@ mod tests {
     }
 
     #[test]
+    fn each_lane_answers_as_its_triangle_alone() {
+        let tris = [
+            [Vec3::ZERO, Vec3::X, Vec3::Y],
+            [Vec3::new(0.0, 0.0, -1.0), Vec3::new(2.0, 0.0, -1.0), Vec3::new(0.0, 2.0, -1.0)],
+            [Vec3::new(5.0, 5.0, 0.0), Vec3::new(6.0, 5.0, 0.0), Vec3::new(5.0, 6.0, 0.0)],
+            [Vec3::new(0.0, 0.0, -0.5), Vec3::new(0.0, 1.0, -0.5), Vec3::new(1.0, 0.0, -0.5)],
+        ];
+        let p: Triangles4 =
+            std::array::from_fn(|c| std::array::from_fn(|k| Vec4::from_array(tris.map(|t| t[c][k]))));
+        let ray = Ray::new(Vec3::new(0.2, 0.3, 2.0), Vec3::new(0.01, -0.02, -1.0));
+        let tr = TriangleRay::new(&ray);
+        let hits = tr.intersect4(&p);
+        for (l, [a, b, c]) in tris.iter().enumerate() {
+            let alone = tr.intersect(*a, *b, *c);
+            assert_eq!(hits.mask & 1 << l != 0, alone.is_some(), "lane {l}");
+            if let Some(found) = alone {
+                assert_eq!(hits.lane(l), found);
+            }
+        }
+        assert_eq!(hits.mask, 0b1011);
+        assert_eq!(hits.nearest(), Some(0));
+    }
+
+    #[test]
     fn misses_outside_and_behind_and_beyond() {
         let (a, b, c) = tri();
         assert!(intersect_triangle(&Ray::new(Vec3::new(0.8, 0.8, 1.0), -Vec3::Z), a, b, c).is_none());

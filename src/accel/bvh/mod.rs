@@ -9,7 +9,11 @@
 //! stops at the first hit.
 
 mod build;
+#[cfg(test)]
+mod tests;
 mod traverse;
+#[cfg(test)]
+mod validate;
 mod wide;
 
 use super::Accel;

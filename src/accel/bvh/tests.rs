@@ -1,0 +1,175 @@
+//! The BVH against the naive scan (the oracle) on random and degenerate inputs, with
+//! [`Bvh::validate`] after every build.
+
+use super::Bvh;
+use crate::accel::{Accel, Naive};
+use crate::geometry::{Geometry, Instance, Mesh, Shape, Sphere, Transform};
+use crate::math::{Affine3A, Vec3};
+use crate::ray::Ray;
+use rand::{Rng, SeedableRng};
+use rand_pcg::Pcg64Mcg;
+use std::sync::Arc;
+
+fn point(rng: &mut Pcg64Mcg, scale: f32) -> Vec3 {
+    Vec3::new(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0)) * scale
+}
+
+/// A mesh of separate triangles (three positions each).
+fn soup(triangles: &[[Vec3; 3]]) -> Mesh {
+    Mesh {
+        positions: triangles.iter().flatten().copied().collect(),
+        triangles: (0..triangles.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect(),
+        ..Mesh::default()
+    }
+}
+
+/// Rays from around the scene through it and from inside it, in random directions.
+fn rays(rng: &mut Pcg64Mcg, n: usize, scale: f32) -> Vec<Ray> {
+    (0..n)
+        .map(|k| {
+            let origin = point(rng, if k % 2 == 0 { 3.0 * scale } else { scale });
+            let dir = if k % 3 == 0 { point(rng, scale) - origin } else { point(rng, 1.0) };
+            Ray::new(origin, dir)
+        })
+        .collect()
+}
+
+/// Builds the BVH over `geometry`, validates it, and checks that every ray finds what the
+/// naive scan finds: the same closest `t` (the same primitive test runs in both, so
+/// exactly), the same primitive unless another one lies at that same `t`, and the same
+/// occlusion answer.
+fn agrees(geometry: &Geometry, rays: &[Ray]) {
+    let bvh = Bvh::new(geometry).unwrap();
+    bvh.validate().unwrap();
+    let naive = Naive::new(geometry.clone());
+    for (k, ray) in rays.iter().enumerate() {
+        let (b, n) = (bvh.intersect(ray), naive.intersect(ray));
+        match (b, n) {
+            (Some(b), Some(n)) => {
+                assert_eq!(b.t, n.t, "ray {k}: {ray:?}");
+                if (b.geom, b.prim) != (n.geom, n.prim) {
+                    let at_t = Ray { t_min: n.t, t_max: n.t, ..*ray };
+                    let other = &geometry.shapes[b.geom as usize];
+                    assert!(other.intersect(b.prim as usize, &at_t).is_some(), "ray {k}: another primitive");
+                }
+            }
+            (b, n) => assert_eq!(b.is_some(), n.is_some(), "ray {k}: {ray:?}"),
+        }
+        assert_eq!(bvh.occluded(ray), naive.occluded(ray), "ray {k}: occlusion");
+    }
+}
+
+fn meshes(meshes: Vec<Mesh>) -> Geometry {
+    Geometry { shapes: meshes.into_iter().map(Shape::Mesh).collect() }
+}
+
+#[test]
+fn random_soups_agree_with_the_oracle() {
+    let mut rng = Pcg64Mcg::seed_from_u64(7);
+    for n in [1, 2, 3, 4, 5, 9, 33, 1000, 5000] {
+        let tris: Vec<[Vec3; 3]> = (0..n)
+            .map(|_| {
+                let c = point(&mut rng, 1.0);
+                [c + point(&mut rng, 0.2), c + point(&mut rng, 0.2), c + point(&mut rng, 0.2)]
+            })
+            .collect();
+        agrees(&meshes(vec![soup(&tris)]), &rays(&mut rng, 2000, 1.0));
+    }
+}
+
+#[test]
+fn coinciding_centroids_duplicates_and_mixed_sizes_agree() {
+    let mut rng = Pcg64Mcg::seed_from_u64(8);
+    // 2000 triangles rotated about one point: every centroid is the same.
+    let star: Vec<[Vec3; 3]> = (0..2000)
+        .map(|_| {
+            let (a, b) = (point(&mut rng, 1.0), point(&mut rng, 1.0));
+            [a, b, -(a + b)]
+        })
+        .collect();
+    agrees(&meshes(vec![soup(&star)]), &rays(&mut rng, 1000, 1.0));
+    // 10⁵ copies of one triangle.
+    let one = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+    agrees(&meshes(vec![soup(&vec![one; 100_000])]), &rays(&mut rng, 300, 1.0));
+    // One huge triangle among many tiny ones.
+    let mut mixed: Vec<[Vec3; 3]> = (0..3000)
+        .map(|_| {
+            let c = point(&mut rng, 1.0);
+            [c, c + point(&mut rng, 1e-3), c + point(&mut rng, 1e-3)]
+        })
+        .collect();
+    mixed.push([Vec3::new(-1e4, -1e4, 0.1), Vec3::new(1e4, -1e4, 0.1), Vec3::new(0.0, 1e4, 0.1)]);
+    agrees(&meshes(vec![soup(&mixed)]), &rays(&mut rng, 2000, 1.0));
+    // Zero-area triangles (points and segments).
+    let flat: Vec<[Vec3; 3]> = (0..500)
+        .map(|k| {
+            let (a, b) = (point(&mut rng, 1.0), point(&mut rng, 1.0));
+            if k % 2 == 0 {
+                [a, a, a]
+            } else {
+                [a, b, (a + b) * 0.5]
+            }
+        })
+        .collect();
+    agrees(&meshes(vec![soup(&flat)]), &rays(&mut rng, 1000, 1.0));
+}
+
+#[test]
+fn quadrics_instances_and_meshes_together_agree() {
+    let mut rng = Pcg64Mcg::seed_from_u64(9);
+    let spheres = (0..300)
+        .map(|_| Sphere {
+            center: point(&mut rng, 1.0),
+            radius: rng.gen_range(0.01..0.1),
+            transform: Transform::IDENTITY,
+        })
+        .collect();
+    let tris: Vec<[Vec3; 3]> = (0..200)
+        .map(|_| {
+            let c = point(&mut rng, 0.3);
+            [c + point(&mut rng, 0.1), c + point(&mut rng, 0.1), c + point(&mut rng, 0.1)]
+        })
+        .collect();
+    let shared = Arc::new(soup(&tris));
+    let instance =
+        |m: Affine3A| Shape::Instance(Instance { mesh: Arc::clone(&shared), transform: Transform::new(m) });
+    let geometry = Geometry {
+        shapes: vec![
+            Shape::Spheres(spheres),
+            instance(Affine3A::from_translation(Vec3::new(0.5, 0.0, 0.0))),
+            instance(Affine3A::from_rotation_y(1.0) * Affine3A::from_scale(Vec3::splat(2.0))),
+            Shape::Mesh(soup(&tris[..50])),
+        ],
+    };
+    agrees(&geometry, &rays(&mut rng, 3000, 1.0));
+}
+
+#[test]
+fn an_empty_scene_and_a_single_triangle_are_valid() {
+    let empty = Bvh::new(&Geometry::default()).unwrap();
+    empty.validate().unwrap();
+    assert!(empty.intersect(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
+    let one = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
+    let mut rng = Pcg64Mcg::seed_from_u64(10);
+    agrees(&meshes(vec![soup(&[one])]), &rays(&mut rng, 500, 1.0));
+}
+
+#[test]
+fn validate_catches_corruption() {
+    let mut rng = Pcg64Mcg::seed_from_u64(11);
+    let tris: Vec<[Vec3; 3]> = (0..500).map(|_| [0, 1, 2].map(|_| point(&mut rng, 1.0))).collect();
+    let geometry = meshes(vec![soup(&tris)]);
+    let corrupt = |f: &dyn Fn(&mut Bvh)| {
+        let mut bvh = Bvh::new(&geometry).unwrap();
+        f(&mut bvh);
+        bvh.validate().unwrap_err()
+    };
+    let shrink = corrupt(&|b| b.nodes[0].planes[1][0] -= 0.5);
+    assert!(shrink.contains("sticks out"), "{shrink}");
+    let twice = corrupt(&|b| b.leaves[1].index[0] = b.leaves[0].index[0]);
+    assert!(twice.contains("two leaves"), "{twice}");
+    let lost = corrupt(&|b| b.leaves[0].index[3] = super::NO_PRIM);
+    assert!(lost.contains("padding lanes that could hit"), "{lost}");
+    let order = corrupt(&|b| b.nodes[0].order[3] = 0);
+    assert!(order.contains("permutation"), "{order}");
+}
