@@ -12,11 +12,17 @@
 //!
 //! Grazing hits: an instanced mesh is intersected in object space, and Embree and ray2
 //! each invert the instance transform in their own `f32` arithmetic, so the object-space
-//! rays differ by a few ulps. A ray passing within that distance of a silhouette edge may
-//! then hit for one and miss for the other (measured: 1 camera ray in 50,000 on the
-//! 16-dragon scene, 5.7e-4 from the edge in barycentric terms). A disagreement whose
-//! nearer hit lies within [`GRAZE`] = 1e-3 of its triangle's edge is counted as a graze,
-//! not a mismatch; any other disagreement fails.
+//! rays differ by a few ulps; and the two triangle tests round differently at an edge. A
+//! ray passing within that distance of a silhouette edge may then hit for one and miss for
+//! the other. A disagreement whose nearer hit lies within [`GRAZE_ULPS`] = 32 ulps of the
+//! coordinates there (`ε·(‖o‖∞ + ‖t·d‖∞)`, in the mesh's space) from its triangle's edge
+//! is counted as a graze, not a mismatch; any other disagreement fails. Measured on
+//! 10⁷ rays of the 16-dragon scene: 7 grazes, all within 4.6 ulps. (An earlier rule in
+//! barycentric terms, `min(bᵢ) < 10⁻³`, called three of them mismatches: on a thin
+//! triangle a few ulps are a large barycentric distance.)
+//!
+//! Normals are compared by direction, within a tolerance scaled by how well the triangle
+//! determines its normal from where the ray starts ([`same_normal`]).
 //!
 //! The tolerance: both sides compute `t` in `f32` with different formulas (Embree's vs
 //! ray2's watertight test with a plane-equation `t`). Each places the hit to within a
@@ -39,10 +45,6 @@ use rand_pcg::Pcg64Mcg;
 
 /// Relative tolerance on `t` (see the module docs).
 pub const T_TOLERANCE: f32 = 1e-4;
-
-/// How close to a triangle's edge, in barycentric terms, a hit may be before a
-/// disagreement about it is put down to rounding (see the module docs).
-pub const GRAZE: f32 = 1e-3;
 
 /// Where a ray came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -125,8 +127,8 @@ pub struct Report {
     pub occlusion: usize,
     /// Different primitives at the same `t` (allowed).
     pub ties: usize,
-    /// Disagreements where the nearer hit lies within [`GRAZE`] of a triangle's edge
-    /// (allowed: see the module docs).
+    /// Disagreements where the nearer hit lies within [`GRAZE_ULPS`] of a triangle's
+    /// edge (allowed: see the module docs).
     pub grazes: usize,
     /// Largest relative `t` difference over rays where both hit the same primitive.
     pub worst_t: f32,
@@ -140,11 +142,40 @@ impl Report {
     }
 }
 
-/// Whether two unnormalized normals point the same way (within 1e-4 in cosine) or are
-/// both zero (quadrics).
-fn same_normal(a: Vec3, b: Vec3) -> bool {
+/// How many ulps of direction the two sides' geometric normals may differ by, per unit of
+/// the triangle's conditioning (see [`same_normal`]). Measured between Embree and ray2 on
+/// 1.45·10⁶ rays of the dragon scenes: at most 0.76.
+const NORMAL_ULPS: f32 = 8.0;
+
+/// The conditioning of the normal of `hit`'s triangle as `ray` sees it:
+/// `κ = ℓ·max(ℓ, D)/‖(p1 − p0) × (p2 − p0)‖`, with `ℓ` its longest edge and `D` the
+/// farthest corner's distance from the ray's origin (in the mesh's own space), computed in
+/// `f64`. An implementation that takes the corners relative to the origin first (Embree's
+/// robust test does) rounds each edge by about `ε·D`, which turns the normal by about
+/// `ε·κ`; without that step `ℓ² / ‖n‖` (`1/sin` of the smallest angle, up to 2) remains.
+/// 1 for quadrics, whose normal is not compared; `∞` for a triangle of zero area.
+fn conditioning(geometry: &Geometry, ray: &Ray, hit: &Hit) -> f32 {
+    let Some((corners, r)) = triangle_of(geometry, ray, hit) else { return 1.0 };
+    let [a, b, c] = corners.map(|p| p.as_dvec3());
+    let o = r.origin.as_dvec3();
+    let longest = [b - a, c - b, a - c].iter().map(|e| e.length()).fold(0.0, f64::max);
+    let far = [a, b, c].iter().map(|p| (*p - o).length()).fold(longest, f64::max);
+    (longest * far / (b - a).cross(c - a).length()) as f32
+}
+
+/// Whether two unnormalized normals point the same way or are both zero (quadrics).
+/// Each side computes a triangle's normal by its own formula in `f32`, which places its
+/// direction to within a few ulps times the triangle's conditioning `κ`: for a sliver
+/// triangle (the dragon has some with normals of length 1e-9) the two directions differ
+/// by degrees while `t` and the primitive agree. So the angle between them may reach
+/// `max(0.0141, NORMAL_ULPS·ε·κ)` radians (0.0141: the `1 − cos θ = 10⁻⁴` of a
+/// well-shaped triangle).
+fn same_normal(a: Vec3, b: Vec3, kappa: f32) -> bool {
     match (a.try_normalize(), b.try_normalize()) {
-        (Some(a), Some(b)) => a.dot(b) >= 1.0 - 1e-4,
+        (Some(a), Some(b)) => {
+            let angle = a.cross(b).length().atan2(a.dot(b));
+            angle <= (NORMAL_ULPS * f32::EPSILON * kappa).max(0.0141)
+        }
         (a, b) => a.is_none() && b.is_none(),
     }
 }
@@ -155,12 +186,34 @@ pub fn same_t(ray: &Ray, a: f32, b: f32) -> bool {
     (a - b).abs() <= T_TOLERANCE * scale
 }
 
-/// Whether `hit` is on a triangle within [`GRAZE`] (in barycentric terms) of its edges.
-fn grazes(geometry: &Geometry, hit: Option<Hit>) -> bool {
-    let Some(h) = hit else { return false };
-    let triangle = matches!(geometry.shapes[h.geom as usize], Shape::Mesh(_) | Shape::Instance(_));
-    let [u, v] = h.uv;
-    triangle && u.min(v).min(1.0 - u - v) < GRAZE
+/// How far from its triangle's nearest edge a hit may lie, in ulps of the coordinates
+/// around it, before a disagreement about it is put down to rounding (see the module
+/// docs).
+pub const GRAZE_ULPS: f32 = 32.0;
+
+/// The triangle of `hit` in the mesh's own space and `ray` taken there.
+fn triangle_of(geometry: &Geometry, ray: &Ray, hit: &Hit) -> Option<([Vec3; 3], Ray)> {
+    match &geometry.shapes[hit.geom as usize] {
+        Shape::Mesh(m) => Some((m.corners(hit.prim as usize), *ray)),
+        Shape::Instance(i) => Some((i.mesh.corners(hit.prim as usize), i.transform.object_ray(ray))),
+        _ => None,
+    }
+}
+
+/// How far `hit` lies from its triangle's nearest edge, in units of the rounding of the
+/// coordinates there (`ε·(‖o‖∞ + ‖t·d‖∞)`, the ray in the mesh's space): the distance to
+/// the edge opposite corner `i` is its barycentric weight times the altitude over that
+/// edge, `bᵢ·‖n‖/‖eᵢ‖`. `∞` for quadrics.
+fn edge_ulps(geometry: &Geometry, ray: &Ray, hit: &Hit) -> f32 {
+    let Some(([a, b, c], r)) = triangle_of(geometry, ray, hit) else { return f32::INFINITY };
+    let [u, v] = hit.uv;
+    let n = (b - a).cross(c - a).length();
+    let distance = [(1.0 - u - v, c - b), (u, a - c), (v, b - a)]
+        .iter()
+        .map(|(w, e)| w.abs() * n / e.length())
+        .fold(f32::INFINITY, f32::min);
+    let scale = r.origin.abs().max_element() + (hit.t * r.dir).abs().max_element();
+    distance / (f32::EPSILON * scale)
 }
 
 /// Traces every ray through `reference` and `other` (both built over `geometry`) and
@@ -185,7 +238,7 @@ pub fn compare(
                     r.t = 1;
                     bad = true;
                 }
-                if !same_normal(x.ng, y.ng) {
+                if !same_normal(x.ng, y.ng, conditioning(geometry, &ray, &x)) {
                     r.normal = 1;
                     bad = true;
                 }
@@ -209,7 +262,7 @@ pub fn compare(
             (Some(x), Some(y)) => Some(if x.t <= y.t { x } else { y }),
             (x, y) => x.or(y),
         };
-        if bad && grazes(geometry, nearer) {
+        if bad && nearer.is_some_and(|h| edge_ulps(geometry, &ray, &h) <= GRAZE_ULPS) {
             return Report { rays: 1, grazes: 1, ..Report::default() };
         }
         if bad {

@@ -87,6 +87,9 @@ pub struct Bvh {
     prims: Vec<Prim>,
     quadrics: Vec<Quadric>,
     shapes: Vec<Shape>,
+    /// A deliberate bug the tests switch on, to show that crossval catches it.
+    #[cfg(test)]
+    mutation: tests::Mutation,
 }
 
 /// The primitives of one level before building.
@@ -125,7 +128,15 @@ impl Input {
     fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Result<Bvh, String> {
         let Input { prims, refs, quadrics, shapes } = self;
         if prims.is_empty() {
-            return Ok(Bvh { nodes: Vec::new(), leaves: Vec::new(), prims, quadrics, shapes });
+            return Ok(Bvh {
+                nodes: Vec::new(),
+                leaves: Vec::new(),
+                prims,
+                quadrics,
+                shapes,
+                #[cfg(test)]
+                mutation: tests::Mutation::None,
+            });
         }
         let tree = build::build(refs)?;
         let mut leaves: Vec<Leaf> = try_with_capacity(tree.leaves, "the BVH's leaves")?;
@@ -148,7 +159,15 @@ impl Input {
             leaves.push(leaf);
             Ok(flags | (leaves.len() - 1) as u32)
         })?;
-        Ok(Bvh { nodes, leaves, prims, quadrics, shapes })
+        Ok(Bvh {
+            nodes,
+            leaves,
+            prims,
+            quadrics,
+            shapes,
+            #[cfg(test)]
+            mutation: tests::Mutation::None,
+        })
     }
 }
 

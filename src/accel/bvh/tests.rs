@@ -173,3 +173,95 @@ fn validate_catches_corruption() {
     let order = corrupt(&|b| b.nodes[0].order[3] = 0);
     assert!(order.contains("permutation"), "{order}");
 }
+
+/// A deliberate bug in the traversal, switched on per BVH by the mutation test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mutation {
+    None,
+    /// The triangle test reports `t` 0.1 % too far.
+    TriangleFar,
+    /// The triangle test misses within 1 % (in barycentric terms) of the edges.
+    TriangleShrunk,
+    /// The slab test narrows the exit distances by 0.1 % instead of widening them.
+    SlabNarrow,
+    /// The ordered push files a child under the entry distance of the lane in its order
+    /// slot (a lane/slot mix-up).
+    OrderSlot,
+}
+
+impl Mutation {
+    pub fn widen(self) -> f32 {
+        if self == Mutation::SlabNarrow {
+            0.999
+        } else {
+            super::traverse::WIDEN
+        }
+    }
+
+    pub fn entry(self, near: &[f32; 8], lane: usize, slot: usize) -> f32 {
+        near[if self == Mutation::OrderSlot { slot } else { lane }]
+    }
+
+    pub fn triangles(self, mut hits: crate::geometry::Hits4) -> crate::geometry::Hits4 {
+        match self {
+            Mutation::TriangleFar => hits.t *= 1.001,
+            Mutation::TriangleShrunk => {
+                for l in 0..4 {
+                    let (_, [u, v], _) = hits.lane(l);
+                    if u.min(v).min(1.0 - u - v) < 0.01 {
+                        hits.mask &= !(1 << l);
+                    }
+                }
+            }
+            _ => {}
+        }
+        hits
+    }
+}
+
+/// A closed UV sphere of radius 1 (`rings × segments` quads, two triangles each, shared
+/// edges and poles): a mesh whose rays meet edges and vertices as a scanned mesh's do.
+fn globe(rings: u32, segments: u32) -> Mesh {
+    let mut positions = Vec::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            positions.push(Vec3::new(theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin()));
+        }
+    }
+    let at = |r: u32, s: u32| r * segments + s % segments;
+    let triangles = (0..rings)
+        .flat_map(|r| {
+            (0..segments).flat_map(move |s| {
+                [[at(r, s), at(r + 1, s), at(r + 1, s + 1)], [at(r, s), at(r + 1, s + 1), at(r, s + 1)]]
+            })
+        })
+        .collect();
+    Mesh { positions, triangles, ..Mesh::default() }
+}
+
+#[test]
+fn crossval_catches_each_small_break_of_the_bvh() {
+    use crate::crossval::{compare, random_ray, RayKind};
+    let geometry = meshes(vec![globe(40, 80)]);
+    let naive = Naive::new(geometry.clone());
+    let mut rng = Pcg64Mcg::seed_from_u64(12);
+    let mut rays: Vec<(RayKind, Ray)> = (0..3000)
+        .map(|_| (RayKind::Random, random_ray(&mut rng, Vec3::splat(-1.5), Vec3::splat(1.5))))
+        .collect();
+    rays.extend((0..3000).map(|_| {
+        let (eye, target) = (point(&mut rng, 1.0).normalize() * 4.0, point(&mut rng, 0.9));
+        (RayKind::Camera, Ray::new(eye, target - eye))
+    }));
+    let mut bvh = Bvh::new(&geometry).unwrap();
+    assert_eq!(compare(&geometry, &naive, &bvh, &rays).mismatches(), 0);
+    for mutation in
+        [Mutation::TriangleFar, Mutation::TriangleShrunk, Mutation::SlabNarrow, Mutation::OrderSlot]
+    {
+        bvh.mutation = mutation;
+        let found = compare(&geometry, &naive, &bvh, &rays).mismatches();
+        assert!(found > 0, "{mutation:?} went unnoticed");
+        eprintln!("{mutation:?}: {found} mismatches in {} rays", rays.len());
+    }
+}

@@ -22,10 +22,12 @@ pub const STACK: usize = (WIDTH - 1) * (super::build::MAX_SAH_DEPTH + 32) + WIDT
 
 /// `1 + 2γ₃` (γₙ = nε/(1 − nε), ε = 2⁻²⁴): widening a slab's exit distance by it
 /// keeps the box test conservative under the rounding of `(bound − o)·(1/d)` (Ize 2013).
-const WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
+pub(super) const WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
 /// The ray's constants for the slab tests.
 struct SlabRay {
+    /// Scales the exit distances: [`WIDEN`] (the tests narrow it to break the test).
+    widen: f32,
     origin: [f32; 3],
     inv_dir: [f32; 3],
     /// For each axis, the plane the ray enters through (`2k` lower, `2k + 1` upper: the
@@ -39,9 +41,10 @@ struct SlabRay {
 
 impl SlabRay {
     #[inline(always)]
-    fn new(ray: &Ray) -> SlabRay {
+    fn new(ray: &Ray, widen: f32) -> SlabRay {
         let negative = ray.dir.to_array().map(|d| d.is_sign_negative());
         SlabRay {
+            widen,
             origin: ray.origin.to_array(),
             inv_dir: ray.dir.recip().to_array(),
             near: [0, 1, 2].map(|k| 2 * k + negative[k] as usize),
@@ -76,7 +79,7 @@ impl SlabRay {
                 near[l] = if t0 > near[l] { t0 } else { near[l] };
             }
             for l in 0..WIDTH {
-                let t1 = (hi[l] - o) * inv * WIDEN;
+                let t1 = (hi[l] - o) * inv * self.widen;
                 far[l] = if t1 < far[l] { t1 } else { far[l] };
             }
         }
@@ -95,7 +98,10 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
     if bvh.nodes.is_empty() {
         return None;
     }
-    let slab = SlabRay::new(ray);
+    #[cfg(not(test))]
+    let slab = SlabRay::new(ray, WIDEN);
+    #[cfg(test)]
+    let slab = SlabRay::new(ray, bvh.mutation.widen());
     let mut tri = TriangleRay::new(ray);
     let mut t_max = ray.t_max;
     let mut best = None;
@@ -130,7 +136,11 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
                 for j in (0..WIDTH).rev() {
                     let lane = (order >> (3 * j) & 7) as usize;
                     if hit & 1 << lane != 0 {
-                        stack.push((node.child[lane], near[lane]));
+                        #[cfg(not(test))]
+                        let entry = near[lane];
+                        #[cfg(test)]
+                        let entry = bvh.mutation.entry(&near, lane, j);
+                        stack.push((node.child[lane], entry));
                     }
                 }
                 current = stack.pop().map_or(0, |(r, _)| r);
@@ -150,6 +160,8 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
                 }
             } else {
                 let hits = tri.intersect4(&leaf.corners);
+                #[cfg(test)]
+                let hits = bvh.mutation.triangles(hits);
                 if ANY && hits.mask != 0 {
                     let l = hits.mask.trailing_zeros() as usize;
                     return Some((leaf.index[l] as usize, super::found(hits.lane(l))));
