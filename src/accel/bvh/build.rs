@@ -27,19 +27,36 @@ const PARALLEL_MIN: usize = 4096;
 /// deeper than `MAX_SAH_DEPTH + 32`.
 pub const MAX_SAH_DEPTH: usize = 64;
 
-/// A binary node: explicit child indices into the build array.
+/// A binary node in 32 bytes: its box and either its two children's indices in the build
+/// array or (bit 31 of the second word set) its first primitive and count.
 #[derive(Clone, Copy, Debug)]
 pub struct BuildNode {
     pub bounds: Aabb,
-    /// Children in the build array (interior nodes).
-    pub children: [u32; 2],
-    /// First primitive and count (leaves; count 0 for interior nodes).
-    pub first: u32,
-    pub count: u32,
+    a: u32,
+    b: u32,
 }
 
+const _: () = assert!(std::mem::size_of::<BuildNode>() == 32);
+
+/// Marks a leaf in [`BuildNode`]'s second word.
+const LEAF_NODE: u32 = 1 << 31;
+
 impl BuildNode {
-    const EMPTY: BuildNode = BuildNode { bounds: Aabb::EMPTY, children: [0, 0], first: 0, count: 0 };
+    const EMPTY: BuildNode = BuildNode { bounds: Aabb::EMPTY, a: 0, b: 0 };
+
+    fn leaf(bounds: Aabb, first: u32, count: u32) -> BuildNode {
+        BuildNode { bounds, a: first, b: LEAF_NODE | count }
+    }
+
+    /// A leaf's `(first, count)`; `None` for an interior node.
+    pub fn leaf_range(&self) -> Option<(u32, u32)> {
+        (self.b & LEAF_NODE != 0).then_some((self.a, self.b & !LEAF_NODE))
+    }
+
+    /// An interior node's children.
+    pub fn children(&self) -> [u32; 2] {
+        [self.a, self.b]
+    }
 }
 
 /// A box in SIMD registers; the `w` lane carries no meaning.
@@ -153,7 +170,7 @@ pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
 
 /// Builds the subtree over `refs` (whose first element is primitive position `offset`)
 /// into `nodes[0]` and the following slots; `base` is `nodes[0]`'s index in the whole
-/// build array.
+/// build array. Returns how many leaves it made.
 fn subtree(
     refs: &mut [PrimRef],
     extent: Extent,
@@ -163,7 +180,7 @@ fn subtree(
     depth: usize,
 ) -> usize {
     let bounds = extent.bounds.aabb();
-    let leaf = BuildNode { bounds, children: [0, 0], first: offset, count: refs.len() as u32 };
+    let leaf = BuildNode::leaf(bounds, offset, refs.len() as u32);
     let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
     let split = split.or_else(|| {
         (!is_leaf(refs)).then(|| {
@@ -181,7 +198,7 @@ fn subtree(
     let (head, rest) = nodes.split_at_mut(1);
     let (left_nodes, right_nodes) = rest.split_at_mut(left_slots);
     let (left_base, right_base) = (base + 1, base + 1 + left_slots as u32);
-    head[0] = BuildNode { bounds, children: [left_base, right_base], first: 0, count: 0 };
+    head[0] = BuildNode { bounds, a: left_base, b: right_base };
     let right_offset = offset + mid as u32;
     let parallel = left.len() + right.len() >= PARALLEL_MIN;
     let mut build_left = move || subtree(left, left_extent, offset, left_nodes, left_base, depth + 1);
@@ -212,11 +229,14 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
     let lo = extent.centres.min;
     let size = extent.centres.max - lo;
     let scale = Vec4::select(size.cmpgt(Vec4::ZERO), Vec4::splat(bins as f32 * 0.9999) / size, Vec4::ZERO);
+    // The bin of a centroid per axis, `x = (c − lo)·scale ∈ [0, 0.9999·bins]` rounded down:
+    // `x − ½` rounded to nearest by adding 1.5·2²³ (where floats are spaced 1 apart),
+    // which leaves the integer in the low 22 mantissa bits: four lanes at once, without
+    // saturating float-to-int conversions.
+    let round = Vec4::splat((3 << 22) as f32);
     let bin = |r: &PrimRef| -> [usize; 4] {
-        let b = ((r.centre2() - lo) * scale)
-            .as_ivec4()
-            .clamp(glam::IVec4::ZERO, glam::IVec4::splat(bins as i32 - 1));
-        b.to_array().map(|b| b as usize)
+        let x = (r.centre2() - lo) * scale - Vec4::splat(0.5) + round;
+        x.to_array().map(|x| ((x.to_bits() & 0x3f_ffff) as usize).min(bins - 1))
     };
     let mut counts = [[0u32; BINS]; 3];
     let mut boxes = [[Box4::EMPTY; BINS]; 3];

@@ -21,9 +21,10 @@ use crate::geometry::{Aabb, Geometry, Mesh, Shape, Transform, Triangles4};
 use crate::math::{Vec3, Vec4};
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
-use wide::{Node, LEAF, QUADRICS};
+use wide::Node;
 
 /// The most primitives one BVH holds (the build's node array, `2n − 1` entries, and leaf
 /// indices stay well inside 32 bits).
@@ -125,7 +126,7 @@ impl Input {
     /// Builds the tree and fills its leaves; `corners` gives a
     /// triangle primitive's three corners.
     /// Fails only when memory cannot be had (every buffer is allocated fallibly).
-    fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3]) -> Result<Bvh, String> {
+    fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3] + Sync) -> Result<Bvh, String> {
         let Input { prims, refs, quadrics, shapes } = self;
         if prims.is_empty() {
             return Ok(Bvh {
@@ -139,26 +140,26 @@ impl Input {
             });
         }
         let tree = build::build(refs)?;
-        let mut leaves: Vec<Leaf> = try_with_capacity(tree.leaves, "the BVH's leaves")?;
-        let nodes = wide::collapse(&tree.nodes, tree.leaves, |first, count| {
+        let quadric = |first: u32| prims[tree.order[first as usize] as usize].is_quadric();
+        let (nodes, ranges) = wide::collapse(&tree.nodes, tree.leaves, quadric)?;
+        // The leaves, in parallel, written straight into their preallocated array.
+        let mut leaves: Vec<Leaf> = try_with_capacity(ranges.len(), "the BVH's leaves")?;
+        leaves.par_extend(ranges.par_iter().map(|&(first, count)| {
             let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], index: [NO_PRIM; 4] };
-            let mut flags = LEAF;
             for l in 0..count as usize {
                 let i = tree.order[first as usize + l];
                 leaf.index[l] = i;
-                if prims[i as usize].is_quadric() {
-                    flags |= QUADRICS;
-                    continue;
-                }
-                for (c, p) in corners(&prims[i as usize]).iter().enumerate() {
-                    for k in 0..3 {
-                        leaf.corners[c][k][l] = p[k];
+                let p = &prims[i as usize];
+                if !p.is_quadric() {
+                    for (c, corner) in corners(p).iter().enumerate() {
+                        for k in 0..3 {
+                            leaf.corners[c][k][l] = corner[k];
+                        }
                     }
                 }
             }
-            leaves.push(leaf);
-            Ok(flags | (leaves.len() - 1) as u32)
-        })?;
+            leaf
+        }));
         Ok(Bvh {
             nodes,
             leaves,

@@ -10,6 +10,8 @@
 use super::build::{area, BuildNode};
 use crate::geometry::Aabb;
 use crate::math::Vec3;
+use crate::memory::try_with_capacity;
+use arrayvec::ArrayVec;
 
 /// Children per node.
 pub const WIDTH: usize = 8;
@@ -96,56 +98,66 @@ impl Node {
     }
 }
 
+/// The binary nodes that become the children of binary interior node `b`'s wide node:
+/// its two children, then repeatedly the interior one with the largest surface area
+/// replaced by its two, until there are eight or only leaves.
+fn open(build: &[BuildNode], b: usize) -> ArrayVec<usize, WIDTH> {
+    let mut kids: ArrayVec<usize, WIDTH> = build[b].children().iter().map(|&k| k as usize).collect();
+    while !kids.is_full() {
+        let open = (0..kids.len())
+            .filter(|&i| build[kids[i]].leaf_range().is_none())
+            .max_by(|&x, &y| area(&build[kids[x]].bounds).total_cmp(&area(&build[kids[y]].bounds)));
+        let Some(i) = open else { break };
+        let [l, r] = build[kids[i]].children();
+        kids[i] = l as usize;
+        kids.push(r as usize);
+    }
+    kids
+}
+
 /// Collapses the binary tree (root at `build[0]`, `leaves` leaves) into 8-wide nodes,
-/// root first; `leaf(first, count)` stores a leaf's primitives and returns its reference.
+/// root first; returns
+/// them and the leaves' primitive ranges `(first, count)`: leaf reference `LEAF | k`
+/// (with `QUADRICS` where `quadric(first)` says its primitive is one) names range `k`.
 /// The root is always an interior node (a tree of one leaf gets a root with one lane).
 /// Fails only when memory cannot be had.
 pub fn collapse(
     build: &[BuildNode],
     leaves: usize,
-    mut leaf: impl FnMut(u32, u32) -> Result<u32, String>,
-) -> Result<Vec<Node>, String> {
+    quadric: impl Fn(u32) -> bool,
+) -> Result<(Vec<Node>, Vec<(u32, u32)>), String> {
+    let mut ranges = try_with_capacity(leaves, "the BVH's leaf ranges")?;
+    let mut leaf = |first: u32, count: u32| {
+        ranges.push((first, count));
+        LEAF | if quadric(first) { QUADRICS } else { 0 } | (ranges.len() - 1) as u32
+    };
     // Each wide node stands for at least one interior binary node, and a full binary tree
     // has one interior node fewer than it has leaves.
-    let mut out = crate::memory::try_with_capacity(leaves.max(1), "the BVH's nodes")?;
-    out.push(Node::EMPTY);
-    let root = &build[0];
-    if root.count > 0 {
-        out[0].set(0, &root.bounds, leaf(root.first, root.count)?);
-        out[0].sort_octants();
-        return Ok(out);
+    let mut nodes = try_with_capacity(leaves, "the BVH's nodes")?;
+    nodes.push(Node::EMPTY);
+    if let Some((first, count)) = build[0].leaf_range() {
+        nodes[0].set(0, &build[0].bounds, leaf(first, count));
+        nodes[0].sort_octants();
+        return Ok((nodes, ranges));
     }
     // (binary interior node, the wide node it becomes)
-    let mut stack = vec![(0usize, 0usize)];
+    let mut stack = vec![(0, 0usize)];
     while let Some((b, o)) = stack.pop() {
-        let [l, r] = build[b].children;
-        let mut kids = [l as usize, r as usize, 0, 0, 0, 0, 0, 0];
-        let mut len = 2;
-        while len < WIDTH {
-            let open = (0..len)
-                .filter(|&i| build[kids[i]].count == 0)
-                .max_by(|&x, &y| area(&build[kids[x]].bounds).total_cmp(&area(&build[kids[y]].bounds)));
-            let Some(i) = open else { break };
-            let [l, r] = build[kids[i]].children;
-            kids[i] = l as usize;
-            kids[len] = r as usize;
-            len += 1;
-        }
         // Siblings are consecutive in memory; the first interior child is collapsed next.
         let first_new = stack.len();
-        for (lane, &k) in kids[..len].iter().enumerate() {
-            let node = &build[k];
-            let r = if node.count > 0 {
-                leaf(node.first, node.count)?
-            } else {
-                out.push(Node::EMPTY);
-                stack.push((k, out.len() - 1));
-                (out.len() - 1) as u32
+        for (lane, k) in open(build, b).into_iter().enumerate() {
+            let r = match build[k].leaf_range() {
+                Some((first, count)) => leaf(first, count),
+                None => {
+                    nodes.push(Node::EMPTY);
+                    stack.push((k, nodes.len() - 1));
+                    (nodes.len() - 1) as u32
+                }
             };
-            out[o].set(lane, &node.bounds, r);
+            nodes[o].set(lane, &build[k].bounds, r);
         }
         stack[first_new..].reverse();
-        out[o].sort_octants();
+        nodes[o].sort_octants();
     }
-    Ok(out)
+    Ok((nodes, ranges))
 }
