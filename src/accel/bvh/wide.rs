@@ -21,6 +21,9 @@ pub const WIDTH: usize = 8;
 pub const LEAF: u32 = 1 << 31;
 pub const QUADRICS: u32 = 1 << 30;
 pub const INDEX: u32 = QUADRICS - 1;
+/// A leaf's primitives: `(first, count)` in the build's primitive order.
+pub type LeafRange = (u32, u32);
+
 /// What an unused lane refers to (its box is empty, so no ray reaches it).
 const UNUSED: u32 = u32::MAX;
 
@@ -125,7 +128,7 @@ pub fn collapse(
     build: &[BuildNode],
     leaves: usize,
     quadric: impl Fn(u32) -> bool,
-) -> Result<(Vec<Node>, Vec<(u32, u32)>), String> {
+) -> Result<(Vec<Node>, Vec<LeafRange>), String> {
     let mut ranges = try_with_capacity(leaves, "the BVH's leaf ranges")?;
     let mut leaf = |first: u32, count: u32| {
         ranges.push((first, count));
