@@ -194,7 +194,9 @@ fn quadric<const ANY: bool>(bvh: &Bvh, i: usize, ray: &Ray, t_max: f32) -> Optio
     let p = bvh.prims[i];
     match &bvh.quadrics[p.quadric()] {
         Quadric::Listed(k) => bvh.shapes[*k].intersect(p.prim as usize, &r).map(super::found),
+        // A bottom-level BVH lists its mesh's triangles in order: position `j` is triangle
+        // `j` (no cold read of `child.prims` per hit).
         Quadric::Instance(child, transform) => traverse::<ANY>(child, &transform.object_ray(&r))
-            .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(child.prims[j].prim))),
+            .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(j as u32))),
     }
 }

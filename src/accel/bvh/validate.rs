@@ -96,6 +96,9 @@ impl Bvh {
                     Quadric::Listed(k) => self.shapes[*k].bounds(p.prim as usize),
                     Quadric::Instance(child, transform) => {
                         child.validate()?;
+                        if child.prims.iter().enumerate().any(|(j, p)| p.prim as usize != j) {
+                            return Err("an instanced mesh's BVH does not list its triangles in order".into());
+                        }
                         let root = &child.nodes[0];
                         let object = (0..root.lanes()).fold(Aabb::EMPTY, |a, l| a.union(root.bounds(l)));
                         object.transformed(&transform.world_from_object)
