@@ -30,8 +30,8 @@ use wide::Node;
 /// indices stay well inside 32 bits).
 pub const MAX_PRIMITIVES: usize = 1 << 28;
 
-/// A primitive: where it came from, and (bit 31 of `slot`) whether it is a
-/// quadric, whose data then sits at `quadrics[slot & !QUADRIC]`.
+/// A primitive while building: where it came from, and (bit 31 of `slot`) whether it is
+/// a quadric, whose data then sits at `quadrics[slot & !QUADRIC]`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Prim {
     geom: u32,
@@ -51,24 +51,16 @@ impl Prim {
     }
 }
 
-/// A primitive test's answer: `t`, uv, the geometric normal (as [`Hit`] holds them) and
-/// the instanced mesh's primitive if any.
-type Found = (f32, [f32; 2], Vec3, Option<u32>);
-
-/// A hit outside any instance as a [`Found`].
-fn found((t, uv, ng): (f32, [f32; 2], Vec3)) -> Found {
-    (t, uv, ng, None)
-}
-
-/// Up to four triangles' corners in SoA lanes and each lane's primitive (its position in
-/// [`Bvh::prims`]
-/// , `NO_PRIM` for padding, whose NaN corners never hit); or, flagged `QUADRICS` in the
-/// leaf reference, one quadric or instance in lane 0.
+/// Up to four triangles: their corners in SoA lanes and each lane's geometry and
+/// primitive ids (`NO_PRIM` for padding, whose NaN corners never hit), so a hit is named
+/// without reading anything else. (A leaf reference flagged `QUADRICS` names an entry of
+/// [`Bvh::quadrics`] instead.)
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(32))]
+#[repr(C, align(16))]
 struct Leaf {
     corners: Triangles4,
-    index: [u32; 4],
+    geom: [u32; 4],
+    prim: [u32; 4],
 }
 
 const NO_PRIM: u32 = u32::MAX;
@@ -85,8 +77,8 @@ enum Quadric {
 pub struct Bvh {
     nodes: Vec<Node>,
     leaves: Vec<Leaf>,
-    prims: Vec<Prim>,
-    quadrics: Vec<Quadric>,
+    /// The primitives that are no triangle: geometry id, primitive id, what it is.
+    quadrics: Vec<(u32, u32, Quadric)>,
     shapes: Vec<Shape>,
     /// A deliberate bug the tests switch on, to show that crossval catches it.
     #[cfg(test)]
@@ -98,7 +90,7 @@ pub struct Bvh {
 struct Input {
     prims: Vec<Prim>,
     refs: Vec<build::PrimRef>,
-    quadrics: Vec<Quadric>,
+    quadrics: Vec<(u32, u32, Quadric)>,
     shapes: Vec<Shape>,
 }
 
@@ -120,7 +112,7 @@ impl Input {
     fn add_quadric(&mut self, g: u32, p: u32, q: Quadric, b: Aabb) {
         self.prims.push(Prim { geom: g, prim: p, slot: QUADRIC | self.quadrics.len() as u32 });
         self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, true));
-        self.quadrics.push(q);
+        self.quadrics.push((g, p, q));
     }
 
     /// Builds the tree and fills its leaves; `corners` gives a
@@ -132,7 +124,6 @@ impl Input {
             return Ok(Bvh {
                 nodes: Vec::new(),
                 leaves: Vec::new(),
-                prims,
                 quadrics,
                 shapes,
                 #[cfg(test)]
@@ -140,21 +131,21 @@ impl Input {
             });
         }
         let tree = build::build(refs)?;
-        let quadric = |first: u32| prims[tree.order[first as usize] as usize].is_quadric();
+        let quadric = |first: u32| {
+            let p = &prims[tree.order[first as usize] as usize];
+            p.is_quadric().then(|| p.quadric() as u32)
+        };
         let (nodes, ranges) = wide::collapse(&tree.nodes, tree.leaves, quadric)?;
-        // The leaves, in parallel, written straight into their preallocated array.
+        // The triangle leaves, in parallel, written straight into their preallocated array.
         let mut leaves: Vec<Leaf> = try_with_capacity(ranges.len(), "the BVH's leaves")?;
         leaves.par_extend(ranges.par_iter().map(|&(first, count)| {
-            let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], index: [NO_PRIM; 4] };
+            let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], geom: [0; 4], prim: [NO_PRIM; 4] };
             for l in 0..count as usize {
-                let i = tree.order[first as usize + l];
-                leaf.index[l] = i;
-                let p = &prims[i as usize];
-                if !p.is_quadric() {
-                    for (c, corner) in corners(p).iter().enumerate() {
-                        for k in 0..3 {
-                            leaf.corners[c][k][l] = corner[k];
-                        }
+                let p = &prims[tree.order[first as usize + l] as usize];
+                (leaf.geom[l], leaf.prim[l]) = (p.geom, p.prim);
+                for (c, corner) in corners(p).iter().enumerate() {
+                    for k in 0..3 {
+                        leaf.corners[c][k][l] = corner[k];
                     }
                 }
             }
@@ -163,7 +154,6 @@ impl Input {
         Ok(Bvh {
             nodes,
             leaves,
-            prims,
             quadrics,
             shapes,
             #[cfg(test)]
@@ -224,10 +214,7 @@ impl Bvh {
 
 impl Accel for Bvh {
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        traverse::traverse::<false>(self, ray).map(|(i, (t, uv, ng, inner))| {
-            let p = self.prims[i];
-            Hit { t, geom: p.geom, prim: inner.unwrap_or(p.prim), uv, ng }
-        })
+        traverse::traverse::<false>(self, ray)
     }
 
     fn occluded(&self, ray: &Ray) -> bool {

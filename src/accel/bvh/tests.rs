@@ -40,7 +40,7 @@ fn rays(rng: &mut Pcg64Mcg, n: usize, scale: f32) -> Vec<Ray> {
 /// occlusion answer.
 fn agrees(geometry: &Geometry, rays: &[Ray]) {
     let bvh = Bvh::new(geometry).unwrap();
-    bvh.validate().unwrap();
+    bvh.validate(geometry).unwrap();
     let naive = Naive::new(geometry.clone());
     for (k, ray) in rays.iter().enumerate() {
         let (b, n) = (bvh.intersect(ray), naive.intersect(ray));
@@ -147,7 +147,7 @@ fn quadrics_instances_and_meshes_together_agree() {
 #[test]
 fn an_empty_scene_and_a_single_triangle_are_valid() {
     let empty = Bvh::new(&Geometry::default()).unwrap();
-    empty.validate().unwrap();
+    empty.validate(&Geometry::default()).unwrap();
     assert!(empty.intersect(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
     let one = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
     let mut rng = Pcg64Mcg::seed_from_u64(10);
@@ -162,13 +162,14 @@ fn validate_catches_corruption() {
     let corrupt = |f: &dyn Fn(&mut Bvh)| {
         let mut bvh = Bvh::new(&geometry).unwrap();
         f(&mut bvh);
-        bvh.validate().unwrap_err()
+        bvh.validate(&geometry).unwrap_err()
     };
     let shrink = corrupt(&|b| b.nodes[0].planes[1][0] -= 0.5);
     assert!(shrink.contains("sticks out"), "{shrink}");
-    let twice = corrupt(&|b| b.leaves[1].index[0] = b.leaves[0].index[0]);
+    let twice =
+        corrupt(&|b| (b.leaves[1].geom[0], b.leaves[1].prim[0]) = (b.leaves[0].geom[0], b.leaves[0].prim[0]));
     assert!(twice.contains("two leaves"), "{twice}");
-    let lost = corrupt(&|b| b.leaves[0].index[3] = super::NO_PRIM);
+    let lost = corrupt(&|b| b.leaves[0].prim[3] = super::NO_PRIM);
     assert!(lost.contains("padding lanes that could hit"), "{lost}");
     let order = corrupt(&|b| b.nodes[0].order[3] = 0);
     assert!(order.contains("permutation"), "{order}");

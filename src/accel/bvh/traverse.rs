@@ -9,10 +9,10 @@
 //! `-C target-cpu=native` is needed or used.
 
 use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
-use super::{Bvh, Found, Quadric};
+use super::{Bvh, Quadric};
 use crate::geometry::TriangleRay;
 use crate::math::Vec4;
-use crate::ray::Ray;
+use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
 use multiversion::multiversion;
 
@@ -90,11 +90,9 @@ impl SlabRay {
     }
 }
 
-/// The closest hit (or, with `ANY`, the first found) as its primitive's position in
-/// `bvh.prims` and what
-/// the primitive test found.
+/// The closest hit (or, with `ANY`, the first found).
 #[multiversion(targets("x86_64+avx2"))]
-pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)> {
+pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     if bvh.nodes.is_empty() {
         return None;
     }
@@ -147,29 +145,31 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
                 continue;
             }
         } else {
-            let leaf = &bvh.leaves[(current & INDEX) as usize];
             if current & QUADRICS != 0 {
-                let i = leaf.index[0] as usize;
-                if let Some(found) = quadric::<ANY>(bvh, i, ray, t_max) {
+                if let Some(hit) = quadric::<ANY>(bvh, (current & INDEX) as usize, ray, t_max) {
                     if ANY {
-                        return Some((i, found));
+                        return Some(hit);
                     }
-                    t_max = found.0;
+                    t_max = hit.t;
                     tri.set_t_max(t_max);
-                    best = Some((i, found));
+                    best = Some(hit);
                 }
             } else {
+                let leaf = &bvh.leaves[(current & INDEX) as usize];
                 let hits = tri.intersect4(&leaf.corners);
                 #[cfg(test)]
                 let hits = bvh.mutation.triangles(hits);
+                let named = |l: usize| {
+                    let (t, uv, ng) = hits.lane(l);
+                    Hit { t, geom: leaf.geom[l], prim: leaf.prim[l], uv, ng }
+                };
                 if ANY && hits.mask != 0 {
-                    let l = hits.mask.trailing_zeros() as usize;
-                    return Some((leaf.index[l] as usize, super::found(hits.lane(l))));
+                    return Some(named(hits.mask.trailing_zeros() as usize));
                 }
                 if let Some(l) = hits.nearest() {
                     t_max = hits.t[l];
                     tri.set_t_max(t_max);
-                    best = Some((leaf.index[l] as usize, super::found(hits.lane(l))));
+                    best = Some(named(l));
                 }
             }
         }
@@ -187,16 +187,22 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<(usize, Found)>
     }
 }
 
-/// Tests the quadric (sphere, cylinder or instance) `bvh.prims[i]` against
-/// `ray` with far end `t_max`.
-fn quadric<const ANY: bool>(bvh: &Bvh, i: usize, ray: &Ray, t_max: f32) -> Option<Found> {
+/// Tests quadric `q` (a sphere, a cylinder or an instance) against `ray` with far end
+/// `t_max`.
+fn quadric<const ANY: bool>(bvh: &Bvh, q: usize, ray: &Ray, t_max: f32) -> Option<Hit> {
     let r = Ray { t_max, ..*ray };
-    let p = bvh.prims[i];
-    match &bvh.quadrics[p.quadric()] {
-        Quadric::Listed(k) => bvh.shapes[*k].intersect(p.prim as usize, &r).map(super::found),
-        // A bottom-level BVH lists its mesh's triangles in order: position `j` is triangle
-        // `j` (no cold read of `child.prims` per hit).
-        Quadric::Instance(child, transform) => traverse::<ANY>(child, &transform.object_ray(&r))
-            .map(|(j, (t, uv, ng, _))| (t, uv, ng, Some(j as u32))),
+    let (geom, prim, quadric) = &bvh.quadrics[q];
+    match quadric {
+        Quadric::Listed(k) => bvh.shapes[*k].intersect(*prim as usize, &r).map(|(t, uv, ng)| Hit {
+            t,
+            geom: *geom,
+            prim: *prim,
+            uv,
+            ng,
+        }),
+        // The hit names the instance and the triangle of its mesh.
+        Quadric::Instance(child, transform) => {
+            traverse::<ANY>(child, &transform.object_ray(&r)).map(|hit| Hit { geom: *geom, ..hit })
+        }
     }
 }

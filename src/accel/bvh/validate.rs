@@ -4,7 +4,7 @@
 use super::build::MAX_SAH_DEPTH;
 use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
 use super::{Bvh, Quadric, NO_PRIM};
-use crate::geometry::Aabb;
+use crate::geometry::{Aabb, Geometry, Shape};
 use crate::math::Vec3;
 
 /// Whether `inner` lies inside `outer` (closed boxes).
@@ -13,17 +13,23 @@ fn inside(inner: &Aabb, outer: &Aabb) -> bool {
 }
 
 impl Bvh {
-    /// Checks that every primitive is reachable exactly once, in a leaf whose box in its
-    /// parent holds it; that every child node's boxes lie inside the parent's box for it;
-    /// that nodes use their first lanes, leave the others empty and order the used ones
-    /// per octant as a permutation; that leaves hold 1–4 triangles (padding after, NaN) or
-    /// one quadric flagged as such; and that no path is deeper than the traversal stack
-    /// allows. Instances' own hierarchies are checked too.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Checks the hierarchy built over `geometry`: every primitive is reachable exactly
+    /// once (an instance as one primitive), in a leaf whose box in its parent holds it,
+    /// and a triangle leaf holds the shape's own corners; every child node's boxes lie
+    /// inside the parent's box for it; nodes use their first lanes, leave the others empty
+    /// and order the used ones per octant as a permutation; triangle leaves hold 1–4
+    /// triangles, padding after (NaN, no primitive); no path is deeper than the traversal
+    /// stack allows. Instances' own hierarchies are checked too.
+    pub fn validate(&self, geometry: &Geometry) -> Result<(), String> {
+        let expected = |s: &Shape| if let Shape::Instance(_) = s { 1 } else { s.len() };
+        let mut seen: Vec<Vec<bool>> = geometry.shapes.iter().map(|s| vec![false; expected(s)]).collect();
         if self.nodes.is_empty() {
-            return if self.prims.is_empty() { Ok(()) } else { Err("primitives but no nodes".into()) };
+            return if seen.iter().all(Vec::is_empty) {
+                Ok(())
+            } else {
+                Err("primitives but no nodes".into())
+            };
         }
-        let mut seen = vec![false; self.prims.len()];
         let mut visited = vec![false; self.nodes.len()];
         let mut stack = vec![(0usize, 1usize)];
         while let Some((n, depth)) = stack.pop() {
@@ -46,15 +52,19 @@ impl Bvh {
                         }
                     }
                     stack.push((r as usize, depth + 1));
+                } else if r & QUADRICS != 0 {
+                    self.check_quadric((r & INDEX) as usize, &b, geometry, &mut seen)?;
                 } else {
-                    self.check_leaf(r, &b, &mut seen)?;
+                    self.check_leaf(r, &b, geometry, &mut seen)?;
                 }
             }
         }
-        match seen.iter().position(|s| !s) {
-            Some(p) => Err(format!("primitive {p} is in no leaf")),
-            None => Ok(()),
+        for (g, seen) in seen.iter().enumerate() {
+            if let Some(p) = seen.iter().position(|s| !s) {
+                return Err(format!("primitive {p} of shape {g} is in no leaf"));
+            }
         }
+        Ok(())
     }
 
     fn check_lanes(&self, n: usize, node: &Node) -> Result<(), String> {
@@ -75,41 +85,72 @@ impl Bvh {
         Ok(())
     }
 
-    fn check_leaf(&self, r: u32, b: &Aabb, seen: &mut [bool]) -> Result<(), String> {
+    /// Marks primitive `(g, p)` as seen, once.
+    fn see(seen: &mut [Vec<bool>], g: u32, p: u32) -> Result<(), String> {
+        let slot = seen.get_mut(g as usize).and_then(|s| s.get_mut(p as usize));
+        let slot = slot.ok_or(format!("a leaf names primitive {p} of shape {g}, which does not exist"))?;
+        if std::mem::replace(slot, true) {
+            return Err(format!("primitive {p} of shape {g} is in two leaves"));
+        }
+        Ok(())
+    }
+
+    fn check_quadric(
+        &self,
+        q: usize,
+        b: &Aabb,
+        geometry: &Geometry,
+        seen: &mut [Vec<bool>],
+    ) -> Result<(), String> {
+        let (g, p, quadric) = self.quadrics.get(q).ok_or(format!("quadric {q} does not exist"))?;
+        Self::see(seen, *g, *p)?;
+        let bounds = match (quadric, &geometry.shapes[*g as usize]) {
+            (Quadric::Listed(k), shape)
+                if std::mem::discriminant(shape) == std::mem::discriminant(&self.shapes[*k]) =>
+            {
+                self.shapes[*k].bounds(*p as usize)
+            }
+            (Quadric::Instance(child, transform), Shape::Instance(i)) => {
+                child.validate(&Geometry { shapes: vec![Shape::Mesh((*i.mesh).clone())] })?;
+                let root = &child.nodes[0];
+                let object = (0..root.lanes()).fold(Aabb::EMPTY, |a, l| a.union(root.bounds(l)));
+                object.transformed(&transform.world_from_object)
+            }
+            _ => return Err(format!("quadric {q} is not what shape {g} holds")),
+        };
+        if inside(&bounds, b) {
+            Ok(())
+        } else {
+            Err(format!("primitive {p} of shape {g} sticks out of its leaf's box"))
+        }
+    }
+
+    fn check_leaf(
+        &self,
+        r: u32,
+        b: &Aabb,
+        geometry: &Geometry,
+        seen: &mut [Vec<bool>],
+    ) -> Result<(), String> {
         let leaf =
             self.leaves.get((r & INDEX) as usize).ok_or(format!("leaf {r:#x} points past the leaves"))?;
-        let count = leaf.index.iter().take_while(|&&i| i != NO_PRIM).count();
-        if count == 0 || leaf.index[count..].iter().any(|&i| i != NO_PRIM) {
+        let count = leaf.prim.iter().take_while(|&&i| i != NO_PRIM).count();
+        if count == 0 || leaf.prim[count..].iter().any(|&i| i != NO_PRIM) {
             return Err(format!("leaf {r:#x} holds no primitive or has a gap"));
         }
-        for (l, &i) in leaf.index[..count].iter().enumerate() {
-            let p =
-                self.prims.get(i as usize).ok_or(format!("leaf {r:#x} names primitive {i}, past the end"))?;
-            if std::mem::replace(&mut seen[i as usize], true) {
-                return Err(format!("primitive {i} is in two leaves"));
-            }
-            if p.is_quadric() != (r & QUADRICS != 0) || p.is_quadric() && count != 1 {
-                return Err(format!("leaf {r:#x} mixes a quadric with others, or is flagged wrongly"));
-            }
-            let bounds = if p.is_quadric() {
-                match &self.quadrics[p.quadric()] {
-                    Quadric::Listed(k) => self.shapes[*k].bounds(p.prim as usize),
-                    Quadric::Instance(child, transform) => {
-                        child.validate()?;
-                        if child.prims.iter().enumerate().any(|(j, p)| p.prim as usize != j) {
-                            return Err("an instanced mesh's BVH does not list its triangles in order".into());
-                        }
-                        let root = &child.nodes[0];
-                        let object = (0..root.lanes()).fold(Aabb::EMPTY, |a, l| a.union(root.bounds(l)));
-                        object.transformed(&transform.world_from_object)
-                    }
-                }
-            } else {
-                let corner = |c: usize| Vec3::from_array([0, 1, 2].map(|k| leaf.corners[c][k][l]));
-                (0..3).fold(Aabb::EMPTY, |a, c| a.grow(corner(c)))
+        for l in 0..count {
+            let (g, p) = (leaf.geom[l], leaf.prim[l]);
+            Self::see(seen, g, p)?;
+            let corner = |c: usize| Vec3::from_array([0, 1, 2].map(|k| leaf.corners[c][k][l]));
+            let corners = [0, 1, 2].map(corner);
+            let Shape::Mesh(m) = &geometry.shapes[g as usize] else {
+                return Err(format!("leaf {r:#x} holds a triangle of shape {g}, which is no mesh"));
             };
-            if !inside(&bounds, b) {
-                return Err(format!("primitive {i} sticks out of its leaf's box"));
+            if m.corners(p as usize) != corners {
+                return Err(format!("leaf {r:#x} lane {l} is not triangle {p} of shape {g}"));
+            }
+            if !inside(&corners.iter().fold(Aabb::EMPTY, |a, &c| a.grow(c)), b) {
+                return Err(format!("primitive {p} of shape {g} sticks out of its leaf's box"));
             }
         }
         if leaf.corners.iter().flatten().any(|v| (count..4).any(|l| !v[l].is_nan())) {

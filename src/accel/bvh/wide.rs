@@ -16,8 +16,8 @@ use arrayvec::ArrayVec;
 /// Children per node.
 pub const WIDTH: usize = 8;
 
-/// A child reference: an interior node index, or (bit 31) a leaf, with bit 30 set when
-/// the leaf holds a primitive that is not a triangle, and the leaf's index below.
+/// A child reference: an interior node index, or (bit 31) a leaf: the index of a leaf of
+/// triangles, or (bit 30 set too) of a primitive that is not a triangle.
 pub const LEAF: u32 = 1 << 31;
 pub const QUADRICS: u32 = 1 << 30;
 pub const INDEX: u32 = QUADRICS - 1;
@@ -119,20 +119,23 @@ fn open(build: &[BuildNode], b: usize) -> ArrayVec<usize, WIDTH> {
 }
 
 /// Collapses the binary tree (root at `build[0]`, `leaves` leaves) into 8-wide nodes,
-/// root first; returns
-/// them and the leaves' primitive ranges `(first, count)`: leaf reference `LEAF | k`
-/// (with `QUADRICS` where `quadric(first)` says its primitive is one) names range `k`.
+/// root first; returns them and the triangle leaves' primitive ranges `(first, count)`:
+/// leaf reference `LEAF | k` names range `k`, and `LEAF | QUADRICS | q` the quadric `q`
+/// that `quadric(first)` finds for a leaf of one.
 /// The root is always an interior node (a tree of one leaf gets a root with one lane).
 /// Fails only when memory cannot be had.
 pub fn collapse(
     build: &[BuildNode],
     leaves: usize,
-    quadric: impl Fn(u32) -> bool,
+    quadric: impl Fn(u32) -> Option<u32>,
 ) -> Result<(Vec<Node>, Vec<LeafRange>), String> {
     let mut ranges = try_with_capacity(leaves, "the BVH's leaf ranges")?;
-    let mut leaf = |first: u32, count: u32| {
-        ranges.push((first, count));
-        LEAF | if quadric(first) { QUADRICS } else { 0 } | (ranges.len() - 1) as u32
+    let mut leaf = |first: u32, count: u32| match quadric(first) {
+        Some(q) => LEAF | QUADRICS | q,
+        None => {
+            ranges.push((first, count));
+            LEAF | (ranges.len() - 1) as u32
+        }
     };
     // Each wide node stands for at least one interior binary node, and a full binary tree
     // has one interior node fewer than it has leaves.
