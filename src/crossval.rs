@@ -169,12 +169,12 @@ fn conditioning(geometry: &Geometry, ray: &Ray, hit: &Hit) -> f32 {
 /// triangle (the dragon has some with normals of length 1e-9) the two directions differ
 /// by degrees while `t` and the primitive agree. So the angle between them may reach
 /// `max(0.0141, NORMAL_ULPS·ε·κ)` radians (0.0141: the `1 − cos θ = 10⁻⁴` of a
-/// well-shaped triangle).
-fn same_normal(a: Vec3, b: Vec3, kappa: f32) -> bool {
+/// well-shaped triangle); `kappa` is asked for only beyond 0.0141.
+fn same_normal(a: Vec3, b: Vec3, kappa: impl FnOnce() -> f32) -> bool {
     match (a.try_normalize(), b.try_normalize()) {
         (Some(a), Some(b)) => {
             let angle = a.cross(b).length().atan2(a.dot(b));
-            angle <= (NORMAL_ULPS * f32::EPSILON * kappa).max(0.0141)
+            angle <= 0.0141 || angle <= NORMAL_ULPS * f32::EPSILON * kappa()
         }
         (a, b) => a.is_none() && b.is_none(),
     }
@@ -238,7 +238,7 @@ pub fn compare(
                     r.t = 1;
                     bad = true;
                 }
-                if !same_normal(x.ng, y.ng, conditioning(geometry, &ray, &x)) {
+                if !same_normal(x.ng, y.ng, || conditioning(geometry, &ray, &x)) {
                     r.normal = 1;
                     bad = true;
                 }

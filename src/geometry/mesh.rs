@@ -53,6 +53,11 @@ impl Mesh {
         self.interpolate(self.normals.as_ref()?, i, u, v).try_normalize()
     }
 
+    /// Bounds of triangle `i`.
+    pub fn triangle_bounds(&self, i: usize) -> Aabb {
+        self.corners(i).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p))
+    }
+
     /// Bounds of all positions.
     pub fn bounds(&self) -> Aabb {
         self.positions.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))

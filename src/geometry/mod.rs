@@ -72,12 +72,11 @@ impl Shape {
 
     /// World bounds of primitive `prim`.
     pub fn bounds(&self, prim: usize) -> Aabb {
-        let corners = |m: &Mesh| m.corners(prim).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p));
         match self {
-            Shape::Mesh(m) => corners(m),
+            Shape::Mesh(m) => m.triangle_bounds(prim),
             Shape::Spheres(s) => s[prim].bounds(),
             Shape::Cylinders(c) => c[prim].bounds(),
-            Shape::Instance(i) => corners(&i.mesh).transformed(&i.transform.world_from_object),
+            Shape::Instance(i) => i.mesh.triangle_bounds(prim).transformed(&i.transform.world_from_object),
         }
     }
 

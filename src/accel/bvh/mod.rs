@@ -102,8 +102,8 @@ impl Input {
     }
 
     fn add_mesh(&mut self, g: u32, m: &Mesh) {
-        for (p, tri) in m.triangles.iter().enumerate() {
-            let b = tri.iter().fold(Aabb::EMPTY, |b, &k| b.grow(m.positions[k as usize]));
+        for p in 0..m.triangles.len() {
+            let b = m.triangle_bounds(p);
             self.prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
             self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, false));
         }
@@ -120,16 +120,25 @@ impl Input {
     /// Fails only when memory cannot be had (every buffer is allocated fallibly).
     fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3] + Sync) -> Result<Bvh, String> {
         let Input { prims, refs, quadrics, shapes } = self;
-        if prims.is_empty() {
-            return Ok(Bvh {
-                nodes: Vec::new(),
-                leaves: Vec::new(),
-                quadrics,
-                shapes,
-                #[cfg(test)]
-                mutation: tests::Mutation::None,
-            });
-        }
+        let (nodes, leaves) =
+            if prims.is_empty() { (Vec::new(), Vec::new()) } else { Self::tree(&prims, refs, corners)? };
+        Ok(Bvh {
+            nodes,
+            leaves,
+            quadrics,
+            shapes,
+            #[cfg(test)]
+            mutation: tests::Mutation::None,
+        })
+    }
+
+    /// The nodes and triangle leaves over `prims` (at least one), `refs` their
+    /// references.
+    fn tree(
+        prims: &[Prim],
+        refs: Vec<build::PrimRef>,
+        corners: impl Fn(&Prim) -> [Vec3; 3] + Sync,
+    ) -> Result<(Vec<Node>, Vec<Leaf>), String> {
         let tree = build::build(refs)?;
         let quadric = |first: u32| {
             let p = &prims[tree.order[first as usize] as usize];
@@ -151,14 +160,7 @@ impl Input {
             }
             leaf
         }));
-        Ok(Bvh {
-            nodes,
-            leaves,
-            quadrics,
-            shapes,
-            #[cfg(test)]
-            mutation: tests::Mutation::None,
-        })
+        Ok((nodes, leaves))
     }
 }
 

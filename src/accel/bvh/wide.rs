@@ -83,7 +83,10 @@ impl Node {
     /// the diagonal negated) takes the same used lanes in reverse.
     fn sort_octants(&mut self) {
         let used = self.lanes();
-        let centre: [Vec3; WIDTH] = std::array::from_fn(|l| self.bounds(l).min + self.bounds(l).max);
+        let centre: [Vec3; WIDTH] = std::array::from_fn(|l| {
+            let b = self.bounds(l);
+            b.min + b.max
+        });
         let pack =
             |lanes: &[usize; WIDTH]| lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
         for octant in 0..4 {
