@@ -163,6 +163,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         Some(info) => write_part(&output, &image, region, info).map_err(save_failure)?,
         None => image.save(&output).map_err(save_failure)?,
     }
+    let t4 = Instant::now();
 
     let rejected = accel.rejected_rays();
     if rejected > 0 {
@@ -179,7 +180,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     if !args.quiet {
         let render = (t3 - t2).as_secs_f64();
         eprintln!(
-            "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s | {} rays, {:.2} Mrays/s",
+            "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s | {} rays, {:.2} Mrays/s",
             output.display(),
             region.width(),
             region.height(),
@@ -187,6 +188,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
             render,
+            (t4 - t3).as_secs_f64(),
             stats.rays,
             stats.rays as f64 / 1e6 / render.max(1e-9),
         );

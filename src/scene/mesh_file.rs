@@ -1,6 +1,6 @@
 //! Mesh files by extension: `.obj` and `.ply`, each optionally gzip-compressed (`.gz`).
 
-use super::obj::{missing_material_libraries, parse_obj};
+use super::obj::parse_obj;
 use super::ply::parse_ply;
 use crate::geometry::Mesh;
 use std::io::Read;
@@ -8,6 +8,9 @@ use std::path::Path;
 
 /// The largest decompressed mesh file read: 4 GiB.
 pub const MAX_MESH_BYTES: u64 = 4 << 30;
+
+/// A mesh file's parser: the mesh and the material libraries the file names.
+type Parser = fn(&[u8]) -> Result<(Mesh, Vec<String>), String>;
 
 /// Loads a mesh (object space, default shader), with warnings about the file; errors
 /// are plain messages.
@@ -17,11 +20,10 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         Some(inner) => (inner.to_string(), true),
         None => (name.clone(), false),
     };
-    let is_obj = inner.ends_with(".obj");
-    let parse: fn(&[u8]) -> Result<Mesh, String> = if is_obj {
+    let parse: Parser = if inner.ends_with(".obj") {
         parse_obj
     } else if inner.ends_with(".ply") {
-        parse_ply
+        |data| Ok((parse_ply(data)?, Vec::new()))
     } else {
         return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
     };
@@ -39,25 +41,16 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     } else {
         raw
     };
-    let mesh = parse(&data)?;
+    let (mesh, libraries) = parse(&data)?;
     let mut warnings = Vec::new();
     if let Some(w) = check_attributes(&mesh)? {
         warnings.push(format!("{}: {w}", path.display()));
     }
-    warnings.extend(if is_obj {
-        let dir = path.parent().unwrap_or(Path::new("."));
-        missing_material_libraries(&data, dir)
-            .into_iter()
-            .map(|lib| {
-                format!(
-                    "{}: material library {lib} not found (ray2 does not use OBJ materials)",
-                    path.display()
-                )
-            })
-            .collect()
-    } else {
-        Vec::new()
-    });
+    // ray2 takes shading from the scene, so a missing library is only worth a warning.
+    let dir = path.parent().unwrap_or(Path::new("."));
+    warnings.extend(libraries.into_iter().filter(|lib| !dir.join(lib).is_file()).map(|lib| {
+        format!("{}: material library {lib} not found (ray2 does not use OBJ materials)", path.display())
+    }));
     Ok((mesh, warnings))
 }
 

@@ -15,6 +15,7 @@ mod loader;
 mod materials;
 mod mesh_file;
 mod obj;
+mod obj_fast;
 mod ply;
 mod surfaces;
 pub mod xml;
@@ -22,7 +23,8 @@ pub mod xml;
 pub use error::LoadError;
 pub use loader::{MAX_COORDINATE, MAX_IMAGE_SIDE, MAX_SAMPLES};
 pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
-pub use obj::parse_obj;
+pub use obj::{parse_obj, parse_obj_with_tobj};
+pub use obj_fast::parse_simple_obj;
 pub use ply::parse_ply;
 pub use surfaces::MAX_PRIMITIVES;
 

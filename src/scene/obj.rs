@@ -1,13 +1,25 @@
-//! Wavefront OBJ meshes (tobj): `v`, `vt`, `vn`, `f` in all four index forms; polygons are
-//! triangulated; negative (relative) indices are accepted; materials are ignored.
+//! Wavefront OBJ meshes: `v`, `vt`, `vn`, `f` in all four index forms; polygons are
+//! triangulated; negative (relative) indices are accepted; materials are ignored. The plain
+//! subset most large meshes use is read by the parallel fast path (`obj_fast`), every other
+//! file by tobj.
 
+use super::obj_fast::parse_simple_obj;
 use crate::geometry::Mesh;
 use crate::math::{Vec2, Vec3};
 
-/// Parses OBJ text into one mesh (object space, default shader) over all its objects.
-/// Vertex normals and texture coordinates are kept only when every object has them;
-/// `mtllib` files are not read (shading comes from the scene).
-pub fn parse_obj(data: &[u8]) -> Result<Mesh, String> {
+/// Parses OBJ text into one mesh (object space, default shader) over all its objects, and
+/// the names of the material libraries it names. Vertex normals and texture coordinates
+/// are kept only when every object has them; `mtllib` files are not read (shading comes
+/// from the scene).
+pub fn parse_obj(data: &[u8]) -> Result<(Mesh, Vec<String>), String> {
+    match parse_simple_obj(data)? {
+        Some(found) => Ok(found),
+        None => Ok((parse_obj_with_tobj(data)?, material_libraries(data))),
+    }
+}
+
+/// Parses OBJ text as [`parse_obj`] does, always with tobj (the general path).
+pub fn parse_obj_with_tobj(data: &[u8]) -> Result<Mesh, String> {
     let options =
         tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(data), &options, |_| {
@@ -50,13 +62,11 @@ pub fn parse_obj(data: &[u8]) -> Result<Mesh, String> {
     Ok(mesh)
 }
 
-/// The `mtllib` files an OBJ names that do not exist beside it (`dir`). ray2 takes shading
-/// from the scene, so a missing one is only worth a warning.
-pub fn missing_material_libraries(data: &[u8], dir: &std::path::Path) -> Vec<String> {
+/// The files the `mtllib` lines of an OBJ name.
+fn material_libraries(data: &[u8]) -> Vec<String> {
     String::from_utf8_lossy(data)
         .lines()
         .filter_map(|l| l.trim().strip_prefix("mtllib "))
         .flat_map(|names| names.split_whitespace().map(str::to_string).collect::<Vec<_>>())
-        .filter(|name| !dir.join(name).is_file())
         .collect()
 }
