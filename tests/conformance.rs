@@ -41,7 +41,7 @@ fn check(set: &str, name: &str, kind: AccelKind) {
     let (w, h, expected) = read_png_rgb8(&reference).unwrap_or_else(|e| panic!("{e}"));
     let image = render_file(&scene, kind);
     assert_eq!((image.width, image.height), (w, h), "{name}: size differs from the reference");
-    let actual = image.to_rgb8();
+    let actual = image.to_rgb8().unwrap();
     let (share, side) = compare(&expected, &actual, w as usize, h as usize);
     if share < MIN_MATCHING {
         let out: PathBuf =

@@ -100,16 +100,22 @@ impl Image {
         Ok(Image { width, height, pixels })
     }
 
-    /// 8-bit RGB bytes, top row first.
-    pub fn to_rgb8(&self) -> Vec<u8> {
-        self.pixels.iter().flat_map(|p| p.to_array().map(encode_8bit)).collect()
+    /// 8-bit RGB bytes, top row first (encoded in parallel: `powf` per channel is most of
+    /// the cost of writing a PNG).
+    pub fn to_rgb8(&self) -> Result<Vec<u8>, String> {
+        use rayon::prelude::*;
+        let mut rgb = crate::memory::try_vec(3 * self.pixels.len(), 0, "the 8-bit image")?;
+        rgb.par_chunks_mut(3)
+            .zip(&self.pixels)
+            .for_each(|(out, p)| out.copy_from_slice(&p.to_array().map(encode_8bit)));
+        Ok(rgb)
     }
 
     /// Writes the image in the format its extension names (`.png`, `.exr`, `.pfm`).
     pub fn save(&self, path: &Path) -> Result<(), ImageError> {
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
         match ext.as_str() {
-            "png" => write_atomically(path, |f| write_png(f, self.width, self.height, &self.to_rgb8())),
+            "png" => write_atomically(path, |f| write_png(f, self.width, self.height, &self.to_rgb8()?)),
             "exr" => write_atomically(path, |f| exr::write_exr(f, self)),
             "pfm" => write_atomically(path, |f| write_pfm(f, self)),
             _ => Err(ImageError::UnknownFormat { path: path.to_path_buf(), ext }),

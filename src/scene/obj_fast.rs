@@ -260,8 +260,7 @@ fn assemble(parts: Vec<Chunk>) -> Result<(Mesh, Vec<String>), Stop> {
         }
         libraries.extend(c.material_libraries);
     }
-    let in_range = mesh.triangles.par_iter().flatten().all(|&k| (k as usize) < n_pos);
-    if !in_range {
+    if mesh.triangles.iter().flatten().any(|&k| k as usize >= n_pos) {
         return Err(Stop::General);
     }
     Ok((mesh, libraries))
