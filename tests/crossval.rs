@@ -164,8 +164,8 @@ fn instances_agree_with_the_oracle_and_with_flattened_copies() {
     let copied = ray2::scene::Scene::load(&dir.join("copied.xml")).unwrap();
     assert_eq!(copied.geometry.shapes.iter().filter(|s| matches!(s, Shape::Instance(_))).count(), 2);
     for kind in built_in() {
-        let a = crate::support::render_file(&dir.join("shared.xml"), kind).to_rgb8();
-        let b = crate::support::render_file(&dir.join("copied.xml"), kind).to_rgb8();
+        let a = crate::support::render_file(&dir.join("shared.xml"), kind).to_rgb8().unwrap();
+        let b = crate::support::render_file(&dir.join("copied.xml"), kind).to_rgb8().unwrap();
         let off = a.iter().zip(&b).filter(|(x, y)| x.abs_diff(**y) > 1).count();
         assert!(off * 1000 < a.len(), "{kind:?}: {off} of {} channels differ", a.len());
     }
