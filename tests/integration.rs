@@ -6,7 +6,7 @@ mod conformance;
 mod crossval;
 mod extensions;
 mod hardening;
-mod obj_paths;
+mod mesh_paths;
 mod scene_loading;
 mod slurm;
 mod support;

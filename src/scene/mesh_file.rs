@@ -2,6 +2,7 @@
 
 use super::obj::parse_obj;
 use super::ply::parse_ply;
+use super::ply_lines::PlyLines;
 use crate::geometry::Mesh;
 use std::io::Read;
 use std::path::Path;
@@ -28,20 +29,23 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
     };
     let raw = crate::input::read(path)?;
-    let data = if gz {
-        let mut out = Vec::new();
-        flate2::read::MultiGzDecoder::new(raw.as_slice())
-            .take(MAX_MESH_BYTES + 1)
-            .read_to_end(&mut out)
-            .map_err(|e| format!("cannot decompress: {e}"))?;
-        if out.len() as u64 > MAX_MESH_BYTES {
-            return Err(format!("decompresses to more than {MAX_MESH_BYTES} bytes"));
-        }
-        out
+    let is_ply = inner.ends_with(".ply");
+    let (data, streamed) = if gz {
+        // A gzipped ASCII PLY is parsed while it inflates.
+        let mut lines = PlyLines::new();
+        let data = inflate(&raw, |data, last| {
+            if is_ply {
+                lines.feed(data, last)
+            }
+        })?;
+        (data, lines.finish())
     } else {
-        raw
+        (raw, None)
     };
-    let (mesh, libraries) = parse(&data)?;
+    let (mesh, libraries) = match streamed {
+        Some(mesh) => (mesh, Vec::new()),
+        None => parse(&data)?,
+    };
     let mut warnings = Vec::new();
     if let Some(w) = check_attributes(&mesh)? {
         warnings.push(format!("{}: {w}", path.display()));
@@ -52,6 +56,43 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         format!("{}: material library {lib} not found (ray2 does not use OBJ materials)", path.display())
     }));
     Ok((mesh, warnings))
+}
+
+/// Inflates gzip data (members concatenated) on a second thread, one block at a time,
+/// calling `consume` with all the data so far after each block and once more at the end
+/// (`last`), so parsing can overlap the inflate. At most [`MAX_MESH_BYTES`].
+fn inflate(raw: &[u8], mut consume: impl FnMut(&[u8], bool)) -> Result<Vec<u8>, String> {
+    const BLOCK: u64 = 1 << 20;
+    let (blocks, received) = std::sync::mpsc::sync_channel::<Result<Vec<u8>, String>>(4);
+    std::thread::scope(|scope| {
+        scope.spawn(move || {
+            let mut gz = flate2::read::MultiGzDecoder::new(raw).take(MAX_MESH_BYTES + 1);
+            loop {
+                let mut block = Vec::with_capacity(BLOCK as usize);
+                let sent = match (&mut gz).take(BLOCK).read_to_end(&mut block) {
+                    Ok(0) => break,
+                    Ok(_) => blocks.send(Ok(block)),
+                    Err(e) => blocks.send(Err(format!("cannot decompress: {e}"))),
+                };
+                // Stop when the receiver has stopped (an error, on either side).
+                if sent.is_err() {
+                    break;
+                }
+            }
+        });
+        let mut data: Vec<u8> = Vec::new();
+        for block in received {
+            let block = block?;
+            data.try_reserve(block.len()).map_err(|_| "cannot decompress: out of memory".to_string())?;
+            data.extend_from_slice(&block);
+            if data.len() as u64 > MAX_MESH_BYTES {
+                return Err(format!("decompresses to more than {MAX_MESH_BYTES} bytes"));
+            }
+            consume(&data, false);
+        }
+        consume(&data, true);
+        Ok(data)
+    })
 }
 
 /// Refuses vertex normals and texture coordinates that are not finite (they would reach

@@ -12,7 +12,7 @@ use crate::memory::{try_grow, try_with_capacity};
 
 /// A scalar type of the format.
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Scalar {
+pub(super) enum Scalar {
     I8,
     U8,
     I16,
@@ -49,21 +49,21 @@ impl Scalar {
 }
 
 #[derive(Clone, Debug)]
-enum Property {
+pub(super) enum Property {
     Scalar(String, Scalar),
     /// A list: its count type and item type.
     List(String, Scalar, Scalar),
 }
 
 #[derive(Clone, Debug)]
-struct ElementDef {
-    name: String,
-    count: usize,
-    props: Vec<Property>,
+pub(super) struct ElementDef {
+    pub(super) name: String,
+    pub(super) count: usize,
+    pub(super) props: Vec<Property>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-enum Format {
+pub(super) enum Format {
     Ascii,
     Little,
     Big,
@@ -118,7 +118,7 @@ impl Body<'_> {
 }
 
 /// Parses the header; returns the format, the elements and where the body starts.
-fn header(data: &[u8]) -> Result<(Format, Vec<ElementDef>, usize), String> {
+pub(super) fn header(data: &[u8]) -> Result<(Format, Vec<ElementDef>, usize), String> {
     let end = data.windows(10).position(|w| w == b"end_header").ok_or("not a PLY file (no end_header)")?;
     let text = std::str::from_utf8(&data[..end]).map_err(|_| "the header is not ASCII text")?;
     let mut body = end + 10;
@@ -172,7 +172,7 @@ fn header(data: &[u8]) -> Result<(Format, Vec<ElementDef>, usize), String> {
 }
 
 /// The position of property `name` among the scalar properties of `e`.
-fn find(e: &ElementDef, names: &[&str]) -> Option<usize> {
+pub(super) fn find(e: &ElementDef, names: &[&str]) -> Option<usize> {
     e.props.iter().position(|p| matches!(p, Property::Scalar(n, _) if names.contains(&n.as_str())))
 }
 

@@ -1,5 +1,6 @@
-//! The OBJ fast path against the general (tobj) path: every file the fast path takes gives
-//! the same triangles, corner by corner, with the same normals and texture coordinates.
+//! The fast mesh paths against the general ones: every OBJ file the parallel path takes
+//! gives the same triangles as tobj, corner by corner, with the same normals and texture
+//! coordinates; a gzipped PLY parsed while it inflates gives the general parser's mesh.
 
 use crate::support::conformance_dir;
 use ray2::geometry::Mesh;
@@ -84,4 +85,26 @@ fn the_dragon_written_as_obj_reads_the_same_on_both_paths_across_chunks() {
     assert_eq!(mesh.positions, dragon.positions);
     assert_eq!(mesh.triangles, dragon.triangles);
     assert_eq!(libraries, ["none.mtl"]);
+}
+
+#[test]
+fn the_dragon_ply_parsed_while_it_inflates_is_the_general_parsers_mesh() {
+    use std::io::Read;
+    let ply = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/dragon_vrip.ply.gz");
+    let raw =
+        std::fs::read(&ply).unwrap_or_else(|e| panic!("{}: {e} (run scripts/fetch-assets)", ply.display()));
+    let mut data = Vec::new();
+    flate2::read::MultiGzDecoder::new(raw.as_slice()).read_to_end(&mut data).unwrap();
+    let general = ray2::scene::parse_ply(&data).unwrap();
+    assert_eq!(general.triangles.len(), 871_414);
+    // Fed as the inflate hands it over, in blocks of 1 MiB.
+    let mut lines = ray2::scene::PlyLines::new();
+    for end in (1 << 20..data.len()).step_by(1 << 20) {
+        lines.feed(&data[..end], false);
+    }
+    lines.feed(&data, true);
+    let streamed = lines.finish().expect("the dragon did not take the streaming path");
+    assert!(streamed == general, "the streamed dragon differs from the general parser's");
+    let (loaded, _) = ray2::scene::load_mesh(&ply).unwrap();
+    assert!(loaded == general, "load_mesh's dragon differs from the general parser's");
 }
