@@ -41,6 +41,9 @@ pub struct PlyLines {
     mesh: Mesh,
     /// How far the data has been parsed (whole lines only).
     parsed: usize,
+    /// How far the data has been searched (for the header's end, then for line breaks),
+    /// so each byte is searched once however the data arrives.
+    searched: usize,
     /// Faces read so far.
     faces_read: usize,
     /// One vertex line's values.
@@ -60,6 +63,7 @@ impl PlyLines {
             state: State::Header,
             mesh: Mesh::default(),
             parsed: 0,
+            searched: 0,
             faces_read: 0,
             values: Vec::new(),
             polygon: Vec::new(),
@@ -69,13 +73,20 @@ impl PlyLines {
     /// Parses the whole lines of `data` (the file's first bytes; each call's data extends
     /// the previous call's) beyond those parsed before; with `last`, the rest too.
     pub fn feed(&mut self, data: &[u8], last: bool) {
+        let new = self.searched;
+        self.searched = data.len();
         if matches!(self.state, State::Header) {
-            let Some(end) = data.windows(10).position(|w| w == b"end_header") else {
+            // "end_header" and the line break after it, found in the bytes not yet searched
+            // (a word may straddle the previous end).
+            let from = new.saturating_sub(10);
+            let Some(end) = data[from..].windows(10).position(|w| w == b"end_header").map(|i| from + i)
+            else {
                 self.give_up_if(last);
                 return;
             };
-            // The header's line break must have arrived.
-            if !last && !data[end..].contains(&b'\n') {
+            // The line break after it (header() skips "\r\n" or "\n") must have arrived.
+            if !last && data.len() < end + 12 {
+                self.searched = end;
                 return;
             }
             match header(data).ok().and_then(|(format, elements, body)| layout(format, &elements, body)) {
@@ -86,8 +97,16 @@ impl PlyLines {
                 None => self.state = State::GaveUp,
             }
         }
-        let end = if last { data.len() } else { data.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1) };
-        if end <= self.parsed || matches!(self.state, State::GaveUp) {
+        if matches!(self.state, State::GaveUp) {
+            return;
+        }
+        let from = new.max(self.parsed);
+        let end = match data[from..].iter().rposition(|&b| b == b'\n') {
+            _ if last => data.len(),
+            Some(i) => from + i + 1,
+            None => return,
+        };
+        if end <= self.parsed {
             return;
         }
         let fed = std::str::from_utf8(&data[self.parsed..end]).ok().map(|text| self.lines(text));
@@ -115,8 +134,8 @@ impl PlyLines {
                 self.values.clear();
                 for w in words {
                     match w.parse::<f64>() {
-                        Ok(x) => self.values.push(x as f32),
-                        Err(_) => return false,
+                        Ok(x) if self.values.len() < layout.props => self.values.push(x as f32),
+                        _ => return false,
                     }
                 }
                 if self.values.len() != layout.props {
@@ -174,7 +193,11 @@ fn face<'a>(
     polygon.clear();
     for w in words {
         match w.parse::<f64>() {
-            Ok(v) if (0.0..vertices as f64).contains(&v) && v.fract() == 0.0 => polygon.push(v as u32),
+            Ok(v)
+                if (0.0..vertices as f64).contains(&v) && v.fract() == 0.0 && polygon.len() < n as usize =>
+            {
+                polygon.push(v as u32)
+            }
             _ => return false,
         }
     }
