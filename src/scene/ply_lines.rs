@@ -196,7 +196,9 @@ fn face<'a>(
             Ok(v)
                 if (0.0..vertices as f64).contains(&v) && v.fract() == 0.0 && polygon.len() < n as usize =>
             {
-                polygon.push(v as u32)
+                if !push(polygon, v as u32) {
+                    return false;
+                }
             }
             _ => return false,
         }
