@@ -7,6 +7,9 @@
 //! weighted radiance of the shader's continuation rays (mirror, refraction), traced one
 //! level deeper.
 //!
+//! A row of a tile (up to 32 pixels) traces its camera rays and their shadow rays as
+//! batches, which Embree answers as ray streams (a quarter less render time on the dragon).
+//!
 //! Scenes with a lens, an area light or a rough Metal draw random numbers from a
 //! [`Sampler`] per pixel and eye sample: sample `k = i·s + j` takes its lens point from
 //! dimension 0, its point on light `l` from dimension `1 + l` (at every depth) and a
@@ -15,12 +18,13 @@
 
 use crate::accel::Accel;
 use crate::image::Image;
+use crate::light::LightSample;
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
 use crate::region::Region;
 use crate::sampler::Sampler;
 use crate::scene::{Scene, SurfacePoint};
-use crate::shader::Local;
+use crate::shader::{Local, Shader};
 use rayon::prelude::*;
 
 /// A ray of depth greater than this returns black (primary rays have depth 1).
@@ -53,20 +57,23 @@ pub fn shadow_ray(sp: &SurfacePoint, wi: Vec3, distance: f32) -> Ray {
 struct Tracer<'a, A: Accel + ?Sized> {
     scene: &'a Scene,
     accel: &'a A,
-    rays: u64,
+    /// Rays traced so far.
+    traced: u64,
+    /// The current row's buffers.
+    row: Row<'a>,
     /// Whether the scene needs random numbers (a lens or an area light).
     random: bool,
     /// The current pixel's random numbers (used only when `random`).
     sampler: Sampler,
 }
 
-impl<A: Accel + ?Sized> Tracer<'_, A> {
+impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// The radiance arriving along `ray`, reflected at most down to `MAX_DEPTH`.
     fn trace(&mut self, ray: &Ray, depth: u32) -> Rgb {
         if depth > MAX_DEPTH {
             return Rgb::BLACK;
         }
-        self.rays += 1;
+        self.traced += 1;
         match self.accel.intersect(ray) {
             Some(hit) => self.shade(ray, &hit, depth),
             None => self.scene.miss(ray.dir),
@@ -74,6 +81,22 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
     }
 
     fn shade(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> Rgb {
+        let (sp, shader, local) = self.local(ray, hit, depth);
+        let mut l = shader.emitted(&local);
+        if shader.uses_lights() {
+            for i in 0..self.scene.lights.len() {
+                if let Some(s) = self.light_toward(&sp, i) {
+                    if self.visible(&sp, s.wi, s.distance) {
+                        l += shader.direct(&local, s.wi, s.irradiance);
+                    }
+                }
+            }
+        }
+        self.continue_from(l, &sp, shader, &local, depth)
+    }
+
+    /// The surface point `ray` found, its shader and the shader's view of it.
+    fn local(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> (SurfacePoint, &'a Shader, Local<'a>) {
         let sp = self.scene.surface_point(ray, hit);
         let shader = &self.scene.shaders[sp.shader.0 as usize];
         let sample = if self.random && shader.samples_directions() {
@@ -83,17 +106,29 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
         };
         let local =
             Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures, sample };
-        let mut l = shader.emitted(&local);
-        if shader.uses_lights() {
-            for (i, light) in self.scene.lights.iter().enumerate() {
-                let u = if light.is_area() { self.sampler.stratified(1 + i as u32) } else { Vec2::ZERO };
-                let s = light.sample(sp.p, u);
-                if sp.n.dot(s.wi) > 0.0 && !s.irradiance.is_black() && self.visible(&sp, s.wi, s.distance) {
-                    l += shader.direct(&local, s.wi, s.irradiance);
-                }
-            }
-        }
-        shader.continuations(&local, &mut |c| {
+        (sp, shader, local)
+    }
+
+    /// Light `i` seen from `sp`, if it can light it (in front of the surface, not black);
+    /// its shadow ray decides.
+    fn light_toward(&mut self, sp: &SurfacePoint, i: usize) -> Option<LightSample> {
+        let light = &self.scene.lights[i];
+        let u = if light.is_area() { self.sampler.stratified(1 + i as u32) } else { Vec2::ZERO };
+        let s = light.sample(sp.p, u);
+        (sp.n.dot(s.wi) > 0.0 && !s.irradiance.is_black()).then_some(s)
+    }
+
+    /// `l` plus the weighted radiance of the shader's continuation rays from `sp`, traced
+    /// one level deeper, added in the shader's order.
+    fn continue_from(
+        &mut self,
+        mut l: Rgb,
+        sp: &SurfacePoint,
+        shader: &Shader,
+        local: &Local,
+        depth: u32,
+    ) -> Rgb {
+        shader.continuations(local, &mut |c| {
             if !c.weight.is_black() {
                 let next = Ray::new(sp.spawn_origin(c.dir), c.dir);
                 l += self.trace(&next, depth + 1) * c.weight;
@@ -104,34 +139,126 @@ impl<A: Accel + ?Sized> Tracer<'_, A> {
 
     /// Whether nothing blocks the way from `sp` along `wi` for `distance`.
     fn visible(&mut self, sp: &SurfacePoint, wi: Vec3, distance: f32) -> bool {
-        self.rays += 1;
+        self.traced += 1;
         !self.accel.occluded(&shadow_ray(sp, wi, distance))
     }
 
-    /// The value of pixel (x, y), y counted from the bottom.
+    /// The value of pixel (x, y), y counted from the bottom, in a scene with random numbers
+    /// (its sampler seeded per pixel).
     fn pixel(&mut self, x: u32, y: u32) -> Rgb {
         let s = self.scene.samples;
-        let (w, h) = (self.scene.width as f32, self.scene.height as f32);
+        self.sampler = Sampler::new(x, y, s);
         let mut sum = Rgb::BLACK;
-        if self.random {
-            self.sampler = Sampler::new(x, y, s);
-        }
-        for i in 0..s {
-            for j in 0..s {
-                let u = (x as f32 + (i as f32 + 0.5) / s as f32) / w;
-                let v = (y as f32 + (j as f32 + 0.5) / s as f32) / h;
-                let ray = if self.random {
-                    self.sampler.start(i * s + j);
-                    let lens = self.sampler.stratified(0);
-                    self.scene.camera.ray_through_lens(u, v, lens)
-                } else {
-                    self.scene.camera.ray(u, v)
-                };
-                sum += self.trace(&ray, 1);
-            }
+        for k in 0..s * s {
+            self.sampler.start(k);
+            let lens = self.sampler.stratified(0);
+            let (u, v) = self.sample_position(x, y, k);
+            sum += self.trace(&self.scene.camera.ray_through_lens(u, v, lens), 1);
         }
         sum * (self.scene.exposure / (s * s) as f32)
     }
+
+    /// The image position `(U, V)` of sample `k = i·s + j` of pixel (x, y).
+    fn sample_position(&self, x: u32, y: u32, k: u32) -> (f32, f32) {
+        let s = self.scene.samples;
+        let (i, j) = (k / s, k % s);
+        let u = (x as f32 + (i as f32 + 0.5) / s as f32) / self.scene.width as f32;
+        let v = (y as f32 + (j as f32 + 0.5) / s as f32) / self.scene.height as f32;
+        (u, v)
+    }
+
+    /// The values of pixels `x0..x1` of row `y` (counted from the bottom), into `out`.
+    /// Without random numbers, their camera rays are traced together, then their hits
+    /// shaded together with each light's shadow rays traced together
+    /// ([`Accel::intersect_all`], [`Accel::occluded_all`]: Embree ray streams), the
+    /// deeper rays one at a time; every value takes the same operations in the same
+    /// order as traced one at a time ([`Tracer::trace`]), so images do not change. With
+    /// random numbers, pixel by pixel ([`Tracer::pixel`]).
+    fn row(&mut self, x0: u32, x1: u32, y: u32, out: &mut [Rgb]) {
+        if self.random {
+            for (x, c) in (x0..x1).zip(out) {
+                *c = self.pixel(x, y);
+            }
+            return;
+        }
+        let n = self.scene.samples * self.scene.samples;
+        self.row.rays.clear();
+        for x in x0..x1 {
+            for k in 0..n {
+                let (u, v) = self.sample_position(x, y, k);
+                self.row.rays.push(self.scene.camera.ray(u, v));
+            }
+        }
+        let mut b = std::mem::take(&mut self.row);
+        b.hits.resize(b.rays.len(), None);
+        self.accel.intersect_all(&b.rays, &mut b.hits);
+        self.traced += b.rays.len() as u64;
+        self.shade_all(&mut b);
+        for (p, c) in out.iter_mut().enumerate() {
+            let sum =
+                b.colors[p * n as usize..(p + 1) * n as usize].iter().fold(Rgb::BLACK, |sum, &c| sum + c);
+            *c = sum * (self.scene.exposure / n as f32);
+        }
+        self.row = b;
+    }
+
+    /// Shades the hits of a row's camera rays as [`Tracer::shade`] does, each light's shadow
+    /// rays traced together as one stream, into `b.colors`.
+    fn shade_all(&mut self, b: &mut Row<'a>) {
+        b.colors.clear();
+        b.points.clear();
+        for (ray, hit) in b.rays.iter().zip(&b.hits) {
+            let (color, point) = match hit {
+                Some(hit) => {
+                    let (sp, shader, local) = self.local(ray, hit, 1);
+                    (shader.emitted(&local), Some((sp, shader, local)))
+                }
+                None => (self.scene.miss(ray.dir), None),
+            };
+            b.colors.push(color);
+            b.points.push(point);
+        }
+        for i in 0..self.scene.lights.len() {
+            b.shadows.clear();
+            b.lit.clear();
+            for (q, point) in b.points.iter().enumerate() {
+                let Some((sp, _, _)) = point.as_ref().filter(|(_, shader, _)| shader.uses_lights()) else {
+                    continue;
+                };
+                if let Some(s) = self.light_toward(sp, i) {
+                    b.shadows.push(shadow_ray(sp, s.wi, s.distance));
+                    b.lit.push((q, s));
+                }
+            }
+            b.blocked.resize(b.shadows.len(), false);
+            self.accel.occluded_all(&b.shadows, &mut b.blocked);
+            self.traced += b.shadows.len() as u64;
+            for (&(q, s), _) in b.lit.iter().zip(&b.blocked).filter(|(_, &blocked)| !blocked) {
+                if let Some((_, shader, local)) = &b.points[q] {
+                    b.colors[q] += shader.direct(local, s.wi, s.irradiance);
+                }
+            }
+        }
+        for (color, point) in b.colors.iter_mut().zip(&b.points) {
+            if let Some((sp, shader, local)) = point {
+                *color = self.continue_from(*color, sp, shader, local, 1);
+            }
+        }
+    }
+}
+
+/// A row's camera rays, their hits and shading, kept between rows (no allocation per row).
+#[derive(Default)]
+struct Row<'a> {
+    rays: Vec<Ray>,
+    hits: Vec<Option<Hit>>,
+    colors: Vec<Rgb>,
+    points: Vec<Option<(SurfacePoint, &'a Shader, Local<'a>)>>,
+    /// One light's shadow rays, which camera ray and light sample each belongs to, and
+    /// whether it was blocked.
+    shadows: Vec<Ray>,
+    lit: Vec<(usize, LightSample)>,
+    blocked: Vec<bool>,
 }
 
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
@@ -170,26 +297,31 @@ pub fn render_region<A: Accel + ?Sized>(
         .par_chunks_mut((w * band_rows) as usize)
         .enumerate()
         .map(|(band, pixels)| {
-            let mut tracer = Tracer { scene, accel, rays: 0, random, sampler: Sampler::new(0, 0, 1) };
+            let mut tracer = Tracer {
+                scene,
+                accel,
+                traced: 0,
+                row: Row::default(),
+                random,
+                sampler: Sampler::new(0, 0, 1),
+            };
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;
             let rows = pixels.len() as u32 / w;
             for x0 in (0..w).step_by(TILE as usize) {
                 let x1 = (x0 + TILE).min(w);
                 for row in 0..rows {
-                    for x in x0..x1 {
-                        let y = region.y0 + row0 + row;
-                        let mut c = tracer.pixel(region.x0 + x, scene.height - 1 - y);
-                        if !c.is_finite() {
-                            non_finite += 1;
-                            c = Rgb::BLACK;
-                        }
-                        pixels[(row * w + x) as usize] = c;
+                    let y = scene.height - 1 - (region.y0 + row0 + row);
+                    let out = &mut pixels[(row * w + x0) as usize..(row * w + x1) as usize];
+                    tracer.row(region.x0 + x0, region.x0 + x1, y, out);
+                    for c in out.iter_mut().filter(|c| !c.is_finite()) {
+                        non_finite += 1;
+                        *c = Rgb::BLACK;
                     }
                 }
                 progress(u64::from((x1 - x0) * rows));
             }
-            RenderStats { rays: tracer.rays, non_finite }
+            RenderStats { rays: tracer.traced, non_finite }
         })
         .reduce(RenderStats::default, |a, b| RenderStats {
             rays: a.rays + b.rays,

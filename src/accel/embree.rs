@@ -65,6 +65,17 @@ fn query(ray: &Ray) -> Query {
     Query { org: ray.origin.to_array(), dir: ray.dir.to_array(), tnear: ray.t_min, tfar: ray.t_max }
 }
 
+/// Rays handed to Embree per stream call.
+const STREAM: usize = 64;
+
+/// What stands in a stream for a ray [`embree_accepts`] refuses: an empty interval, its
+/// answer discarded.
+const NO_QUERY: Query = Query { org: [0.0; 3], dir: [0.0, 0.0, 1.0], tnear: 1.0, tfar: 0.0 };
+
+fn hit(h: embree::RawHit) -> Hit {
+    Hit { t: h.t, geom: h.geom, prim: h.prim, uv: [h.u, h.v], ng: Vec3::from_array(h.ng) }
+}
+
 impl EmbreeAccel {
     /// Builds the Embree scene with `threads` build threads (default: all cores); shape `i`
     /// becomes geometry id `i`.
@@ -112,6 +123,23 @@ impl EmbreeAccel {
     }
 }
 
+impl EmbreeAccel {
+    /// The queries of up to [`STREAM`] rays, each refused one replaced by [`NO_QUERY`] (and
+    /// counted), and which were accepted.
+    fn stream(&self, rays: &[Ray]) -> ([Query; STREAM], [bool; STREAM]) {
+        let (mut queries, mut accepted) = ([NO_QUERY; STREAM], [false; STREAM]);
+        for (k, ray) in rays.iter().enumerate() {
+            accepted[k] = embree_accepts(ray);
+            if accepted[k] {
+                queries[k] = query(ray);
+            } else {
+                self.rejected.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        (queries, accepted)
+    }
+}
+
 impl Accel for EmbreeAccel {
     #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
@@ -119,13 +147,7 @@ impl Accel for EmbreeAccel {
             self.rejected.fetch_add(1, Ordering::Relaxed);
             return None;
         }
-        self.scene.intersect(&query(ray)).map(|h| Hit {
-            t: h.t,
-            geom: h.geom,
-            prim: h.prim,
-            uv: [h.u, h.v],
-            ng: Vec3::from_array(h.ng),
-        })
+        self.scene.intersect(&query(ray)).map(hit)
     }
 
     #[inline]
@@ -135,6 +157,28 @@ impl Accel for EmbreeAccel {
             return false;
         }
         self.scene.occluded(&query(ray))
+    }
+
+    fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        let mut raw = [None; STREAM];
+        for (rays, hits) in rays.chunks(STREAM).zip(hits.chunks_mut(STREAM)) {
+            let (queries, accepted) = self.stream(rays);
+            self.scene.intersect_stream(&queries[..rays.len()], &mut raw[..rays.len()]);
+            for (k, h) in hits.iter_mut().enumerate() {
+                *h = raw[k].filter(|_| accepted[k]).map(hit);
+            }
+        }
+    }
+
+    fn occluded_all(&self, rays: &[Ray], blocked: &mut [bool]) {
+        let mut raw = [false; STREAM];
+        for (rays, blocked) in rays.chunks(STREAM).zip(blocked.chunks_mut(STREAM)) {
+            let (queries, accepted) = self.stream(rays);
+            self.scene.occluded_stream(&queries[..rays.len()], &mut raw[..rays.len()]);
+            for (k, b) in blocked.iter_mut().enumerate() {
+                *b = raw[k] && accepted[k];
+            }
+        }
     }
 
     fn rejected_rays(&self) -> u64 {

@@ -27,6 +27,19 @@ pub trait Accel: Send + Sync {
     fn intersect(&self, ray: &Ray) -> Option<Hit>;
     /// Whether any hit exists with `t ∈ [ray.t_min, ray.t_max]`.
     fn occluded(&self, ray: &Ray) -> bool;
+    /// [`Accel::intersect`] for each of `rays`, into `hits` (as long), with exactly its
+    /// answers. Embree answers them as one ray stream per 64 rays, saving the per-call cost.
+    fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        for (ray, hit) in rays.iter().zip(hits) {
+            *hit = self.intersect(ray);
+        }
+    }
+    /// [`Accel::occluded`] for each of `rays`, into `blocked` (as long).
+    fn occluded_all(&self, rays: &[Ray], blocked: &mut [bool]) {
+        for (ray, b) in rays.iter().zip(blocked) {
+            *b = self.occluded(ray);
+        }
+    }
     /// A problem found while tracing (for Embree: a device error or a callback that
     /// panicked), reported once the render is over.
     fn health(&self) -> Result<(), String> {
@@ -111,6 +124,24 @@ impl Accel for AnyAccel {
             AnyAccel::Naive(a) => a.occluded(ray),
             #[cfg(feature = "embree")]
             AnyAccel::Embree(a) => a.occluded(ray),
+        }
+    }
+
+    fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        match self {
+            AnyAccel::Bvh(a) => a.intersect_all(rays, hits),
+            AnyAccel::Naive(a) => a.intersect_all(rays, hits),
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => a.intersect_all(rays, hits),
+        }
+    }
+
+    fn occluded_all(&self, rays: &[Ray], blocked: &mut [bool]) {
+        match self {
+            AnyAccel::Bvh(a) => a.occluded_all(rays, blocked),
+            AnyAccel::Naive(a) => a.occluded_all(rays, blocked),
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => a.occluded_all(rays, blocked),
         }
     }
 

@@ -256,30 +256,44 @@ fn ray(q: &Query) -> sys::RTCRay {
     }
 }
 
+/// Rays per `rtcIntersect1M` / `rtcOccluded1M` call (on the stack: 5 KiB of ray-hits).
+const STREAM: usize = 64;
+
+/// A ray-hit for `q` with no hit yet.
+fn ray_hit(q: &Query) -> sys::RTCRayHit {
+    sys::RTCRayHit {
+        ray: ray(q),
+        hit: sys::RTCHit {
+            geomID: sys::RTC_INVALID_GEOMETRY_ID,
+            instID: [sys::RTC_INVALID_GEOMETRY_ID],
+            ..Default::default()
+        },
+    }
+}
+
+/// The hit a traced ray-hit holds, if any. For a hit inside an instance, `geom` is the
+/// instance's id in this scene.
+fn raw_hit(rh: &sys::RTCRayHit) -> Option<RawHit> {
+    let instance = rh.hit.instID[0];
+    let geom = if instance != sys::RTC_INVALID_GEOMETRY_ID { instance } else { rh.hit.geomID };
+    (rh.hit.geomID != sys::RTC_INVALID_GEOMETRY_ID).then_some(RawHit {
+        t: rh.ray.tfar,
+        u: rh.hit.u,
+        v: rh.hit.v,
+        ng: [rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z],
+        geom,
+        prim: rh.hit.primID,
+    })
+}
+
 impl CommittedScene {
     /// The closest hit along `q`.
     pub fn intersect(&self, q: &Query) -> Option<RawHit> {
-        let mut rh = sys::RTCRayHit {
-            ray: ray(q),
-            hit: sys::RTCHit {
-                geomID: sys::RTC_INVALID_GEOMETRY_ID,
-                instID: [sys::RTC_INVALID_GEOMETRY_ID],
-                ..Default::default()
-            },
-        };
+        let mut rh = ray_hit(q);
         let mut ctx = self.context;
         // SAFETY: the scene is committed; `ctx` and `rh` are valid for the call.
         unsafe { sys::rtcIntersect1(self.scene.raw, &mut ctx, &mut rh) };
-        let instance = rh.hit.instID[0];
-        let geom = if instance != sys::RTC_INVALID_GEOMETRY_ID { instance } else { rh.hit.geomID };
-        (rh.hit.geomID != sys::RTC_INVALID_GEOMETRY_ID).then_some(RawHit {
-            t: rh.ray.tfar,
-            u: rh.hit.u,
-            v: rh.hit.v,
-            ng: [rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z],
-            geom,
-            prim: rh.hit.primID,
-        })
+        raw_hit(&rh)
     }
 
     /// Whether anything lies along `q` within `[tnear, tfar]`.
@@ -289,6 +303,70 @@ impl CommittedScene {
         // SAFETY: as in `intersect`.
         unsafe { sys::rtcOccluded1(self.scene.raw, &mut ctx, &mut r) };
         r.tfar == f32::NEG_INFINITY
+    }
+
+    /// The closest hits along `queries`, into `hits` (as long): one ray stream
+    /// (`rtcIntersect1M`), exactly `intersect`'s answers.
+    pub fn intersect_stream(&self, queries: &[Query], hits: &mut [Option<RawHit>]) {
+        assert_eq!(queries.len(), hits.len(), "one hit slot per query");
+        let mut rays = [sys::RTCRayHit::default(); STREAM];
+        for (queries, hits) in queries.chunks(STREAM).zip(hits.chunks_mut(STREAM)) {
+            for (rh, q) in rays.iter_mut().zip(queries) {
+                *rh = ray_hit(q);
+            }
+            let mut ctx = self.stream_context();
+            // SAFETY: the scene is committed; `rays` holds at least `queries.len()` (≤ STREAM)
+            // initialized ray-hits laid out with the given stride; `ctx` is valid for the call.
+            unsafe {
+                sys::rtcIntersect1M(
+                    self.scene.raw,
+                    &mut ctx,
+                    rays.as_mut_ptr(),
+                    queries.len() as u32,
+                    std::mem::size_of::<sys::RTCRayHit>(),
+                )
+            };
+            for (hit, rh) in hits.iter_mut().zip(&rays) {
+                *hit = raw_hit(rh);
+            }
+        }
+    }
+
+    /// Whether anything lies along each of `queries`, into `blocked` (as long): one
+    /// stream, as in [`CommittedScene::intersect_stream`].
+    pub fn occluded_stream(&self, queries: &[Query], blocked: &mut [bool]) {
+        assert_eq!(queries.len(), blocked.len(), "one answer slot per query");
+        let mut rays = [sys::RTCRay::default(); STREAM];
+        for (queries, blocked) in queries.chunks(STREAM).zip(blocked.chunks_mut(STREAM)) {
+            for (r, q) in rays.iter_mut().zip(queries) {
+                *r = ray(q);
+            }
+            let mut ctx = self.stream_context();
+            // SAFETY: as in `intersect_stream`, with rays.
+            unsafe {
+                sys::rtcOccluded1M(
+                    self.scene.raw,
+                    &mut ctx,
+                    rays.as_mut_ptr(),
+                    queries.len() as u32,
+                    std::mem::size_of::<sys::RTCRay>(),
+                )
+            };
+            for (b, r) in blocked.iter_mut().zip(&rays) {
+                *b = r.tfar == f32::NEG_INFINITY;
+            }
+        }
+    }
+
+    /// A fresh context for a stream. Deliberately *not* `RTC_INTERSECT_CONTEXT_FLAG_COHERENT`:
+    /// with it, Embree 3.13's stream traversal answered ties between coincident surfaces
+    /// differently from `rtcIntersect1` (images would change) and took over a minute instead
+    /// of a second on the glass bunny (camera rays into instances). Incoherent streams give
+    /// exactly `rtcIntersect1`'s answers (tested) and still save the per-call overhead.
+    fn stream_context(&self) -> sys::RTCIntersectContext {
+        let mut ctx = self.context;
+        ctx.flags = sys::RTCIntersectContextFlags::RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+        ctx
     }
 
     /// Whether a user-geometry callback panicked (its ray then counted as a miss).
