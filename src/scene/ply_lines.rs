@@ -192,11 +192,9 @@ fn face<'a>(
     let Some(Ok(n)) = words.next().map(str::parse::<u32>) else { return false };
     polygon.clear();
     for w in words {
-        match w.parse::<f64>() {
-            Ok(v)
-                if (0.0..vertices as f64).contains(&v) && v.fract() == 0.0 && polygon.len() < n as usize =>
-            {
-                if !push(polygon, v as u32) {
+        match index(w, vertices) {
+            Some(v) if polygon.len() < n as usize => {
+                if !push(polygon, v) {
                     return false;
                 }
             }
@@ -205,6 +203,18 @@ fn face<'a>(
     }
     let p = &polygon[..];
     p.len() == n as usize && (1..p.len().saturating_sub(1)).all(|j| push(triangles, [p[0], p[j], p[j + 1]]))
+}
+
+/// A vertex index word as the general parser reads it (an `f64`, integral and below
+/// `vertices`), with a quick path for the plain decimal digits nearly every file has (at
+/// most 9 digits: exact in `u32`).
+fn index(word: &str, vertices: usize) -> Option<u32> {
+    if word.len() <= 9 && word.bytes().all(|b| b.is_ascii_digit()) {
+        let k = word.bytes().fold(0u32, |k, b| 10 * k + u32::from(b - b'0'));
+        return ((k as usize) < vertices).then_some(k);
+    }
+    let v = word.parse::<f64>().ok()?;
+    ((0.0..vertices as f64).contains(&v) && v.fract() == 0.0).then_some(v as u32)
 }
 
 /// Appends `x`, growing `v` fallibly (amortized); false when the memory cannot be had
