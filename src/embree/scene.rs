@@ -305,55 +305,67 @@ impl CommittedScene {
         r.tfar == f32::NEG_INFINITY
     }
 
-    /// The closest hits along `queries`, into `hits` (as long): one ray stream
+    /// The closest hits along `queries`, into `hits` (as long): ray streams
     /// (`rtcIntersect1M`), exactly `intersect`'s answers.
     pub fn intersect_stream(&self, queries: &[Query], hits: &mut [Option<RawHit>]) {
-        assert_eq!(queries.len(), hits.len(), "one hit slot per query");
-        let mut rays = [sys::RTCRayHit::default(); STREAM];
-        for (queries, hits) in queries.chunks(STREAM).zip(hits.chunks_mut(STREAM)) {
-            for (rh, q) in rays.iter_mut().zip(queries) {
-                *rh = ray_hit(q);
-            }
-            let mut ctx = self.stream_context();
-            // SAFETY: the scene is committed; `rays` holds at least `queries.len()` (≤ STREAM)
-            // initialized ray-hits laid out with the given stride; `ctx` is valid for the call.
+        self.stream(queries, hits, ray_hit, raw_hit, |ctx, rays| {
+            // SAFETY: the scene is committed; `rays` is a slice of initialized ray-hits laid
+            // out with the given stride; `ctx` is valid for the call.
             unsafe {
                 sys::rtcIntersect1M(
                     self.scene.raw,
-                    &mut ctx,
+                    ctx,
                     rays.as_mut_ptr(),
-                    queries.len() as u32,
+                    rays.len() as u32,
                     std::mem::size_of::<sys::RTCRayHit>(),
                 )
-            };
-            for (hit, rh) in hits.iter_mut().zip(&rays) {
-                *hit = raw_hit(rh);
             }
-        }
+        });
     }
 
-    /// Whether anything lies along each of `queries`, into `blocked` (as long): one
-    /// stream, as in [`CommittedScene::intersect_stream`].
+    /// Whether anything lies along each of `queries`, into `blocked` (as long): ray
+    /// streams (`rtcOccluded1M`), exactly `occluded`'s answers.
     pub fn occluded_stream(&self, queries: &[Query], blocked: &mut [bool]) {
-        assert_eq!(queries.len(), blocked.len(), "one answer slot per query");
-        let mut rays = [sys::RTCRay::default(); STREAM];
-        for (queries, blocked) in queries.chunks(STREAM).zip(blocked.chunks_mut(STREAM)) {
+        self.stream(
+            queries,
+            blocked,
+            ray,
+            |r| r.tfar == f32::NEG_INFINITY,
+            |ctx, rays| {
+                // SAFETY: as in `intersect_stream`, with rays.
+                unsafe {
+                    sys::rtcOccluded1M(
+                        self.scene.raw,
+                        ctx,
+                        rays.as_mut_ptr(),
+                        rays.len() as u32,
+                        std::mem::size_of::<sys::RTCRay>(),
+                    )
+                }
+            },
+        );
+    }
+
+    /// Answers `queries` into `out` (as long) [`STREAM`] at a time: `make` builds each
+    /// Embree ray, `trace` traces a filled slice of them, `read` takes each answer.
+    fn stream<R: Copy + Default, T>(
+        &self,
+        queries: &[Query],
+        out: &mut [T],
+        make: impl Fn(&Query) -> R,
+        read: impl Fn(&R) -> T,
+        trace: impl Fn(&mut sys::RTCIntersectContext, &mut [R]),
+    ) {
+        assert_eq!(queries.len(), out.len(), "one answer slot per query");
+        let mut rays = [R::default(); STREAM];
+        for (queries, out) in queries.chunks(STREAM).zip(out.chunks_mut(STREAM)) {
+            let rays = &mut rays[..queries.len()];
             for (r, q) in rays.iter_mut().zip(queries) {
-                *r = ray(q);
+                *r = make(q);
             }
-            let mut ctx = self.stream_context();
-            // SAFETY: as in `intersect_stream`, with rays.
-            unsafe {
-                sys::rtcOccluded1M(
-                    self.scene.raw,
-                    &mut ctx,
-                    rays.as_mut_ptr(),
-                    queries.len() as u32,
-                    std::mem::size_of::<sys::RTCRay>(),
-                )
-            };
-            for (b, r) in blocked.iter_mut().zip(&rays) {
-                *b = r.tfar == f32::NEG_INFINITY;
+            trace(&mut self.stream_context(), rays);
+            for (o, r) in out.iter_mut().zip(rays.iter()) {
+                *o = read(r);
             }
         }
     }
