@@ -24,6 +24,16 @@ pub fn try_grow<T>(v: &mut Vec<T>, more: usize, what: &str) -> Result<(), String
     })
 }
 
+/// Appends `x` to `v`, growing it fallibly (amortized, as `push` grows); false when the
+/// memory cannot be had. For buffers filled one item at a time from an input.
+pub fn try_push<T>(v: &mut Vec<T>, x: T) -> bool {
+    let room = v.try_reserve(1).is_ok();
+    if room {
+        v.push(x);
+    }
+    room
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -121,9 +121,7 @@ impl EmbreeAccel {
         }
         Ok(EmbreeAccel { scene: builder.commit()?, rejected: AtomicU64::new(0) })
     }
-}
 
-impl EmbreeAccel {
     /// The queries of up to [`STREAM`] rays, each refused one replaced by [`NO_QUERY`] (and
     /// counted), and which were accepted.
     fn stream(&self, rays: &[Ray]) -> ([Query; STREAM], [bool; STREAM]) {

@@ -21,15 +21,15 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         Some(inner) => (inner.to_string(), true),
         None => (name.clone(), false),
     };
+    let is_ply = inner.ends_with(".ply");
     let parse: Parser = if inner.ends_with(".obj") {
         parse_obj
-    } else if inner.ends_with(".ply") {
+    } else if is_ply {
         |data| Ok((parse_ply(data)?, Vec::new()))
     } else {
         return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
     };
     let raw = crate::input::read(path)?;
-    let is_ply = inner.ends_with(".ply");
     let (data, streamed) = if gz {
         // A gzipped ASCII PLY is parsed while it inflates.
         let mut lines = PlyLines::new();

@@ -212,14 +212,13 @@ fn index(word: Option<&str>) -> Result<u32, Stop> {
     }
 }
 
-/// Appends `x`, growing `v` fallibly (doubling).
+/// Appends `x`, growing `v` fallibly.
 fn push<T>(v: &mut Vec<T>, x: T) -> Result<(), Stop> {
-    if v.len() == v.capacity() {
-        v.try_reserve(v.len().max(64))
-            .map_err(|_| Stop::OutOfMemory("out of memory reading the OBJ".into()))?;
+    if crate::memory::try_push(v, x) {
+        Ok(())
+    } else {
+        Err(Stop::OutOfMemory("out of memory reading the OBJ".into()))
     }
-    v.push(x);
-    Ok(())
 }
 
 /// Joins the chunks into one mesh, or hands the file to the general path where the

@@ -172,7 +172,7 @@ pub(super) fn header(data: &[u8]) -> Result<(Format, Vec<ElementDef>, usize), St
 }
 
 /// The position of property `name` among the scalar properties of `e`.
-pub(super) fn find(e: &ElementDef, names: &[&str]) -> Option<usize> {
+fn find(e: &ElementDef, names: &[&str]) -> Option<usize> {
     e.props.iter().position(|p| matches!(p, Property::Scalar(n, _) if names.contains(&n.as_str())))
 }
 
@@ -221,13 +221,46 @@ pub fn parse_ply(data: &[u8]) -> Result<Mesh, String> {
     Ok(mesh)
 }
 
+/// Where a vertex record's position, normal and texture coordinates sit among its
+/// properties (normals and texture coordinates only when all their components are there).
+pub(super) struct VertexLayout {
+    xyz: [usize; 3],
+    pub(super) normal: Option<[usize; 3]>,
+    pub(super) uv: Option<[usize; 2]>,
+}
+
+impl VertexLayout {
+    /// The layout of the `vertex` element `e`; `None` without `x`, `y` and `z`.
+    pub(super) fn of(e: &ElementDef) -> Option<VertexLayout> {
+        let xyz = [find(e, &["x"])?, find(e, &["y"])?, find(e, &["z"])?];
+        let normal = [find(e, &["nx"]), find(e, &["ny"]), find(e, &["nz"])];
+        let uv = [find(e, &["u", "s", "texture_u"]), find(e, &["v", "t", "texture_v"])];
+        Some(VertexLayout {
+            xyz,
+            normal: if let [Some(a), Some(b), Some(c)] = normal { Some([a, b, c]) } else { None },
+            uv: if let [Some(a), Some(b)] = uv { Some([a, b]) } else { None },
+        })
+    }
+
+    /// The position, normal and texture coordinates in one record's `values`.
+    pub(super) fn read(&self, values: &[f32]) -> (Vec3, Option<Vec3>, Option<Vec2>) {
+        let [x, y, z] = self.xyz;
+        (
+            Vec3::new(values[x], values[y], values[z]),
+            self.normal.map(|[a, b, c]| Vec3::new(values[a], values[b], values[c])),
+            self.uv.map(|[a, b]| Vec2::new(values[a], values[b])),
+        )
+    }
+}
+
+/// A vertex index as read (any scalar type reads as `f64`): integral and below `vertices`.
+pub(super) fn vertex_index(v: f64, vertices: usize) -> Option<u32> {
+    ((0.0..vertices as f64).contains(&v) && v.fract() == 0.0).then_some(v as u32)
+}
+
 fn read_vertices(body: &mut Body, e: &ElementDef, mesh: &mut Mesh) -> Result<(), String> {
-    let xyz = [find(e, &["x"]), find(e, &["y"]), find(e, &["z"])];
-    let [Some(x), Some(y), Some(z)] = xyz else { return Err("vertices need x, y and z".to_string()) };
-    let normal = [find(e, &["nx"]), find(e, &["ny"]), find(e, &["nz"])];
-    let uv = [find(e, &["u", "s", "texture_u"]), find(e, &["v", "t", "texture_v"])];
-    let normal = if let [Some(a), Some(b), Some(c)] = normal { Some([a, b, c]) } else { None };
-    let uv = if let [Some(a), Some(b)] = uv { Some([a, b]) } else { None };
+    let layout = VertexLayout::of(e).ok_or("vertices need x, y and z")?;
+    let (normal, uv) = (layout.normal, layout.uv);
     try_grow(&mut mesh.positions, e.count, "the vertices")?;
     let mut normals = normal.map(|_| try_with_capacity(e.count, "the normals")).transpose()?;
     let mut uvs = uv.map(|_| try_with_capacity(e.count, "the texture coordinates")).transpose()?;
@@ -245,16 +278,16 @@ fn read_vertices(body: &mut Body, e: &ElementDef, mesh: &mut Mesh) -> Result<(),
                 }
             };
         }
-        let p = Vec3::new(values[x], values[y], values[z]);
+        let (p, normal, uv) = layout.read(&values);
         if !p.is_finite() {
             return Err(format!("vertex {i}: position is not finite"));
         }
         mesh.positions.push(p);
-        if let (Some(n), Some([a, b, c])) = (&mut normals, normal) {
-            n.push(Vec3::new(values[a], values[b], values[c]));
+        if let (Some(n), Some(normal)) = (&mut normals, normal) {
+            n.push(normal);
         }
-        if let (Some(t), Some([a, b])) = (&mut uvs, uv) {
-            t.push(Vec2::new(values[a], values[b]));
+        if let (Some(t), Some(uv)) = (&mut uvs, uv) {
+            t.push(uv);
         }
     }
     mesh.normals = normals;
@@ -282,12 +315,12 @@ fn read_faces(body: &mut Body, e: &ElementDef, vertices: usize, mesh: &mut Mesh)
                     for _ in 0..n as usize {
                         let v = body.read(*t).map_err(|m| format!("face {i}: {m}"))?;
                         if k == list {
-                            if !(0.0..vertices as f64).contains(&v) || v.fract() != 0.0 {
+                            let Some(v) = vertex_index(v, vertices) else {
                                 return Err(format!(
                                     "face {i}: vertex index {v} out of range ({vertices} vertices)"
                                 ));
-                            }
-                            polygon.push(v as u32);
+                            };
+                            polygon.push(v);
                         }
                     }
                     if k == list {

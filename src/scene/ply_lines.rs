@@ -10,23 +10,18 @@
 //! the error, if there is one). So this path only ever yields the mesh the general parser
 //! would.
 
-use super::ply::{find, header, ElementDef, Format, Property};
+use super::ply::{header, vertex_index, ElementDef, Format, Property, VertexLayout};
 use crate::geometry::Mesh;
 use crate::math::{Vec2, Vec3};
-
-/// Where a vertex line's values go.
-struct VertexLayout {
-    props: usize,
-    xyz: [usize; 3],
-    normal: Option<[usize; 3]>,
-    uv: Option<[usize; 2]>,
-}
+use crate::memory::try_push;
 
 enum State {
     /// Waiting for the whole header.
     Header,
     Records {
         layout: VertexLayout,
+        /// Values in a vertex line.
+        props: usize,
         vertices: usize,
         faces: usize,
         normals: Vec<Vec3>,
@@ -124,7 +119,9 @@ impl PlyLines {
 
     /// Reads the records on `text`'s lines; false where this path gives up.
     fn lines(&mut self, text: &str) -> bool {
-        let State::Records { layout, vertices, faces, normals, uvs } = &mut self.state else { return false };
+        let State::Records { layout, props, vertices, faces, normals, uvs } = &mut self.state else {
+            return false;
+        };
         for line in text.split('\n') {
             let mut words = line.split_ascii_whitespace().peekable();
             if words.peek().is_none() {
@@ -134,27 +131,19 @@ impl PlyLines {
                 self.values.clear();
                 for w in words {
                     match w.parse::<f64>() {
-                        Ok(x) if self.values.len() < layout.props => self.values.push(x as f32),
+                        Ok(x) if self.values.len() < *props => self.values.push(x as f32),
                         _ => return false,
                     }
                 }
-                if self.values.len() != layout.props {
+                if self.values.len() != *props {
                     return false;
                 }
-                let v = &self.values;
-                let p = Vec3::new(v[layout.xyz[0]], v[layout.xyz[1]], v[layout.xyz[2]]);
-                if !p.is_finite() || !push(&mut self.mesh.positions, p) {
+                let (p, normal, uv) = layout.read(&self.values);
+                if !p.is_finite() || !try_push(&mut self.mesh.positions, p) {
                     return false;
                 }
-                if let Some([a, b, c]) = layout.normal {
-                    if !push(normals, Vec3::new(v[a], v[b], v[c])) {
-                        return false;
-                    }
-                }
-                if let Some([a, b]) = layout.uv {
-                    if !push(uvs, Vec2::new(v[a], v[b])) {
-                        return false;
-                    }
+                if normal.is_some_and(|n| !try_push(normals, n)) || uv.is_some_and(|t| !try_push(uvs, t)) {
+                    return false;
                 }
             } else if self.faces_read < *faces {
                 if !face(words, *vertices, &mut self.polygon, &mut self.mesh.triangles) {
@@ -171,7 +160,7 @@ impl PlyLines {
 
     /// The mesh, if this path read every record.
     pub fn finish(self) -> Option<Mesh> {
-        let State::Records { layout, vertices, faces, normals, uvs } = self.state else { return None };
+        let State::Records { layout, vertices, faces, normals, uvs, .. } = self.state else { return None };
         let mut mesh = self.mesh;
         if mesh.positions.len() != vertices || self.faces_read != faces || mesh.triangles.is_empty() {
             return None;
@@ -194,7 +183,7 @@ fn face<'a>(
     for w in words {
         match index(w, vertices) {
             Some(v) if polygon.len() < n as usize => {
-                if !push(polygon, v) {
+                if !try_push(polygon, v) {
                     return false;
                 }
             }
@@ -202,7 +191,8 @@ fn face<'a>(
         }
     }
     let p = &polygon[..];
-    p.len() == n as usize && (1..p.len().saturating_sub(1)).all(|j| push(triangles, [p[0], p[j], p[j + 1]]))
+    p.len() == n as usize
+        && (1..p.len().saturating_sub(1)).all(|j| try_push(triangles, [p[0], p[j], p[j + 1]]))
 }
 
 /// A vertex index word as the general parser reads it (an `f64`, integral and below
@@ -213,18 +203,7 @@ fn index(word: &str, vertices: usize) -> Option<u32> {
         let k = word.bytes().fold(0u32, |k, b| 10 * k + u32::from(b - b'0'));
         return ((k as usize) < vertices).then_some(k);
     }
-    let v = word.parse::<f64>().ok()?;
-    ((0.0..vertices as f64).contains(&v) && v.fract() == 0.0).then_some(v as u32)
-}
-
-/// Appends `x`, growing `v` fallibly (amortized); false when the memory cannot be had
-/// (the general parser then reports it).
-fn push<T>(v: &mut Vec<T>, x: T) -> bool {
-    let room = v.try_reserve(1).is_ok();
-    if room {
-        v.push(x);
-    }
-    room
+    vertex_index(word.parse::<f64>().ok()?, vertices)
 }
 
 /// The records' state for the layout this path takes, and where the body starts.
@@ -236,17 +215,9 @@ fn layout(format: Format, elements: &[ElementDef], body: usize) -> Option<(State
     if format != Format::Ascii || vertex.name != "vertex" || face.name != "face" || !scalars || !indices {
         return None;
     }
-    let xyz = [find(vertex, &["x"])?, find(vertex, &["y"])?, find(vertex, &["z"])?];
-    let normal = [find(vertex, &["nx"]), find(vertex, &["ny"]), find(vertex, &["nz"])];
-    let uv = [find(vertex, &["u", "s", "texture_u"]), find(vertex, &["v", "t", "texture_v"])];
-    let layout = VertexLayout {
-        props: vertex.props.len(),
-        xyz,
-        normal: if let [Some(a), Some(b), Some(c)] = normal { Some([a, b, c]) } else { None },
-        uv: if let [Some(a), Some(b)] = uv { Some([a, b]) } else { None },
-    };
     let state = State::Records {
-        layout,
+        layout: VertexLayout::of(vertex)?,
+        props: vertex.props.len(),
         vertices: vertex.count,
         faces: face.count,
         normals: Vec::new(),
