@@ -13,22 +13,45 @@
 //! Scenes with a lens, an area light or a rough Metal draw random numbers from a
 //! [`Sampler`] per pixel and eye sample: sample `k = i·s + j` takes its lens point from
 //! dimension 0, its point on light `l` from dimension `1 + l` (at every depth) and a
-//! rough reflection at depth `d` from dimension `1 + L + d` (`L` lights), each stratified
-//! over the pixel's `s²` samples.
+//! rough reflection at depth `d` from dimension `1 + L + d` (`L` lights) and the
+//! environment samples of a rough reflection at depth `d` from dimension
+//! `1 + L + MAX_DEPTH + d`, each stratified over the pixel's `s²` samples.
+//!
+//! Glossy reflections of an environment map combine two estimators by multiple importance
+//! sampling (Veach 1997, power heuristic with sample counts, `w_a = (n_a·p_a)²/Σ(n_k·p_k)²`):
+//! the lobe's own sampled ray, whose radiance when it escapes to the environment is
+//! weighted by `w = p_lobe²/(p_lobe² + (n·p_env)²)`, and `n` directions `ωe` drawn from
+//! the environment's brightness ([`EnvSampling`]), each a shadow ray to infinity,
+//! contributing `(1/n)·f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)`. The
+//! weights sum to 1 in every
+//! direction, so the sum is unbiased; each strategy carries the directions it finds
+//! best (the lobe's peak, the map's lamps) and fireflies from lamps that BRDF sampling
+//! rarely hits are gone. What a lobe's ray finds on a surface is not weighted: only the
+//! environment has a second strategy.
 
 use crate::accel::Accel;
+use crate::environment::EnvSampling;
 use crate::image::Image;
 use crate::light::LightSample;
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
 use crate::region::Region;
-use crate::sampler::Sampler;
+use crate::sampler::{power_heuristic, Sampler};
 use crate::scene::{Scene, SurfacePoint};
 use crate::shader::{Local, Shader};
 use rayon::prelude::*;
 
 /// A ray of depth greater than this returns black (primary rays have depth 1).
 pub const MAX_DEPTH: u32 = 12;
+
+/// The environment samples a glossy hit takes, as a square grid's side: 4×4 = 16 shadow
+/// rays per hit. One sample leaves a studio map's lamps noisy where they fall outside the
+/// lobe; 16 brought the relative RMSE of glossy metals at 16 spp from 0.94 to 0.36 for
+/// 4.9× the render time (BENCHMARKS.md).
+const ENV_SAMPLES_SIDE: u32 = 4;
+
+/// The environment samples a glossy hit takes.
+const ENV_SAMPLES: u32 = ENV_SAMPLES_SIDE * ENV_SAMPLES_SIDE;
 
 /// Side of the square tiles traced in turn, and the most rows of a band traced in
 /// parallel.
@@ -68,16 +91,59 @@ struct Tracer<'a, A: Accel + ?Sized> {
 }
 
 impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
-    /// The radiance arriving along `ray`, reflected at most down to `MAX_DEPTH`.
-    fn trace(&mut self, ray: &Ray, depth: u32) -> Rgb {
+    /// The radiance arriving along `ray`, reflected at most down to `MAX_DEPTH`; `pdf` is
+    /// the density of its direction when a glossy lobe drew it ([`Tracer::escaped`]).
+    fn trace(&mut self, ray: &Ray, depth: u32, pdf: Option<f32>) -> Rgb {
         if depth > MAX_DEPTH {
             return Rgb::BLACK;
         }
         self.traced += 1;
         match self.accel.intersect(ray) {
             Some(hit) => self.shade(ray, &hit, depth),
-            None => self.scene.miss(ray.dir),
+            None => self.escaped(ray.dir, pdf),
         }
+    }
+
+    /// What a ray that hits nothing brings back along `dir`: the environment, weighted by
+    /// the power heuristic `p²/(p² + (n·p_env(dir))²)` when a glossy lobe drew `dir` with
+    /// density `p` and the environment is importance-sampled too (`n` =
+    /// [`ENV_SAMPLES`]).
+    fn escaped(&self, dir: Vec3, pdf: Option<f32>) -> Rgb {
+        match (pdf, &self.scene.env_sampling) {
+            (Some(p), Some(env)) => {
+                self.scene.miss(dir) * power_heuristic(p, ENV_SAMPLES as f32 * env.pdf(dir))
+            }
+            _ => self.scene.miss(dir),
+        }
+    }
+
+    /// The environment's light reflected by the glossy lobe at `sp`, estimated from
+    /// `n` = [`ENV_SAMPLES`] directions `ωe` drawn from the environment's brightness:
+    /// `(1/n)·Σ f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)` over those a
+    /// shadow ray to infinity finds open. The `n` points of a pixel's eye samples are
+    /// stratified together (a grid `s·√n` wide).
+    fn environment(
+        &mut self,
+        env: &EnvSampling,
+        sp: &SurfacePoint,
+        shader: &Shader,
+        local: &Local,
+        depth: u32,
+    ) -> Rgb {
+        let dimension = 1 + self.scene.lights.len() as u32 + MAX_DEPTH + depth;
+        let n = ENV_SAMPLES as f32;
+        let mut sum = Rgb::BLACK;
+        for j in 0..ENV_SAMPLES {
+            let u = self.sampler.stratified_of(dimension, j, ENV_SAMPLES_SIDE);
+            let Some((wi, p_env)) = env.sample(u) else { continue };
+            match shader.glossy(local, wi) {
+                Some((f, p_lobe)) if !f.is_black() && self.visible(sp, wi, f32::INFINITY) => {
+                    sum += f * self.scene.miss(wi) * (power_heuristic(n * p_env, p_lobe) / p_env);
+                }
+                _ => {}
+            }
+        }
+        sum * (1.0 / n)
     }
 
     fn shade(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> Rgb {
@@ -118,8 +184,10 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         (sp.n.dot(s.wi) > 0.0 && !s.irradiance.is_black()).then_some(s)
     }
 
-    /// `l` plus the weighted radiance of the shader's continuation rays from `sp`, traced
-    /// one level deeper, added in the shader's order.
+    /// `l` plus, for a shader that samples directions in an importance-sampled
+    /// environment, the environment sample ([`Tracer::environment`]), plus the weighted
+    /// radiance of the shader's continuation rays from `sp`, traced one level deeper,
+    /// added in the shader's order.
     fn continue_from(
         &mut self,
         mut l: Rgb,
@@ -128,10 +196,15 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         local: &Local,
         depth: u32,
     ) -> Rgb {
+        if let Some(env) =
+            self.scene.env_sampling.as_ref().filter(|_| self.random && shader.samples_directions())
+        {
+            l += self.environment(env, sp, shader, local, depth);
+        }
         shader.continuations(local, &mut |c| {
             if !c.weight.is_black() {
                 let next = Ray::new(sp.spawn_origin(c.dir), c.dir);
-                l += self.trace(&next, depth + 1) * c.weight;
+                l += self.trace(&next, depth + 1, c.pdf) * c.weight;
             }
         });
         l
@@ -153,7 +226,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             self.sampler.start(k);
             let lens = self.sampler.stratified(0);
             let (u, v) = self.sample_position(x, y, k);
-            sum += self.trace(&self.scene.camera.ray_through_lens(u, v, lens), 1);
+            sum += self.trace(&self.scene.camera.ray_through_lens(u, v, lens), 1, None);
         }
         sum * (self.scene.exposure / (s * s) as f32)
     }

@@ -81,10 +81,18 @@ impl Sampler {
     /// A point of `[0, 1)²` for the current eye sample in dimension `d`: its stratum of
     /// the pixel's `side×side` grid, jittered.
     pub fn stratified(&mut self, d: u32) -> Vec2 {
-        let n = self.side * self.side;
-        let cell = permute(self.k % n, n, mix(self.pixel ^ u64::from(d)) as u32);
+        self.stratified_of(d, 0, 1)
+    }
+
+    /// Point `j` of the `r²` points the current eye sample takes in dimension `d`: the
+    /// pixel's `side²·r²` points in that dimension cover every cell of a `side·r` square
+    /// grid once (eye sample `k`'s points are cells `π_d(k·r² + j)`), each jittered.
+    pub fn stratified_of(&mut self, d: u32, j: u32, r: u32) -> Vec2 {
+        let side = self.side * r;
+        let n = side * side;
+        let cell = permute((self.k * r * r + j) % n, n, mix(self.pixel ^ u64::from(d)) as u32);
         let jitter = Vec2::new(self.rng.gen(), self.rng.gen());
-        (Vec2::new((cell % self.side) as f32, (cell / self.side) as f32) + jitter) / self.side as f32
+        (Vec2::new((cell % side) as f32, (cell / side) as f32) + jitter) / side as f32
     }
 }
 
@@ -102,9 +110,31 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     Vec2::new(r * phi.cos(), r * phi.sin())
 }
 
+/// Veach's power heuristic for two strategies with one sample each: the weight
+/// `p_a²/(p_a² + p_b²)` of a sample strategy `a` drew with density `p_a` where strategy `b`
+/// has density `p_b` (computed as `1/(1 + (p_b/p_a)²)`, which cannot overflow); 0 when
+/// `p_a` is 0.
+pub fn power_heuristic(p_a: f32, p_b: f32) -> f32 {
+    if p_a > 0.0 {
+        1.0 / (1.0 + (p_b / p_a).powi(2))
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn power_heuristic_weights_sum_to_one() {
+        for (a, b) in [(1.0, 1.0), (2.0, 0.5), (1e-30, 1e30), (3e38, 1e-38), (0.7, 0.0)] {
+            let sum = power_heuristic(a, b) + power_heuristic(b, a);
+            assert!((sum - 1.0).abs() < 1e-6, "{a}, {b}: {sum}");
+        }
+        assert_eq!(power_heuristic(2.0, 1.0), 0.8);
+        assert_eq!(power_heuristic(0.0, 1.0), 0.0);
+    }
 
     #[test]
     fn permute_is_a_permutation() {
@@ -137,6 +167,22 @@ mod tests {
         assert_eq!(a, points(3, 7, 0), "the same pixel and sample give the same numbers");
         assert_ne!(a, points(3, 7, 1), "dimensions are decorrelated");
         assert_ne!(a, points(4, 7, 0), "pixels are decorrelated");
+    }
+
+    #[test]
+    fn several_points_per_eye_sample_share_one_finer_grid() {
+        let (side, r) = (3, 2);
+        let mut s = Sampler::new(5, 1, side);
+        let mut cells = Vec::new();
+        for k in 0..side * side {
+            s.start(k);
+            for j in 0..r * r {
+                let p = s.stratified_of(4, j, r) * (side * r) as f32;
+                cells.push(p.y as u32 * side * r + p.x as u32);
+            }
+        }
+        cells.sort_unstable();
+        assert_eq!(cells, (0..36).collect::<Vec<_>>());
     }
 
     #[test]

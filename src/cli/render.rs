@@ -29,6 +29,10 @@ pub(crate) struct RenderArgs {
     /// Samples per pixel, rounded to a square (overrides the scene's <samples>).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SAMPLES as i64))]
     pub(crate) samples: Option<u32>,
+    /// Glossy reflections by BRDF sampling alone, without sampling the environment by its
+    /// brightness (for comparisons; not with --tile or --crop).
+    #[arg(long, conflicts_with_all = ["tile", "crop"])]
+    pub(crate) no_env_sampling: bool,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub(crate) quiet: bool,
@@ -99,6 +103,9 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let mut scene = Scene::load(&args.scene).map_err(bad_input)?;
     if let Some(n) = args.samples {
         scene.samples = Scene::samples_per_axis(n);
+    }
+    if args.no_env_sampling {
+        scene.env_sampling = None;
     }
     let (w, h) = (scene.width, scene.height);
     let region = match (args.tile, &args.crop) {

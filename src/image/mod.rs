@@ -111,6 +111,22 @@ impl Image {
         Ok(rgb)
     }
 
+    /// The relative RMSE against `reference` of the same size: the root mean square of
+    /// the differences over every pixel and channel, over the reference's mean value
+    /// (`√(Σ(a − r)²/3N) / (Σr/3N)`), the noise measure of renderer comparisons.
+    pub fn relative_rmse(&self, reference: &Image) -> f64 {
+        assert_eq!((self.width, self.height), (reference.width, reference.height), "images of one size");
+        let (mut sq, mut sum) = (0.0f64, 0.0f64);
+        for (a, r) in self.pixels.iter().zip(&reference.pixels) {
+            for (x, y) in a.to_array().into_iter().zip(r.to_array()) {
+                sq += f64::from(x - y).powi(2);
+                sum += f64::from(y);
+            }
+        }
+        let n = 3.0 * self.pixels.len() as f64;
+        (sq / n).sqrt() / (sum / n)
+    }
+
     /// Writes the image in the format its extension names (`.png`, `.exr`, `.pfm`).
     pub fn save(&self, path: &Path) -> Result<(), ImageError> {
         let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();

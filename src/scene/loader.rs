@@ -10,7 +10,7 @@ use super::xml::Element;
 use super::{LoadError, Scene, Shading};
 use crate::accel::AccelKind;
 use crate::camera::{Camera, Projection, View};
-use crate::environment::Environment;
+use crate::environment::{EnvSampling, Environment};
 use crate::geometry::{Cylinder, Instance, Mesh, Shape, Sphere};
 use crate::image::MAX_PIXELS;
 use crate::light::Light;
@@ -332,6 +332,12 @@ impl<'a> Loader<'a> {
             shapes.push(Shape::Cylinders(self.cylinders));
             shading.push(Shading::PerPrimitive(self.cylinder_shaders));
         }
+        let env_sampling = match &self.environment {
+            Some(env) if self.shaders.iter().any(Shader::samples_directions) => {
+                EnvSampling::new(env).map_err(|m| LoadError::file(self.path, m))?
+            }
+            _ => None,
+        };
         Ok(Scene {
             path: self.path.to_path_buf(),
             camera,
@@ -341,6 +347,7 @@ impl<'a> Loader<'a> {
             exposure,
             background,
             environment: self.environment,
+            env_sampling,
             lights: self.lights,
             shaders: self.shaders,
             textures: self.textures,

@@ -32,7 +32,7 @@ pub use surfaces::MAX_PRIMITIVES;
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;
-use crate::environment::Environment;
+use crate::environment::{EnvSampling, Environment};
 use crate::geometry::{Geometry, Shape, Sphere};
 use crate::light::Light;
 use crate::math::{Rgb, Vec2, Vec3};
@@ -61,6 +61,11 @@ pub struct Scene {
     pub background: Rgb,
     /// The `<cubemap>` seen by rays that miss everything.
     pub environment: Option<Environment>,
+    /// The environment's brightness distribution, which glossy reflections sample it by;
+    /// built at load time for a scene with an environment and a shader that samples
+    /// directions (rough Metal). `None` turns the importance sampling off (BRDF sampling
+    /// alone, as `ray2 render --no-env-sampling`).
+    pub env_sampling: Option<EnvSampling>,
     pub lights: Vec<Light>,
     pub shaders: Vec<Shader>,
     pub textures: Vec<Texture>,

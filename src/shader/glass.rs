@@ -26,12 +26,12 @@ impl Glass {
         let eta = n1 / n2;
         let k = 1.0 - eta * eta * (1.0 - c1 * c1);
         if k < 0.0 {
-            out(Continuation { dir: refl, weight: Rgb::WHITE });
+            out(Continuation::delta(refl, Rgb::WHITE));
             return;
         }
         let r = fresnel(nn, v, n2 / n1);
-        out(Continuation { dir: refl, weight: Rgb::splat(r) });
-        out(Continuation { dir: -eta * v + (eta * c1 - k.sqrt()) * nn, weight: Rgb::splat(1.0 - r) });
+        out(Continuation::delta(refl, Rgb::splat(r)));
+        out(Continuation::delta(-eta * v + (eta * c1 - k.sqrt()) * nn, Rgb::splat(1.0 - r)));
     }
 }
 

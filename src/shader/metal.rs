@@ -89,7 +89,7 @@ impl Metal {
             return;
         }
         if self.roughness <= 0.0 {
-            out(Continuation { dir: reflect(v, n), weight: self.reflectance(nv) });
+            out(Continuation::delta(reflect(v, n), self.reflectance(nv)));
             return;
         }
         let tan2 = -self.roughness * self.roughness * (1.0 - u.x).ln();
@@ -104,7 +104,20 @@ impl Metal {
             return;
         }
         let g = shadowing(cos_h, nv, nl, vh);
-        out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)) });
+        let pdf = beckmann(cos_h, self.roughness) * cos_h / (4.0 * vh);
+        out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)), pdf: Some(pdf) });
+    }
+
+    /// The rough lobe towards `l`: `f(v, l)·nl` and the density per steradian
+    /// [`Metal::continuations`] draws `l` with, `D(h)·nh/(4·vh)` (0 where `l` or `h` is
+    /// below the surface or `v·h ≤ 0`).
+    pub fn lobe(&self, n: Vec3, v: Vec3, l: Vec3) -> (Rgb, f32) {
+        let h = (v + l).normalize_or_zero();
+        let (nh, vh) = (n.dot(h), v.dot(h));
+        if nh <= 0.0 || vh <= 0.0 || n.dot(l) <= 0.0 {
+            return (Rgb::BLACK, 0.0);
+        }
+        (self.brdf(n, v, l) * n.dot(l), beckmann(nh, self.roughness) * nh / (4.0 * vh))
     }
 
     /// Whether reflections need a random sample (a rough metal).

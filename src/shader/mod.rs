@@ -42,6 +42,17 @@ pub struct ShaderId(pub u32);
 pub struct Continuation {
     pub dir: Vec3,
     pub weight: Rgb,
+    /// The density per steradian `dir` was drawn with, for a direction sampled from a
+    /// glossy lobe (the integrator weighs what such a ray finds in the environment by
+    /// multiple importance sampling); `None` for a mirror or refraction ray.
+    pub pdf: Option<f32>,
+}
+
+impl Continuation {
+    /// A mirror or refraction ray.
+    pub fn delta(dir: Vec3, weight: Rgb) -> Continuation {
+        Continuation { dir, weight, pdf: None }
+    }
 }
 
 /// The shading situation at a hit.
@@ -141,6 +152,21 @@ impl Shader {
         }
     }
 
+    /// The glossy lobe of a shader that samples directions, seen towards `wi`: the
+    /// reflected share of light arriving from `wi`, `f(wo, wi)·(n·wi)` (times `1 − F` under
+    /// each Glazed coat), and the density its [`Shader::continuations`] draw `wi` with.
+    /// `None` for shaders without one.
+    pub fn glossy(&self, local: &Local, wi: Vec3) -> Option<(Rgb, f32)> {
+        match &self.model {
+            Model::Metal(m) if m.samples_directions() => Some(m.lobe(local.n, local.wo, wi)),
+            Model::Glazed(g) => {
+                let (f, pdf) = g.substrate.glossy(local, wi)?;
+                Some((f * (1.0 - fresnel(local.n, local.wo, g.ior)), pdf))
+            }
+            _ => None,
+        }
+    }
+
     /// Light-independent colour.
     pub fn emitted(&self, local: &Local) -> Rgb {
         let n = local.n;
@@ -158,7 +184,7 @@ impl Shader {
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, out),
             Model::Glazed(g) => {
                 let r = fresnel(local.n, local.wo, g.ior);
-                out(Continuation { dir: reflect(local.wo, local.n), weight: Rgb::splat(r) });
+                out(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
                 g.substrate
                     .continuations(local, &mut |c| out(Continuation { weight: c.weight * (1.0 - r), ..c }));
             }

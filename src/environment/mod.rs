@@ -12,6 +12,11 @@
 //! sit at (column, row): +X (2,2), −X (0,2), +Y (1,3), −Y (1,1), +Z (1,0), −Z (1,2).
 //! Seen top-down this is the usual cross: +Y on top; −X, −Z, +X; −Y; +Z upside down.
 
+mod distribution;
+mod sampling;
+
+pub use sampling::{luminance, EnvSampling};
+
 use crate::image::{Image, Pfm};
 use crate::math::{Rgb, Vec3};
 use crate::texture::Filter;
@@ -68,22 +73,26 @@ impl Cubemap {
         Ok(Cubemap { pfm, face, scale, filter: Filter::Nearest })
     }
 
-    /// The lookup in direction `d` (spec §8): pick the dominant axis, project to the face
-    /// (`u`, `v` in [−1, 1]); nearest is texel `iu = floor(bs(u + 1)/2)`,
+    /// The face `d` looks at (its index in [`FACES`]) and the face coordinates `u`, `v`
+    /// in [−1, 1] it projects to: the dominant axis picks the face (spec §8).
+    pub fn face_coords(d: Vec3) -> (usize, f32, f32) {
+        let a = d.abs();
+        if a.x > a.y && a.x > a.z {
+            (if d.x > 0.0 { 0 } else { 1 }, d.z / d.x, d.y / a.x)
+        } else if a.y > a.z {
+            (if d.y > 0.0 { 2 } else { 3 }, d.x / a.y, d.z / d.y)
+        } else {
+            (if d.z > 0.0 { 4 } else { 5 }, d.x / a.z, -d.y / d.z)
+        }
+    }
+
+    /// The lookup in direction `d` (spec §8): project to its face
+    /// ([`Cubemap::face_coords`]); nearest is texel `iu = floor(bs(u + 1)/2)`,
     /// `iv = floor(bs(v + 1)/2)`, bilinear blends around `bs(u + 1)/2 − ½`; indices are
     /// clamped to the face (the original bled into neighbouring faces at the edges).
     pub fn lookup(&self, d: Vec3) -> Rgb {
-        let a = d.abs();
-        let (u, v, col, row) = if a.x > a.y && a.x > a.z {
-            let (col, row) = if d.x > 0.0 { (2, 2) } else { (0, 2) };
-            (d.z / d.x, d.y / a.x, col, row)
-        } else if a.y > a.z {
-            let (col, row) = if d.y > 0.0 { (1, 3) } else { (1, 1) };
-            (d.x / a.y, d.z / d.y, col, row)
-        } else {
-            let (col, row) = if d.z > 0.0 { (1, 0) } else { (1, 2) };
-            (d.x / a.z, -d.y / d.z, col, row)
-        };
+        let (face, u, v) = Cubemap::face_coords(d);
+        let (col, row, _) = FACES[face];
         let bs = self.face as f32;
         let on_face = |i: i64| i.clamp(0, self.face as i64 - 1) as usize;
         let (x, y) = (bs * (u + 1.0) / 2.0 - 0.5, bs * (v + 1.0) / 2.0 - 0.5);
@@ -106,13 +115,16 @@ impl Equirect {
     /// The lookup in direction `d`: pixel `(i, j)` is centred at `x = u·W − ½ = i`,
     /// `y = v·H − ½ = j`; wrapping in longitude, clamped at the poles.
     pub fn lookup(&self, d: Vec3) -> Rgb {
-        use std::f32::consts::PI;
-        let d = d.normalize_or_zero();
         let (w, h) = (i64::from(self.image.width), i64::from(self.image.height));
-        let u = (d.x.atan2(-d.z) + PI) / (2.0 * PI);
-        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+        let (u, v) = Equirect::coords(d.normalize_or_zero());
         let (x, y) = (u * w as f32 - 0.5, v * h as f32 - 0.5);
         self.filter.apply(x, y, |i, j| self.image.pixels[(j.clamp(0, h - 1) * w + i.rem_euclid(w)) as usize])
+    }
+
+    /// The map coordinates `(u, v)` of unit direction `d`.
+    pub fn coords(d: Vec3) -> (f32, f32) {
+        use std::f32::consts::PI;
+        ((d.x.atan2(-d.z) + PI) / (2.0 * PI), d.y.clamp(-1.0, 1.0).acos() / PI)
     }
 
     /// The 3×4 cross (spec §8) with faces of `face` pixels, each pixel the map seen

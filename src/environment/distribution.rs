@@ -1,0 +1,144 @@
+//! A piecewise-constant distribution over the cells of a `cols × rows` grid on `[0, 1)²`
+//! (Pharr, Jakob and Humphreys, *Physically Based Rendering*, §13.6.7): a marginal CDF
+//! over the rows and one conditional CDF per row.
+//!
+//! With weights `w(i, j) ≥ 0` (column `i`, row `j`) and `W = Σ w`, cell `(i, j)` is picked
+//! with probability `P(i, j) = w(i, j)/W` and the point is uniform inside it, so the
+//! density over the square is `p(x, y) = P(i, j)·cols·rows`. Sampling inverts the CDFs:
+//! row `j` with `M[j] ≤ u.y < M[j + 1]`, column `i` with `C_j[i] ≤ u.x < C_j[i + 1]`,
+//! and the offsets inside the cell are where `u` falls between the two CDF values. Only
+//! the CDFs are kept (`P` is their difference, exactly what sampling picks with).
+
+use crate::math::Vec2;
+use crate::memory::try_vec;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution2D {
+    cols: usize,
+    rows: usize,
+    /// `M[0..=rows]`: `M[j]` the probability of the rows before `j`.
+    marginal: Vec<f32>,
+    /// `C_j[0..=cols]` for each row `j` in turn (`cols + 1` values each).
+    conditional: Vec<f32>,
+}
+
+/// The largest `f32` below 1: offsets inside a cell stay below its far edge.
+const ONE_BELOW: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// Normalizes running sums `cdf[0..=n]` (`cdf[0] = 0`) to end at exactly 1; an all-zero
+/// row becomes uniform (it is never picked, but its CDF stays valid).
+fn normalize(cdf: &mut [f32], sums: &[f64]) {
+    let n = sums.len() - 1;
+    let total = sums[n];
+    for (c, s) in cdf.iter_mut().zip(sums) {
+        *c = if total > 0.0 { (s / total) as f32 } else { 0.0 };
+    }
+    if total <= 0.0 {
+        for (k, c) in cdf.iter_mut().enumerate() {
+            *c = k as f32 / n as f32;
+        }
+    }
+    cdf[n] = 1.0;
+}
+
+/// The cell of `cdf` holding `u`, the offset of `u` inside it in `[0, 1)` and the cell's
+/// probability. Cells of probability 0 are never returned for `u < 1`.
+fn invert(cdf: &[f32], u: f32) -> (usize, f32, f32) {
+    let i = cdf.partition_point(|&c| c <= u).saturating_sub(1).min(cdf.len() - 2);
+    let p = cdf[i + 1] - cdf[i];
+    let t = if p > 0.0 { ((u - cdf[i]) / p).clamp(0.0, ONE_BELOW) } else { 0.5 };
+    (i, t, p)
+}
+
+impl Distribution2D {
+    /// The distribution of the weights `weight(i, j)` (negative and non-finite weights
+    /// count as 0); `None` when they are all 0. Fails when its memory cannot be had.
+    pub fn new(
+        cols: usize,
+        rows: usize,
+        weight: impl Fn(usize, usize) -> f32,
+    ) -> Result<Option<Distribution2D>, String> {
+        let mut conditional = try_vec(rows * (cols + 1), 0.0, "the environment's sampling distribution")?;
+        let mut row_sums = vec![0.0f64; rows + 1];
+        let mut sums = vec![0.0f64; cols + 1];
+        for (j, cdf) in conditional.chunks_exact_mut(cols + 1).enumerate() {
+            for i in 0..cols {
+                let w = weight(i, j);
+                sums[i + 1] = sums[i] + if w.is_finite() && w > 0.0 { f64::from(w) } else { 0.0 };
+            }
+            row_sums[j + 1] = row_sums[j] + sums[cols];
+            normalize(cdf, &sums);
+        }
+        if row_sums[rows] <= 0.0 {
+            return Ok(None);
+        }
+        let mut marginal = vec![0.0; rows + 1];
+        normalize(&mut marginal, &row_sums);
+        Ok(Some(Distribution2D { cols, rows, marginal, conditional }))
+    }
+
+    fn row(&self, j: usize) -> &[f32] {
+        &self.conditional[j * (self.cols + 1)..(j + 1) * (self.cols + 1)]
+    }
+
+    /// A point of `[0, 1)²` drawn with density `p` from `u ∈ [0, 1)²`, and `p` there.
+    pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
+        let (j, dy, pj) = invert(&self.marginal, u.y);
+        let (i, dx, pi) = invert(self.row(j), u.x);
+        let at = Vec2::new((i as f32 + dx) / self.cols as f32, (j as f32 + dy) / self.rows as f32);
+        (at.min(Vec2::splat(ONE_BELOW)), pj * pi * (self.cols * self.rows) as f32)
+    }
+
+    /// The density `p` at a point of `[0, 1]²` (clamped into the grid).
+    pub fn pdf(&self, at: Vec2) -> f32 {
+        let cell = |x: f32, n: usize| ((x * n as f32) as usize).min(n - 1);
+        let (i, j) = (cell(at.x, self.cols), cell(at.y, self.rows));
+        let c = self.row(j);
+        (self.marginal[j + 1] - self.marginal[j]) * (c[i + 1] - c[i]) * (self.cols * self.rows) as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cells_are_picked_by_weight_and_empty_ones_never() {
+        // 3×2 weights: row 0 = 1 0 3, row 1 = 0 0 0 → P(0,0) = 1/4, P(2,0) = 3/4.
+        let w = [[1.0, 0.0, 3.0], [0.0, 0.0, 0.0]];
+        let d = Distribution2D::new(3, 2, |i, j| w[j][i]).unwrap().unwrap();
+        assert_eq!(d.pdf(Vec2::new(0.1, 0.2)), 0.25 * 6.0);
+        assert_eq!(d.pdf(Vec2::new(0.9, 0.2)), 0.75 * 6.0);
+        assert_eq!(d.pdf(Vec2::new(0.5, 0.2)), 0.0);
+        assert_eq!(d.pdf(Vec2::new(0.9, 0.8)), 0.0);
+        let n = 64;
+        let mut picked = [0; 6];
+        for a in 0..n {
+            for b in 0..n {
+                let u = Vec2::new((a as f32 + 0.5) / n as f32, (b as f32 + 0.5) / n as f32);
+                let (at, p) = d.sample(u);
+                assert_eq!(p, d.pdf(at), "at {at}");
+                assert!(at.x < 1.0 && at.y < 1.0);
+                picked[(at.y * 2.0) as usize * 3 + (at.x * 3.0) as usize] += 1;
+            }
+        }
+        assert_eq!(picked, [n * n / 4, 0, 3 * n * n / 4, 0, 0, 0]);
+    }
+
+    #[test]
+    fn the_point_is_uniform_inside_its_cell() {
+        let d = Distribution2D::new(2, 1, |i, _| [1.0, 3.0][i]).unwrap().unwrap();
+        // u.x = 0.25 + 0.75·t lands at x = ½ + t/2 in the second cell.
+        for t in [0.0, 0.5, 0.9] {
+            let (at, _) = d.sample(Vec2::new(0.25 + 0.75 * t, 0.5));
+            assert!((at.x - (0.5 + t / 2.0)).abs() < 1e-6 && (at.y - 0.5).abs() < 1e-6, "{t}: {at}");
+        }
+    }
+
+    #[test]
+    fn nothing_to_sample_gives_none() {
+        assert_eq!(Distribution2D::new(4, 4, |_, _| 0.0), Ok(None));
+        assert_eq!(Distribution2D::new(2, 2, |_, _| f32::NAN), Ok(None));
+        assert_eq!(Distribution2D::new(2, 2, |_, _| -1.0), Ok(None));
+    }
+}

@@ -1,0 +1,150 @@
+//! Importance sampling of the environment by its brightness: directions drawn with a
+//! density proportional to the luminance the map sends, so that a small, bright lamp is
+//! found by a few samples rather than by the rare reflection that happens to hit it.
+//!
+//! The map's texels are the cells of a [`Distribution2D`] weighted by
+//! `Y̅(i, j)·dω(i, j)`: `Y̅` the mean over the texel's cell of the luminance the lookup
+//! returns (the texel for nearest lookup; for bilinear lookup the separable kernel
+//! `(⅛, ¾, ⅛)` over the texel and its neighbours, which is exactly the cell mean of the
+//! interpolated map, so the density is positive wherever the lookup is), and `dω` the
+//! texel's solid angle up to a constant: `sin θ` for an equirectangular map,
+//! `(1 + u² + v²)^(−3/2)` at the texel centre for a face of the cross.
+//!
+//! Densities over the sphere follow from the density `p` over the distribution's square:
+//! - equirectangular, `φ = 2πx − π`, `θ = πy`: `pdf(ω) = p / (2π²·sin θ)`;
+//! - cross, 6 faces stacked as rows (`y·6 = face + (v + 1)/2`, `x = (u + 1)/2`), the face
+//!   point `(u, v, 1)` at distance `r = √(1 + u² + v²)`: `pdf(ω) = p·r³ / 24`.
+
+use super::distribution::Distribution2D;
+use super::{Cubemap, Environment, Equirect, FACES};
+use crate::math::{Rgb, Vec2, Vec3};
+use crate::memory::try_with_capacity;
+use crate::texture::Filter;
+use std::f32::consts::PI;
+
+/// A sampling distribution for one environment map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvSampling {
+    distribution: Distribution2D,
+    /// Whether the map is a cross (else equirectangular).
+    cross: bool,
+}
+
+/// Rec. 709 luminance `Y = 0.2126R + 0.7152G + 0.0722B`; 0 where negative or not finite.
+pub fn luminance(c: Rgb) -> f32 {
+    let y = 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+    if y.is_finite() && y > 0.0 {
+        y
+    } else {
+        0.0
+    }
+}
+
+/// The mean over texel `(i, j)`'s cell of what `filter` returns from the luminances
+/// `lum(i, j)` (indices outside the map are resolved by `lum`, as the lookup resolves
+/// them).
+fn cell_mean(filter: Filter, i: i64, j: i64, lum: impl Fn(i64, i64) -> f32) -> f32 {
+    const KERNEL: [(i64, f32); 3] = [(-1, 0.125), (0, 0.75), (1, 0.125)];
+    match filter {
+        Filter::Nearest => lum(i, j),
+        Filter::Bilinear => {
+            let lum = &lum;
+            KERNEL
+                .iter()
+                .flat_map(|&(a, ka)| KERNEL.iter().map(move |&(b, kb)| ka * kb * lum(i + a, j + b)))
+                .sum()
+        }
+    }
+}
+
+/// The luminance of every texel, fallibly allocated.
+fn luminances(n: usize, texel: impl Fn(usize) -> Rgb) -> Result<Vec<f32>, String> {
+    let mut lum = try_with_capacity(n, "the environment's luminance")?;
+    lum.extend((0..n).map(|k| luminance(texel(k))));
+    Ok(lum)
+}
+
+impl EnvSampling {
+    /// The distribution of `env`; `None` when the map is black everywhere (or scaled by 0).
+    /// Fails when its memory cannot be had.
+    pub fn new(env: &Environment) -> Result<Option<EnvSampling>, String> {
+        let distribution = match env {
+            Environment::Equirect(_, scale) | Environment::Cross(Cubemap { scale, .. }) if *scale <= 0.0 => {
+                return Ok(None)
+            }
+            Environment::Equirect(map, _) => equirect_distribution(map)?,
+            Environment::Cross(cross) => cross_distribution(cross)?,
+        };
+        let cross = matches!(env, Environment::Cross(_));
+        Ok(distribution.map(|distribution| EnvSampling { distribution, cross }))
+    }
+
+    /// A unit direction drawn from `u ∈ [0, 1)²` and its density per steradian; `None`
+    /// on the rare sample whose density cannot be stated (at an equirect map's poles).
+    pub fn sample(&self, u: Vec2) -> Option<(Vec3, f32)> {
+        let (at, p) = self.distribution.sample(u);
+        let (d, pdf) = if self.cross {
+            let face = ((at.y * 6.0) as usize).min(5);
+            let (u, v) = (2.0 * at.x - 1.0, 2.0 * (at.y * 6.0 - face as f32) - 1.0);
+            let r2 = 1.0 + u * u + v * v;
+            ((FACES[face].2)(u, v).normalize(), p * r2 * r2.sqrt() / 24.0)
+        } else {
+            let (phi, theta) = (2.0 * PI * at.x - PI, PI * at.y);
+            let (sin_t, cos_t) = theta.sin_cos();
+            if sin_t <= 0.0 {
+                return None;
+            }
+            (Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos()), p / (2.0 * PI * PI * sin_t))
+        };
+        (pdf > 0.0 && pdf.is_finite()).then_some((d, pdf))
+    }
+
+    /// The density per steradian of [`EnvSampling::sample`] drawing direction `d`.
+    pub fn pdf(&self, d: Vec3) -> f32 {
+        let d = d.normalize_or_zero();
+        if self.cross {
+            let (face, u, v) = Cubemap::face_coords(d);
+            let at = Vec2::new((u + 1.0) / 2.0, (face as f32 + (v + 1.0) / 2.0) / 6.0);
+            let r2 = 1.0 + u * u + v * v;
+            self.distribution.pdf(at) * r2 * r2.sqrt() / 24.0
+        } else {
+            let (u, v) = Equirect::coords(d);
+            let sin_t = Vec2::new(d.x, d.z).length(); // precise near the poles, unlike √(1 − y²)
+            if sin_t <= 0.0 {
+                return 0.0;
+            }
+            self.distribution.pdf(Vec2::new(u, v)) / (2.0 * PI * PI * sin_t)
+        }
+    }
+}
+
+/// Texel `(i, j)` weighted by its cell's mean luminance times `sin θ` at its centre.
+fn equirect_distribution(map: &Equirect) -> Result<Option<Distribution2D>, String> {
+    let (w, h) = (map.image.width as usize, map.image.height as usize);
+    let lum = luminances(w * h, |k| map.image.pixels[k])?;
+    // As the lookup: wrapping in longitude, clamped at the poles.
+    let at = |i: i64, j: i64| lum[(j.clamp(0, h as i64 - 1) as usize) * w + i.rem_euclid(w as i64) as usize];
+    Distribution2D::new(w, h, |i, j| {
+        let sin_t = (PI * (j as f32 + 0.5) / h as f32).sin();
+        cell_mean(map.filter, i as i64, j as i64, at) * sin_t
+    })
+}
+
+/// Face texels as rows `face·bs + iv`, columns `iu`, weighted by the cell's mean
+/// luminance (clamped to the face, as the lookup) times `(1 + u² + v²)^(−3/2)`.
+fn cross_distribution(cross: &Cubemap) -> Result<Option<Distribution2D>, String> {
+    let (bs, pfm) = (cross.face, &cross.pfm);
+    let lum = luminances(pfm.width * pfm.height, |k| pfm.get(k % pfm.width, k / pfm.width))?;
+    Distribution2D::new(bs, 6 * bs, |iu, row| {
+        let (face, iv) = (row / bs, row % bs);
+        let (col, frow, _) = FACES[face];
+        let on_face = |i: i64| i.clamp(0, bs as i64 - 1) as usize;
+        let at = |i: i64, j: i64| lum[(on_face(j) + bs * frow) * pfm.width + on_face(i) + bs * col];
+        let centre = |k: usize| (k as f32 + 0.5) / bs as f32 * 2.0 - 1.0;
+        let r2 = 1.0 + centre(iu).powi(2) + centre(iv).powi(2);
+        cell_mean(cross.filter, iu as i64, iv as i64, at) / (r2 * r2.sqrt())
+    })
+}
+
+#[cfg(test)]
+mod tests;
