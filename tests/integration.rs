@@ -5,6 +5,7 @@ mod cli;
 mod conformance;
 mod crossval;
 mod extensions;
+mod glossy;
 mod hardening;
 mod mesh_paths;
 mod scene_loading;

@@ -274,6 +274,22 @@ mod tests {
     }
 
     #[test]
+    fn the_lobe_states_the_density_its_samples_are_drawn_with() {
+        let m = copper(0.25);
+        let v = Vec3::new(0.5, 1.0, 0.2).normalize();
+        for k in 0..200 {
+            let u = Vec2::new((k % 20) as f32 / 20.0 + 0.01, (k / 20) as f32 / 10.0 + 0.03);
+            m.continuations(Vec3::Y, v, u, &mut |c| {
+                let (f, pdf) = m.lobe(Vec3::Y, v, c.dir);
+                assert!((c.pdf.unwrap() - pdf).abs() <= 1e-4 * pdf, "{u}: {:?} vs {pdf}", c.pdf);
+                // The sample's weight is f·nl/pdf.
+                assert!((c.weight.g - f.g / pdf).abs() <= 1e-4 * c.weight.g, "{u}");
+            });
+        }
+        assert_eq!(m.lobe(Vec3::Y, v, -Vec3::Y), (Rgb::BLACK, 0.0), "nothing below the surface");
+    }
+
+    #[test]
     fn rough_metal_highlights_lights_with_its_brdf() {
         let m = copper(0.2);
         let v = Vec3::new(1.0, 1.0, 0.0).normalize();
