@@ -1,59 +1,17 @@
 //! Reference-image tests: each original staff scene rendered and compared with its
-//! reference PNG. A scene passes when at least 99.5 % of the pixels have every channel
-//! within one level. On failure, expected | difference | actual is written side by side
-//! under target/ for inspection.
+//! reference PNG ([`check_against_reference`]: at least 99.5 % of the pixels within one
+//! level).
 
-use crate::support::{conformance_dir, render_file};
+use crate::support::{check_against_reference, conformance_dir, render_file};
 use ray2::accel::AccelKind;
-use ray2::image::{read_png_rgb8, write_atomically, write_png};
-use std::path::{Path, PathBuf};
-
-/// Share of pixels that must be within one level.
-const MIN_MATCHING: f64 = 0.995;
-
-/// The fraction of pixels whose channels all differ by at most 1, and the diff image
-/// (expected | |difference|·8 | actual) as 8-bit RGB rows.
-fn compare(expected: &[u8], actual: &[u8], w: usize, h: usize) -> (f64, Vec<u8>) {
-    let mut matching = 0;
-    let mut side = Vec::with_capacity(w * h * 9);
-    for y in 0..h {
-        let row = |img: &[u8]| img[y * w * 3..(y + 1) * w * 3].to_vec();
-        let (e, a) = (row(expected), row(actual));
-        let diff: Vec<u8> =
-            e.iter().zip(&a).map(|(x, y)| (x.abs_diff(*y) as u32 * 8).min(255) as u8).collect();
-        matching += e
-            .chunks(3)
-            .zip(a.chunks(3))
-            .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= 1))
-            .count();
-        side.extend(e);
-        side.extend(diff);
-        side.extend(a);
-    }
-    (matching as f64 / (w * h) as f64, side)
-}
 
 /// Renders `scenes/<set>/<name>.xml` with `kind` and checks it against its reference.
 fn check(set: &str, name: &str, kind: AccelKind) {
     let dir = conformance_dir().join("scenes").join(set);
     let scene = dir.join(format!("{name}.xml"));
     let reference = dir.join("reference").join(format!("{name}.xml.png"));
-    let (w, h, expected) = read_png_rgb8(&reference).unwrap_or_else(|e| panic!("{e}"));
     let image = render_file(&scene, kind);
-    assert_eq!((image.width, image.height), (w, h), "{name}: size differs from the reference");
-    let actual = image.to_rgb8().unwrap();
-    let (share, side) = compare(&expected, &actual, w as usize, h as usize);
-    if share < MIN_MATCHING {
-        let out: PathBuf =
-            Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("conformance-{set}-{name}-{kind:?}.png"));
-        write_atomically(&out, |f| write_png(f, w * 3, h, &side)).unwrap();
-        panic!(
-            "{set}/{name} via {kind:?}: only {:.3} % of pixels within one level (need {:.1} %); see {}",
-            share * 100.0,
-            MIN_MATCHING * 100.0,
-            out.display()
-        );
-    }
+    check_against_reference(&image, &reference, &format!("conformance-{set}-{name}-{kind:?}"));
 }
 
 /// One test per scene and accelerator: `name: set / scene => [accelerators]`. The Embree
@@ -118,29 +76,4 @@ fn bunny_shadow_scene_renders() {
     let path = conformance_dir().join("scenes/ray1/bunny-shadow-scene.xml");
     let image = render_file(&path, AccelKind::DEFAULT);
     assert!(image.pixels.iter().any(|p| !p.is_black()), "the render is all black");
-}
-
-/// Every demo scene in `scenes/` loads and renders (at a quarter of its size and one
-/// sample per pixel, to keep the suite quick). The large-mesh demos need
-/// `scripts/fetch-assets`, which `scripts/test` runs first.
-#[test]
-fn demo_scenes_load_and_render() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes");
-    let mut count = 0;
-    for entry in std::fs::read_dir(&dir).unwrap() {
-        let path = entry.unwrap().path();
-        if path.extension().is_some_and(|e| e == "xml") {
-            let mut scene =
-                ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
-            assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
-            (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 1);
-            let accel = ray2::accel::build(AccelKind::DEFAULT, &scene.geometry, None).unwrap();
-            let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
-            assert_eq!(stats.non_finite, 0, "{}", path.display());
-            let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
-            assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
-            count += 1;
-        }
-    }
-    assert!(count >= 12, "demo scenes are missing from {} (found {count})", dir.display());
 }

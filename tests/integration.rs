@@ -4,6 +4,7 @@ mod bad_input;
 mod cli;
 mod conformance;
 mod crossval;
+mod demo_refs;
 mod extensions;
 mod glossy;
 mod hardening;

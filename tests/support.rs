@@ -1,7 +1,7 @@
 //! Helpers shared by the integration tests.
 
 use ray2::accel::{self, Accel, AccelKind};
-use ray2::image::Image;
+use ray2::image::{read_png_rgb8, write_atomically, write_png, Image};
 use ray2::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -72,4 +72,50 @@ pub fn run_within(mut cmd: std::process::Command, limit: std::time::Duration) ->
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     child.wait_with_output().unwrap()
+}
+
+/// Share of pixels that must have every channel within one level of the reference.
+const MIN_MATCHING: f64 = 0.995;
+
+/// The fraction of pixels whose channels all differ by at most 1, and the diff image
+/// (expected | |difference|·8 | actual) as 8-bit RGB rows.
+fn compare(expected: &[u8], actual: &[u8], w: usize, h: usize) -> (f64, Vec<u8>) {
+    let mut matching = 0;
+    let mut side = Vec::with_capacity(w * h * 9);
+    for y in 0..h {
+        let row = |img: &[u8]| img[y * w * 3..(y + 1) * w * 3].to_vec();
+        let (e, a) = (row(expected), row(actual));
+        let diff: Vec<u8> =
+            e.iter().zip(&a).map(|(x, y)| (x.abs_diff(*y) as u32 * 8).min(255) as u8).collect();
+        matching += e
+            .chunks(3)
+            .zip(a.chunks(3))
+            .filter(|(p, q)| p.iter().zip(q.iter()).all(|(x, y)| x.abs_diff(*y) <= 1))
+            .count();
+        side.extend(e);
+        side.extend(diff);
+        side.extend(a);
+    }
+    (matching as f64 / (w * h) as f64, side)
+}
+
+/// Checks `image` against the reference PNG: it passes when at least 99.5 % of the
+/// pixels have every channel within one level. On failure, expected | difference |
+/// actual is written side by side as `target/tmp/<name>.png` for inspection.
+pub fn check_against_reference(image: &Image, reference: &Path, name: &str) {
+    let (w, h, expected) = read_png_rgb8(reference).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!((image.width, image.height), (w, h), "{name}: size differs from the reference");
+    let actual = image.to_rgb8().unwrap();
+    let (share, side) = compare(&expected, &actual, w as usize, h as usize);
+    if share < MIN_MATCHING {
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}.png"));
+        write_atomically(&out, |f| write_png(f, w * 3, h, &side)).unwrap();
+        panic!(
+            "{name}: only {:.3} % of pixels within one level of {} (need {:.1} %); see {}",
+            share * 100.0,
+            reference.display(),
+            MIN_MATCHING * 100.0,
+            out.display()
+        );
+    }
 }

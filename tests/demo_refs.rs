@@ -1,0 +1,93 @@
+//! Reference images for the demo and extension scenes in `scenes/`: each rendered at a
+//! quarter of its size with 2×2 samples per pixel (the sampler is deterministic, so a
+//! stochastic scene renders the same every time) and compared with `tests/refs/<scene>.png`
+//! by the conformance tests' rule ([`check_against_reference`]).
+//!
+//! After an intended change to what a scene looks like, bless new references with
+//! `RAY2_BLESS=1 cargo test --test integration demo_refs`, look at them, and commit them.
+//! The large-mesh and HDR demos need `scripts/fetch-assets`, which `scripts/test` runs.
+
+use crate::support::check_against_reference;
+use ray2::accel::AccelKind;
+use ray2::scene::Scene;
+use std::path::{Path, PathBuf};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn reference(stem: &str) -> PathBuf {
+    root().join("tests/refs").join(format!("{stem}.png"))
+}
+
+/// Renders `scenes/<stem>.xml` small and checks it: no load warnings, every pixel
+/// finite, most of them lit, and the image as its reference (or, with `RAY2_BLESS` set,
+/// written as the new reference).
+fn check_demo(stem: &str) {
+    let path = root().join("scenes").join(format!("{stem}.xml"));
+    let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
+    assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
+    (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 2);
+    let accel = ray2::accel::build(AccelKind::DEFAULT, &scene.geometry, None).unwrap();
+    let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
+    assert_eq!(stats.non_finite, 0, "{}", path.display());
+    let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
+    assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
+    if std::env::var_os("RAY2_BLESS").is_some() {
+        image.save(&reference(stem)).unwrap_or_else(|e| panic!("{e}"));
+        eprintln!("blessed {}", reference(stem).display());
+    } else {
+        check_against_reference(&image, &reference(stem), &format!("demo-{stem}"));
+    }
+}
+
+/// One test per demo scene: `test_name: "file stem"`.
+macro_rules! demos {
+    ($($test:ident: $stem:literal),* $(,)?) => {
+        $(
+            #[test]
+            fn $test() {
+                check_demo($stem);
+            }
+        )*
+        const DEMOS: &[&str] = &[$($stem),*];
+    };
+}
+
+demos! {
+    bunny: "bunny",
+    cornell: "cornell",
+    depth_of_field: "depth-of-field",
+    dragon_studio: "dragon-studio",
+    dragon: "dragon",
+    dragons: "dragons",
+    glass_and_copper: "glass-and-copper",
+    glossy_studio: "glossy-studio",
+    metals: "metals",
+    soft_shadows: "soft-shadows",
+    spotlights: "spotlights",
+    still_life: "still-life",
+    texture_filtering: "texture-filtering",
+}
+
+/// The files in `dir` ending in `.ext`, by stem, sorted.
+fn stems(dir: &Path, ext: &str) -> Vec<String> {
+    let mut found: Vec<String> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == ext))
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    found.sort();
+    found
+}
+
+#[test]
+fn every_demo_scene_has_a_reference_test() {
+    let mut listed: Vec<String> = DEMOS.iter().map(|s| s.to_string()).collect();
+    listed.sort();
+    assert_eq!(stems(&root().join("scenes"), "xml"), listed, "scenes/ changed: update the list above");
+    if std::env::var_os("RAY2_BLESS").is_none() {
+        assert_eq!(stems(&root().join("tests/refs"), "png"), listed, "tests/refs/ holds other images");
+    }
+}
