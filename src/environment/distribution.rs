@@ -56,18 +56,27 @@ impl Distribution2D {
     pub fn new(
         cols: usize,
         rows: usize,
-        weight: impl Fn(usize, usize) -> f32,
+        weight: impl Fn(usize, usize) -> f32 + Sync,
     ) -> Result<Option<Distribution2D>, String> {
+        use rayon::prelude::*;
         let mut conditional = try_vec(rows * (cols + 1), 0.0, "the environment's sampling distribution")?;
+        // Rows in parallel: each its running sums (in f64) normalized, and its total.
+        let totals: Vec<f64> = conditional
+            .par_chunks_exact_mut(cols + 1)
+            .enumerate()
+            .map(|(j, cdf)| {
+                let mut sums = vec![0.0f64; cols + 1];
+                for i in 0..cols {
+                    let w = weight(i, j);
+                    sums[i + 1] = sums[i] + if w.is_finite() && w > 0.0 { f64::from(w) } else { 0.0 };
+                }
+                normalize(cdf, &sums);
+                sums[cols]
+            })
+            .collect();
         let mut row_sums = vec![0.0f64; rows + 1];
-        let mut sums = vec![0.0f64; cols + 1];
-        for (j, cdf) in conditional.chunks_exact_mut(cols + 1).enumerate() {
-            for i in 0..cols {
-                let w = weight(i, j);
-                sums[i + 1] = sums[i] + if w.is_finite() && w > 0.0 { f64::from(w) } else { 0.0 };
-            }
-            row_sums[j + 1] = row_sums[j] + sums[cols];
-            normalize(cdf, &sums);
+        for (j, t) in totals.iter().enumerate() {
+            row_sums[j + 1] = row_sums[j] + t;
         }
         if row_sums[rows] <= 0.0 {
             return Ok(None);

@@ -122,8 +122,19 @@ impl EnvSampling {
 fn equirect_distribution(map: &Equirect) -> Result<Option<Distribution2D>, String> {
     let (w, h) = (map.image.width as usize, map.image.height as usize);
     let lum = luminances(w * h, |k| map.image.pixels[k])?;
-    // As the lookup: wrapping in longitude, clamped at the poles.
-    let at = |i: i64, j: i64| lum[(j.clamp(0, h as i64 - 1) as usize) * w + i.rem_euclid(w as i64) as usize];
+    // As the lookup: wrapping in longitude, clamped at the poles (taps are at most one
+    // texel outside the map, so wrapping is one addition or subtraction).
+    let (wi, hi) = (w as i64, h as i64);
+    let wrap = |i: i64| {
+        if i < 0 {
+            i + wi
+        } else if i >= wi {
+            i - wi
+        } else {
+            i
+        }
+    };
+    let at = |i: i64, j: i64| lum[(j.clamp(0, hi - 1) * wi + wrap(i).clamp(0, wi - 1)) as usize];
     Distribution2D::new(w, h, |i, j| {
         let sin_t = (PI * (j as f32 + 0.5) / h as f32).sin();
         cell_mean(map.filter, i as i64, j as i64, at) * sin_t
