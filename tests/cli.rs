@@ -85,3 +85,32 @@ fn bench_reports_both_accelerators_side_by_side() {
     assert_eq!(stdout.contains("| Bvh / Embree |"), cfg!(feature = "embree"), "{stdout}");
     assert!(!stdout.contains("hit counts differ"), "{stdout}");
 }
+
+#[test]
+fn no_env_sampling_changes_glossy_reflections_only_and_not_for_parts() {
+    let dir = scratch("cli-no-env-sampling");
+    let sky = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/data/sky.pfm");
+    let rough = "<shader name=\"m\" type=\"Metal\"><eta>0.2 0.4 1.3</eta><k>3.4 2.3 1.7</k>\
+                 <roughness>0.3</roughness></shader>";
+    let scene = format!(
+        "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 0 5</viewPoint></camera><image>16 16</image>\
+         <samples>2</samples><cubemap><filename>{}</filename></cubemap>{rough}\
+         <surface type=\"Sphere\"><shader ref=\"m\"/></surface></scene>",
+        sky.display()
+    );
+    std::fs::write(dir.join("g.xml"), scene).unwrap();
+    let run = |extra: &[&str]| {
+        ray2_bin().args(["render", "g.xml", "--quiet"]).args(extra).current_dir(&dir).output().unwrap()
+    };
+    for (out, extra) in [("mis.png", None), ("brdf.png", Some("--no-env-sampling"))] {
+        let status = run(&["-o", out].into_iter().chain(extra).collect::<Vec<_>>()).status;
+        assert!(status.success());
+    }
+    let (mis, brdf) =
+        (read_png_rgb8(&dir.join("mis.png")).unwrap(), read_png_rgb8(&dir.join("brdf.png")).unwrap());
+    assert_ne!(mis.2, brdf.2, "the rough sphere is sampled differently");
+    // Parts must all be rendered alike: the switch is refused for tiles (a usage error).
+    let out = run(&["--no-env-sampling", "--tile", "0/2", "-o", "p.exr"]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(!dir.join("p.exr").exists());
+}
