@@ -84,7 +84,7 @@ struct Tracer<'a, A: Accel + ?Sized> {
     traced: u64,
     /// The current row's buffers.
     row: Row<'a>,
-    /// Whether the scene needs random numbers (a lens or an area light).
+    /// Whether the scene needs random numbers (a lens, an area light or a rough shader).
     random: bool,
     /// The current pixel's random numbers (used only when `random`).
     sampler: Sampler,
