@@ -7,7 +7,9 @@
 //! density over the square is `p(x, y) = P(i, j)·cols·rows`. Sampling inverts the CDFs:
 //! row `j` with `M[j] ≤ u.y < M[j + 1]`, column `i` with `C_j[i] ≤ u.x < C_j[i + 1]`,
 //! and the offsets inside the cell are where `u` falls between the two CDF values. Only
-//! the CDFs are kept (`P` is their difference, exactly what sampling picks with).
+//! the CDFs are kept (`P` is their difference, exactly what sampling picks with), with a
+//! guide table per CDF (Chen and Asau, 1974): for `K` equal steps of `u`, where the cell
+//! holding `b/K` starts, so an inversion searches a few cells instead of the whole CDF.
 
 use crate::math::Vec2;
 use crate::memory::try_vec;
@@ -20,6 +22,27 @@ pub struct Distribution2D {
     marginal: Vec<f32>,
     /// `C_j[0..=cols]` for each row `j` in turn (`cols + 1` values each).
     conditional: Vec<f32>,
+    /// The marginal's guide table, and the conditionals' one after another
+    /// (`guide_len(cols)` each).
+    marginal_guide: Vec<u32>,
+    conditional_guide: Vec<u32>,
+}
+
+/// Cells per guide step: a search covers about this many cells (and their neighbours).
+const CELLS_PER_STEP: usize = 8;
+
+/// The entries of the guide table of a CDF over `n` cells: `K + 1` for `K = ⌈n/8⌉` steps.
+fn guide_len(n: usize) -> usize {
+    n.div_ceil(CELLS_PER_STEP) + 1
+}
+
+/// The guide table of `cdf` into `guide`: entry `b` is the number of CDF values `≤ b/K`.
+fn fill_guide(cdf: &[f32], guide: &mut [u32]) {
+    let steps = guide.len() - 1;
+    for (b, g) in guide.iter_mut().enumerate() {
+        let u = b as f32 / steps as f32;
+        *g = cdf.partition_point(|&c| c <= u) as u32;
+    }
 }
 
 /// The largest `f32` below 1: offsets inside a cell stay below its far edge.
@@ -42,9 +65,16 @@ fn normalize(cdf: &mut [f32], sums: &[f64]) {
 }
 
 /// The cell of `cdf` holding `u`, the offset of `u` inside it in `[0, 1)` and the cell's
-/// probability. Cells of probability 0 are never returned for `u < 1`.
-fn invert(cdf: &[f32], u: f32) -> (usize, f32, f32) {
-    let i = cdf.partition_point(|&c| c <= u).saturating_sub(1).min(cdf.len() - 2);
+/// probability. Cells of probability 0 are never returned for `u < 1`. The count of CDF
+/// values `≤ u` lies between the guide entries of the steps around `u` (one step of
+/// slack either side for rounding in `u·K`), so the search is over those cells only and
+/// finds what a search over the whole CDF finds.
+fn invert(cdf: &[f32], guide: &[u32], u: f32) -> (usize, f32, f32) {
+    let steps = guide.len() - 1;
+    let b = ((u * steps as f32) as usize).min(steps);
+    let (lo, hi) = (guide[b.saturating_sub(1)] as usize, guide[(b + 2).min(steps)] as usize);
+    let count = lo + cdf[lo..hi].partition_point(|&c| c <= u);
+    let i = count.saturating_sub(1).min(cdf.len() - 2);
     let p = cdf[i + 1] - cdf[i];
     let t = if p > 0.0 { ((u - cdf[i]) / p).clamp(0.0, ONE_BELOW) } else { 0.5 };
     (i, t, p)
@@ -83,7 +113,15 @@ impl Distribution2D {
         }
         let mut marginal = vec![0.0; rows + 1];
         normalize(&mut marginal, &row_sums);
-        Ok(Some(Distribution2D { cols, rows, marginal, conditional }))
+        let mut marginal_guide = vec![0; guide_len(rows)];
+        fill_guide(&marginal, &mut marginal_guide);
+        let g = guide_len(cols);
+        let mut conditional_guide = try_vec(rows * g, 0, "the environment's sampling distribution")?;
+        conditional_guide
+            .par_chunks_exact_mut(g)
+            .zip(conditional.par_chunks_exact(cols + 1))
+            .for_each(|(guide, cdf)| fill_guide(cdf, guide));
+        Ok(Some(Distribution2D { cols, rows, marginal, conditional, marginal_guide, conditional_guide }))
     }
 
     fn row(&self, j: usize) -> &[f32] {
@@ -92,8 +130,9 @@ impl Distribution2D {
 
     /// A point of `[0, 1)²` drawn with density `p` from `u ∈ [0, 1)²`, and `p` there.
     pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
-        let (j, dy, pj) = invert(&self.marginal, u.y);
-        let (i, dx, pi) = invert(self.row(j), u.x);
+        let (j, dy, pj) = invert(&self.marginal, &self.marginal_guide, u.y);
+        let g = guide_len(self.cols);
+        let (i, dx, pi) = invert(self.row(j), &self.conditional_guide[j * g..(j + 1) * g], u.x);
         let at = Vec2::new((i as f32 + dx) / self.cols as f32, (j as f32 + dy) / self.rows as f32);
         (at.min(Vec2::splat(ONE_BELOW)), pj * pi * (self.cols * self.rows) as f32)
     }
@@ -141,6 +180,26 @@ mod tests {
         for t in [0.0, 0.5, 0.9] {
             let (at, _) = d.sample(Vec2::new(0.25 + 0.75 * t, 0.5));
             assert!((at.x - (0.5 + t / 2.0)).abs() < 1e-6 && (at.y - 0.5).abs() < 1e-6, "{t}: {at}");
+        }
+    }
+
+    #[test]
+    fn guided_inversion_finds_what_a_full_search_finds() {
+        // 37 cells of uneven weight, runs of empty ones among them.
+        let w = |i: usize| if i % 5 == 2 || (10..17).contains(&i) { 0.0 } else { 1.0 + (i * i % 7) as f32 };
+        let mut cdf = vec![0.0; 38];
+        let sums: Vec<f64> = (0..=37).map(|n| (0..n).map(|i| f64::from(w(i))).sum()).collect();
+        normalize(&mut cdf, &sums);
+        let mut guide = vec![0; guide_len(37)];
+        fill_guide(&cdf, &mut guide);
+        for k in 0..100_000 {
+            let u = k as f32 / 100_000.0;
+            let full = cdf.partition_point(|&c| c <= u).saturating_sub(1).min(36);
+            assert_eq!(invert(&cdf, &guide, u).0, full, "u = {u}");
+        }
+        for u in [0.0, 1.0 - f32::EPSILON, 0.5 - f32::EPSILON, 0.25] {
+            let full = cdf.partition_point(|&c| c <= u).saturating_sub(1).min(36);
+            assert_eq!(invert(&cdf, &guide, u).0, full, "u = {u}");
         }
     }
 
