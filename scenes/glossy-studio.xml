@@ -5,7 +5,7 @@
      importance-sampled by its brightness and combined with BRDF sampling by multiple
      importance sampling: clean at 16 samples per pixel. Run scripts/fetch-assets first. -->
 <scene>
-  <samples>4</samples>
+  <samples>16</samples>
   <camera type="PerspectiveCamera">
     <viewPoint>0 0.6 7</viewPoint>
     <viewDir>0 -0.08 -1</viewDir>
