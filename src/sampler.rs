@@ -110,10 +110,10 @@ pub fn concentric_disk(u: Vec2) -> Vec2 {
     Vec2::new(r * phi.cos(), r * phi.sin())
 }
 
-/// Veach's power heuristic for two strategies with one sample each: the weight
-/// `p_a²/(p_a² + p_b²)` of a sample strategy `a` drew with density `p_a` where strategy `b`
-/// has density `p_b` (computed as `1/(1 + (p_b/p_a)²)`, which cannot overflow); 0 when
-/// `p_a` is 0.
+/// Veach's power heuristic for two strategies: the weight `p_a²/(p_a² + p_b²)` of a
+/// sample strategy `a` drew with density `p_a` where strategy `b` has density `p_b`
+/// (computed as `1/(1 + (p_b/p_a)²)`, which cannot overflow); 0 when `p_a` is 0. For a
+/// strategy taking `n` samples, pass `n·p`.
 pub fn power_heuristic(p_a: f32, p_b: f32) -> f32 {
     if p_a > 0.0 {
         1.0 / (1.0 + (p_b / p_a).powi(2))

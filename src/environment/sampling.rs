@@ -86,15 +86,14 @@ impl EnvSampling {
         let (d, pdf) = if self.cross {
             let face = ((at.y * 6.0) as usize).min(5);
             let (u, v) = (2.0 * at.x - 1.0, 2.0 * (at.y * 6.0 - face as f32) - 1.0);
-            let r2 = 1.0 + u * u + v * v;
-            ((FACES[face].2)(u, v).normalize(), p * r2 * r2.sqrt() / 24.0)
+            ((FACES[face].2)(u, v).normalize(), cross_pdf(p, u, v))
         } else {
             let (phi, theta) = (2.0 * PI * at.x - PI, PI * at.y);
             let (sin_t, cos_t) = theta.sin_cos();
             if sin_t <= 0.0 {
                 return None;
             }
-            (Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos()), p / (2.0 * PI * PI * sin_t))
+            (Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos()), equirect_pdf(p, sin_t))
         };
         (pdf > 0.0 && pdf.is_finite()).then_some((d, pdf))
     }
@@ -105,17 +104,29 @@ impl EnvSampling {
         if self.cross {
             let (face, u, v) = Cubemap::face_coords(d);
             let at = Vec2::new((u + 1.0) / 2.0, (face as f32 + (v + 1.0) / 2.0) / 6.0);
-            let r2 = 1.0 + u * u + v * v;
-            self.distribution.pdf(at) * r2 * r2.sqrt() / 24.0
+            cross_pdf(self.distribution.pdf(at), u, v)
         } else {
             let (u, v) = Equirect::coords(d);
             let sin_t = Vec2::new(d.x, d.z).length(); // precise near the poles, unlike √(1 − y²)
             if sin_t <= 0.0 {
                 return 0.0;
             }
-            self.distribution.pdf(Vec2::new(u, v)) / (2.0 * PI * PI * sin_t)
+            equirect_pdf(self.distribution.pdf(Vec2::new(u, v)), sin_t)
         }
     }
+}
+
+/// The density per steradian at face point `(u, v)` of the cross from the density `p`
+/// over the distribution's square: `p·r³/24`, `r² = 1 + u² + v²`.
+fn cross_pdf(p: f32, u: f32, v: f32) -> f32 {
+    let r2 = 1.0 + u * u + v * v;
+    p * r2 * r2.sqrt() / 24.0
+}
+
+/// The density per steradian at polar angle `θ` of an equirect map from the density `p`
+/// over the distribution's square: `p/(2π²·sin θ)`.
+fn equirect_pdf(p: f32, sin_t: f32) -> f32 {
+    p / (2.0 * PI * PI * sin_t)
 }
 
 /// Texel `(i, j)` weighted by its cell's mean luminance times `sin θ` at its centre.
@@ -134,7 +145,7 @@ fn equirect_distribution(map: &Equirect) -> Result<Option<Distribution2D>, Strin
             i
         }
     };
-    let at = |i: i64, j: i64| lum[(j.clamp(0, hi - 1) * wi + wrap(i).clamp(0, wi - 1)) as usize];
+    let at = |i: i64, j: i64| lum[(j.clamp(0, hi - 1) * wi + wrap(i)) as usize];
     Distribution2D::new(w, h, |i, j| {
         let sin_t = (PI * (j as f32 + 0.5) / h as f32).sin();
         cell_mean(map.filter, i as i64, j as i64, at) * sin_t

@@ -104,8 +104,8 @@ impl Metal {
             return;
         }
         let g = shadowing(cos_h, nv, nl, vh);
-        let pdf = beckmann(cos_h, self.roughness) * cos_h / (4.0 * vh);
-        out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)), pdf: Some(pdf) });
+        let pdf = Some(self.pdf(cos_h, vh));
+        out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)), pdf });
     }
 
     /// The rough lobe towards `l`: `f(v, l)·nl` and the density per steradian
@@ -117,7 +117,14 @@ impl Metal {
         if nh <= 0.0 || vh <= 0.0 || n.dot(l) <= 0.0 {
             return (Rgb::BLACK, 0.0);
         }
-        (self.brdf(n, v, l) * n.dot(l), beckmann(nh, self.roughness) * nh / (4.0 * vh))
+        (self.brdf(n, v, l) * n.dot(l), self.pdf(nh, vh))
+    }
+
+    /// The density per steradian of a reflected direction whose microfacet normal `h` was
+    /// drawn from `D(h)·nh`: `D(h)·nh/(4·vh)` (the Jacobian of `l = 2(v·h)h − v` is
+    /// `1/(4·vh)`).
+    fn pdf(&self, nh: f32, vh: f32) -> f32 {
+        beckmann(nh, self.roughness) * nh / (4.0 * vh)
     }
 
     /// Whether reflections need a random sample (a rough metal).
