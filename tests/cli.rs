@@ -114,3 +114,34 @@ fn no_env_sampling_changes_glossy_reflections_only_and_not_for_parts() {
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(!dir.join("p.exr").exists());
 }
+
+#[test]
+fn build_quality_is_chosen_or_overridden_and_not_for_parts() {
+    let dir = scratch("cli-build-quality");
+    // 10k triangles, 64 × 64 camera rays: fewer than 2 per triangle, so the fast build.
+    std::fs::write(dir.join("b.xml"), crate::support::bunny10k_scene(64, 64)).unwrap();
+    let run =
+        |extra: &[&str]| ray2_bin().args(["render", "b.xml"]).args(extra).current_dir(&dir).output().unwrap();
+    let fast = cfg!(feature = "embree");
+    for (extra, expect_fast) in [
+        (&["-o", "auto.png"][..], fast),
+        (&["-o", "full.png", "--build-quality", "full"][..], false),
+        (&["-o", "fast.png", "--build-quality", "fast"][..], fast),
+        (&["-o", "many.png", "--samples", "9"][..], false), // 9 × 4096 rays: the full build
+    ] {
+        let out = run(extra);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(stderr.contains(", Embree fast build |"), expect_fast, "{extra:?}: {stderr}");
+    }
+    let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
+    assert!(png("auto.png") == png("full.png"), "the same image from either build");
+    for extra in [
+        &["--build-quality", "quick", "-o", "x.png"][..],
+        &["--build-quality", "fast", "--tile", "0/2", "-o", "p.exr"],
+    ] {
+        let out = run(extra);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {}", String::from_utf8_lossy(&out.stderr));
+    }
+    assert!(!dir.join("x.png").exists() && !dir.join("p.exr").exists());
+}

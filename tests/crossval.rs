@@ -29,15 +29,7 @@ fn conformance_scenes_agree_through_every_accelerator() {
 fn real_mesh_agrees() {
     // The 10k-triangle bunny with vertex normals, in a scene of its own.
     let dir = crate::support::scratch("crossval-bunny");
-    let mesh = conformance_dir().join("meshes/ray2/bunny10k_norms.obj");
-    let scene = format!(
-        "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 0.1 0.4</viewPoint>\
-         <viewDir>0 0 -1</viewDir><viewWidth>0.3</viewWidth><viewHeight>0.3</viewHeight></camera>\
-         <image>64 64</image><light><position>1 1 1</position></light>\
-         <surface type=\"Mesh\"><data>{}</data></surface></scene>",
-        mesh.display()
-    );
-    std::fs::write(dir.join("bunny.xml"), scene).unwrap();
+    std::fs::write(dir.join("bunny.xml"), crate::support::bunny10k_scene(64, 64)).unwrap();
     let out = crossval_cli(&dir.join("bunny.xml"), "20000");
     assert_eq!(out.matches(": 0 mismatches").count(), built_in().len(), "{out}");
 }
@@ -201,5 +193,33 @@ fn rays_answered_together_get_the_answers_they_get_one_at_a_time() {
             let refused = if kind == AccelKind::Embree { 4 * 6 } else { 0 };
             assert_eq!(a.rejected_rays(), refused, "{name} {kind:?}");
         }
+    }
+}
+
+/// Embree's fast build (a Morton BVH per mesh, chosen for renders with few rays per
+/// triangle) answers as its full build does: no mismatch against the oracle on meshes,
+/// quadrics and instances, with every ray kind.
+#[cfg(feature = "embree")]
+#[test]
+fn embree_fast_build_agrees_with_the_oracle() {
+    let dir = crate::support::scratch("crossval-fast-build");
+    std::fs::write(dir.join("shared.xml"), bunnies(&conformance_dir().join("meshes/bunnyNV.obj"))).unwrap();
+    let scenes = [
+        conformance_dir().join("scenes/ray1/bunny-norms.xml"),
+        conformance_dir().join("scenes/ray2/groups.xml"),
+        conformance_dir().join("scenes/ray2/glass-ball.xml"),
+        dir.join("shared.xml"),
+    ];
+    for path in &scenes {
+        let scene = ray2::scene::Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
+        let naive = accel::build(AccelKind::Naive, &scene.geometry, None).unwrap();
+        let fast =
+            accel::build_with_quality(AccelKind::Embree, &scene.geometry, None, accel::BuildQuality::Fast)
+                .unwrap();
+        let rays = ray2::crossval::ray_sets(&scene, &naive, 5000, 11).unwrap();
+        let report = compare(&scene.geometry, &naive, &fast, &rays);
+        assert_eq!(report.mismatches(), 0, "{}: {report:?}", path.display());
+        let hits = rays.iter().filter(|(_, r)| fast.intersect(r).is_some()).count();
+        assert!(hits * 4 > rays.len(), "{}: only {hits} hits", path.display());
     }
 }

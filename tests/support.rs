@@ -35,6 +35,19 @@ pub fn crossval_line() -> String {
     format!("through Naive, {}", names.join(", "))
 }
 
+/// A scene of the course's 10k-triangle bunny (vertex normals) alone, one point light,
+/// rendered at `width` × `height`.
+pub fn bunny10k_scene(width: u32, height: u32) -> String {
+    let mesh = conformance_dir().join("meshes/ray2/bunny10k_norms.obj");
+    format!(
+        "<scene><camera type=\"PerspectiveCamera\"><viewPoint>0 0.1 0.4</viewPoint>\
+         <viewDir>0 0 -1</viewDir><viewWidth>0.3</viewWidth><viewHeight>0.3</viewHeight></camera>\
+         <image>{width} {height}</image><light><position>1 1 1</position></light>\
+         <surface type=\"Mesh\"><data>{}</data></surface></scene>",
+        mesh.display()
+    )
+}
+
 /// Loads and renders a scene file with accelerator `kind`.
 pub fn render_file(path: &Path, kind: AccelKind) -> Image {
     let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));

@@ -61,6 +61,18 @@ fn seven_tiles_merge_bit_identically() {
     tiles_merge_exactly(&dir.join("soft.xml"), 7, &dir);
 }
 
+/// A mesh with more triangles than the image has camera rays gets Embree's fast build
+/// (chosen from the whole image, so every tile gets it too): its tiles still merge exactly.
+#[test]
+fn tiles_of_a_fast_built_scene_merge_bit_identically() {
+    let dir = scratch("tiles-fast-build");
+    std::fs::write(dir.join("bunny.xml"), crate::support::bunny10k_scene(60, 50)).unwrap();
+    let stats = String::from_utf8_lossy(&ok(ray2(&dir, &["render", "bunny.xml", "-o", "stats.png"])).stderr)
+        .into_owned();
+    assert_eq!(stats.contains(", Embree fast build |"), cfg!(feature = "embree"), "{stats}");
+    tiles_merge_exactly(&dir.join("bunny.xml"), 5, &dir);
+}
+
 #[test]
 fn merge_refuses_holes_overlaps_and_other_renders() {
     let dir = scratch("tiles-refusals");

@@ -4,8 +4,8 @@
 //! (two-level: the mesh's BVH is built once). The one file that knows both ray2's
 //! geometry and the Embree wrapper.
 
-use super::Accel;
-use crate::embree::{self, CommittedScene, Device, Query, SceneBuilder, UserGeometry};
+use super::{Accel, BuildQuality};
+use crate::embree::{self, CommittedScene, Device, Quality, Query, SceneBuilder, UserGeometry};
 use crate::geometry::{Geometry, Mesh, Shape};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
@@ -77,11 +77,19 @@ fn hit(h: embree::RawHit) -> Hit {
 }
 
 impl EmbreeAccel {
-    /// Builds the Embree scene with `threads` build threads (default: all cores); shape `i`
-    /// becomes geometry id `i`.
-    pub fn new(geometry: &Geometry, threads: Option<usize>) -> Result<EmbreeAccel, embree::Error> {
+    /// Builds the Embree scene with `threads` build threads (default: all cores) at
+    /// `quality` (fast: Embree's low, full: its medium); shape `i` becomes geometry id `i`.
+    pub fn new(
+        geometry: &Geometry,
+        threads: Option<usize>,
+        quality: BuildQuality,
+    ) -> Result<EmbreeAccel, embree::Error> {
         let config = threads.map(|n| format!("threads={n}")).unwrap_or_default();
-        let mut builder = SceneBuilder::new(Device::with_config(&config)?)?;
+        let quality = match quality {
+            BuildQuality::Fast => Quality::Low,
+            BuildQuality::Full => Quality::Medium,
+        };
+        let mut builder = SceneBuilder::with_quality(Device::with_config(&config)?, quality)?;
         // One child scene per shared mesh, keyed by the mesh's address.
         let mut children: HashMap<*const Mesh, Arc<CommittedScene>> = HashMap::new();
         for (id, shape) in geometry.shapes.iter().enumerate() {
@@ -204,7 +212,7 @@ mod tests {
         };
         let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE);
         let geometry = Geometry { shapes: vec![Shape::Mesh(shape), Shape::Spheres(vec![sphere])] };
-        let accel = EmbreeAccel::new(&geometry, Some(1)).unwrap();
+        let accel = EmbreeAccel::new(&geometry, Some(1), BuildQuality::Full).unwrap();
         let good = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
         assert!(accel.intersect(&good).is_some() && accel.occluded(&good));
         let bad = [

@@ -10,8 +10,10 @@
 
 mod bvh;
 mod naive;
+mod quality;
 pub use bvh::{Bvh, MAX_PRIMITIVES};
 pub use naive::Naive;
+pub use quality::{BuildQuality, FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE};
 
 #[cfg(feature = "embree")]
 mod embree;
@@ -164,8 +166,19 @@ impl Accel for AnyAccel {
     }
 }
 
-/// Builds the accelerator `kind` over `geometry`, with at most `threads` build threads.
+/// Builds the accelerator `kind` over `geometry`, with at most `threads` build threads and
+/// the full build quality.
 pub fn build(kind: AccelKind, geometry: &Geometry, threads: Option<usize>) -> Result<AnyAccel, BuildError> {
+    build_with_quality(kind, geometry, threads, BuildQuality::Full)
+}
+
+/// [`build`] with build quality `quality` (Embree's; the other accelerators have one).
+pub fn build_with_quality(
+    kind: AccelKind,
+    geometry: &Geometry,
+    threads: Option<usize>,
+    quality: BuildQuality,
+) -> Result<AnyAccel, BuildError> {
     match kind {
         AccelKind::Naive => Ok(AnyAccel::Naive(Naive::new(geometry.clone()))),
         AccelKind::Bvh if geometry.primitive_count() > MAX_PRIMITIVES => {
@@ -174,11 +187,11 @@ pub fn build(kind: AccelKind, geometry: &Geometry, threads: Option<usize>) -> Re
         AccelKind::Bvh => Ok(AnyAccel::Bvh(Bvh::new(geometry).map_err(BuildError::OutOfMemory)?)),
         #[cfg(feature = "embree")]
         AccelKind::Embree => Ok(AnyAccel::Embree(
-            EmbreeAccel::new(geometry, threads).map_err(|e| BuildError::Embree(e.to_string()))?,
+            EmbreeAccel::new(geometry, threads, quality).map_err(|e| BuildError::Embree(e.to_string()))?,
         )),
         #[cfg(not(feature = "embree"))]
         AccelKind::Embree => {
-            let _ = threads; // only Embree's build takes a thread count
+            let _ = (threads, quality); // only Embree's build takes a thread count and a quality
             Err(BuildError::EmbreeNotBuilt)
         }
     }

@@ -5,7 +5,7 @@ pub(crate) mod convert;
 pub(crate) mod merge;
 pub(crate) mod render;
 
-use ray2::accel::{self, AccelKind, AnyAccel, BuildError};
+use ray2::accel::{self, AccelKind, AnyAccel, BuildError, BuildQuality};
 use ray2::image::ImageError;
 use ray2::scene::Scene;
 use std::path::Path;
@@ -49,8 +49,13 @@ pub(crate) fn load_with_surfaces(path: &Path) -> Result<Scene, Failure> {
     Ok(scene)
 }
 
-pub(crate) fn build(kind: AccelKind, scene: &Scene, threads: Option<usize>) -> Result<AnyAccel, Failure> {
-    accel::build(kind, &scene.geometry, threads).map_err(|e| match e {
+pub(crate) fn build(
+    kind: AccelKind,
+    scene: &Scene,
+    threads: Option<usize>,
+    quality: BuildQuality,
+) -> Result<AnyAccel, Failure> {
+    accel::build_with_quality(kind, &scene.geometry, threads, quality).map_err(|e| match e {
         BuildError::EmbreeNotBuilt | BuildError::TooLarge(_) => bad_input(e),
         BuildError::Embree(_) | BuildError::OutOfMemory(_) => internal(e),
     })

@@ -3,7 +3,7 @@
 use super::{bad_input, build, internal, parse_accel, save_failure, Failure, MAX_THREADS};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use ray2::accel::{Accel, AccelKind};
+use ray2::accel::{Accel, AccelKind, BuildQuality};
 use ray2::image::{write_part, PartInfo};
 use ray2::region::Region;
 use ray2::scene::{Scene, MAX_SAMPLES};
@@ -33,6 +33,10 @@ pub(crate) struct RenderArgs {
     /// brightness (for comparisons; not with --tile or --crop).
     #[arg(long, conflicts_with_all = ["tile", "crop"])]
     pub(crate) no_env_sampling: bool,
+    /// Embree's build: fast (a Morton BVH per mesh) or full (SAH); default: fast when the
+    /// image has fewer than 2 camera rays per primitive (not with --tile or --crop).
+    #[arg(long, value_name = "fast|full", value_parser = parse_quality, conflicts_with_all = ["tile", "crop"])]
+    pub(crate) build_quality: Option<BuildQuality>,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub(crate) quiet: bool,
@@ -56,6 +60,14 @@ fn parse_tile(s: &str) -> Result<(u32, u32), String> {
     match s.split_once('/').map(|(i, n)| (parse(i), parse(n))) {
         Some((Some(i), Some(n))) if i < n => Ok((i, n)),
         _ => Err(format!("expected I/N with 0 ≤ I < N, found \"{s}\"")),
+    }
+}
+
+fn parse_quality(s: &str) -> Result<BuildQuality, String> {
+    match s {
+        "fast" => Ok(BuildQuality::Fast),
+        "full" => Ok(BuildQuality::Full),
+        _ => Err(format!("expected fast or full, found \"{s}\"")),
     }
 }
 
@@ -135,7 +147,12 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         "building the acceleration structure over {} primitives",
         scene.geometry.primitive_count()
     ));
-    let accel = build(args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT), &scene, threads)?;
+    // Chosen from the whole image, so that every tile of it gets the same structure.
+    let camera_rays = u64::from(w) * u64::from(h) * u64::from(scene.samples).pow(2);
+    let quality =
+        args.build_quality.unwrap_or_else(|| BuildQuality::for_render(camera_rays, &scene.geometry));
+    let kind = args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT);
+    let accel = build(kind, &scene, threads, quality)?;
     let t2 = Instant::now();
     spinner.finish_and_clear();
 
@@ -187,11 +204,12 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     if !args.quiet {
         let render = (t3 - t2).as_secs_f64();
         eprintln!(
-            "{}: {}×{}, {} primitives | load {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s | {} rays, {:.2} Mrays/s",
+            "{}: {}×{}, {} primitives{} | load {:.3} s, build {:.3} s, render {:.3} s, write {:.3} s | {} rays, {:.2} Mrays/s",
             output.display(),
             region.width(),
             region.height(),
             scene.geometry.primitive_count(),
+            if kind == AccelKind::Embree && quality == BuildQuality::Fast { ", Embree fast build" } else { "" },
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
             render,

@@ -13,7 +13,7 @@ mod scene;
 mod user;
 
 pub use device::{Device, Error};
-pub use scene::{CommittedScene, RawHit, SceneBuilder};
+pub use scene::{CommittedScene, Quality, RawHit, SceneBuilder};
 pub use user::UserGeometry;
 
 /// A ray as Embree sees it: `org + t·dir`, `t ∈ [tnear, tfar]`.

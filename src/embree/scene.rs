@@ -61,6 +61,28 @@ pub struct SceneBuilder {
     children: Vec<Arc<CommittedScene>>,
     /// Shared with the scenes made by `child`.
     device: Arc<Device>,
+    /// Passed on to every geometry and to the scenes made by `child`.
+    quality: Quality,
+}
+
+/// How much work Embree's build spends on the BVH.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quality {
+    /// `RTC_BUILD_QUALITY_LOW` on the scene and on each geometry: a two-level build with a
+    /// Morton-code (linear) BVH per mesh. About a third of the medium build's time on a
+    /// large mesh; rays trace some 5–15 % slower.
+    Low,
+    /// `RTC_BUILD_QUALITY_MEDIUM`: Embree's binned SAH build, its default.
+    Medium,
+}
+
+impl Quality {
+    fn raw(self) -> sys::RTCBuildQuality {
+        match self {
+            Quality::Low => sys::RTCBuildQuality::RTC_BUILD_QUALITY_LOW,
+            Quality::Medium => sys::RTCBuildQuality::RTC_BUILD_QUALITY_MEDIUM,
+        }
+    }
 }
 
 /// A committed scene, safe to query from many threads at once.
@@ -81,19 +103,24 @@ impl SceneBuilder {
     /// An empty scene on `device`, built robustly (no accuracy-reducing shortcuts) with
     /// Embree's medium build quality.
     pub fn new(device: Device) -> Result<SceneBuilder, Error> {
-        SceneBuilder::on(Arc::new(device))
+        SceneBuilder::with_quality(device, Quality::Medium)
     }
 
-    fn on(device: Arc<Device>) -> Result<SceneBuilder, Error> {
+    /// An empty scene on `device`, built robustly with build quality `quality`.
+    pub fn with_quality(device: Device, quality: Quality) -> Result<SceneBuilder, Error> {
+        SceneBuilder::on(Arc::new(device), quality)
+    }
+
+    fn on(device: Arc<Device>, quality: Quality) -> Result<SceneBuilder, Error> {
         // SAFETY: the device is live.
         let raw = unsafe { sys::rtcNewScene(device.raw()) };
         device.check()?;
         // SAFETY: `raw` is a live scene.
         unsafe {
             sys::rtcSetSceneFlags(raw, sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST);
-            sys::rtcSetSceneBuildQuality(raw, sys::RTCBuildQuality::RTC_BUILD_QUALITY_MEDIUM);
+            sys::rtcSetSceneBuildQuality(raw, quality.raw());
         }
-        Ok(SceneBuilder { raw, users: Vec::new(), children: Vec::new(), device })
+        Ok(SceneBuilder { raw, users: Vec::new(), children: Vec::new(), device, quality })
     }
 
     /// Adds a triangle mesh under geometry id `id`, copying the data into Embree's buffers.
@@ -198,16 +225,19 @@ impl SceneBuilder {
         self.attach(geom, id)
     }
 
-    /// A new, empty scene on the same device (for instancing into this one).
+    /// A new, empty scene on the same device with the same build quality (for instancing
+    /// into this one).
     pub fn child(&self) -> Result<SceneBuilder, Error> {
-        SceneBuilder::on(Arc::clone(&self.device))
+        SceneBuilder::on(Arc::clone(&self.device), self.quality)
     }
 
-    /// Commits `geom` and attaches it under `id`; the scene keeps its own reference and
-    /// ours is released when `geom` drops at the end, whatever happened.
+    /// Commits `geom` (with this scene's build quality) and attaches it under `id`; the
+    /// scene keeps its own reference and ours is released when `geom` drops at the end,
+    /// whatever happened.
     fn attach(&mut self, geom: Geometry, id: u32) -> Result<(), Error> {
         // SAFETY: `geom` and the scene are live.
         unsafe {
+            sys::rtcSetGeometryBuildQuality(geom.0, self.quality.raw());
             sys::rtcCommitGeometry(geom.0);
             sys::rtcAttachGeometryByID(self.raw, geom.0, id);
         }

@@ -1,0 +1,80 @@
+//! How thoroughly the acceleration structure is built, chosen by how many rays will use it.
+
+use crate::geometry::{Geometry, Mesh, Shape};
+use std::collections::HashSet;
+
+/// How much the build may spend to make each ray cheaper.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BuildQuality {
+    /// Embree's low quality: a two-level build with a Morton-code BVH per mesh, about a
+    /// third of the SAH build's time on a large mesh, rays 5–15 % slower.
+    Fast,
+    /// Embree's medium quality (binned SAH), its default.
+    Full,
+}
+
+/// Camera rays per built primitive below which [`BuildQuality::Fast`] is chosen.
+///
+/// Measured on the 871k-triangle dragon (`scenes/dragon.xml`, two shadowed lights, so about
+/// 2.5 rays per camera ray): the fast build saves 0.15 s and costs about 9 ns per ray, so it
+/// pays below some 18 rays (7 camera rays) per triangle; at 1 and 4.8 camera rays per
+/// triangle it was 0.13 s and 0.07 s quicker end to end, at 19 it was 0.18 s slower. The
+/// threshold sits well below the break-even, so that scenes with many secondary rays per
+/// camera ray (glass, reflections, soft shadows) keep the full build.
+pub const FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE: u64 = 2;
+
+impl BuildQuality {
+    /// [`BuildQuality::Fast`] when `camera_rays` (the whole image's, whatever part of it is
+    /// rendered, so that every tile of an image gets the same structure and the same
+    /// answers) are fewer than [`FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE`] per primitive built;
+    /// [`BuildQuality::Full`] otherwise. The in-house BVH has one builder and ignores this.
+    pub fn for_render(camera_rays: u64, geometry: &Geometry) -> BuildQuality {
+        if camera_rays < FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE.saturating_mul(built_primitives(geometry)) {
+            BuildQuality::Fast
+        } else {
+            BuildQuality::Full
+        }
+    }
+}
+
+/// The primitives a build goes over: every shape's, with a mesh shared by instances
+/// counted once (its structure is built once).
+fn built_primitives(geometry: &Geometry) -> u64 {
+    let mut shared: HashSet<*const Mesh> = HashSet::new();
+    let mut count = 0u64;
+    for shape in &geometry.shapes {
+        count += match shape {
+            Shape::Instance(i) if !shared.insert(std::sync::Arc::as_ptr(&i.mesh)) => 0,
+            _ => shape.len() as u64,
+        };
+    }
+    count
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::{cuboid_mesh, Instance, Transform};
+    use crate::math::Vec3;
+    use std::sync::Arc;
+
+    #[test]
+    fn few_camera_rays_per_primitive_get_the_fast_build() {
+        let cube = cuboid_mesh(Vec3::ZERO, Vec3::ONE); // 12 triangles
+        let geometry = Geometry { shapes: vec![Shape::Mesh(cube)] };
+        assert_eq!(BuildQuality::for_render(23, &geometry), BuildQuality::Fast);
+        assert_eq!(BuildQuality::for_render(24, &geometry), BuildQuality::Full);
+        assert_eq!(BuildQuality::for_render(0, &Geometry::default()), BuildQuality::Full);
+    }
+
+    #[test]
+    fn a_mesh_shared_by_instances_counts_once() {
+        let mesh = Arc::new(cuboid_mesh(Vec3::ZERO, Vec3::ONE));
+        let instance = |mesh: &Arc<Mesh>| {
+            Shape::Instance(Instance { mesh: Arc::clone(mesh), transform: Transform::IDENTITY })
+        };
+        let other = Arc::new(cuboid_mesh(Vec3::ONE, Vec3::splat(2.0)));
+        let geometry = Geometry { shapes: vec![instance(&mesh), instance(&mesh), instance(&other)] };
+        assert_eq!(built_primitives(&geometry), 24);
+    }
+}
