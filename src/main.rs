@@ -42,6 +42,18 @@ fn one_line(message: &str) -> String {
         .collect()
 }
 
+/// Turns transparent huge pages off for this process (`prctl(PR_SET_THP_DISABLE)`).
+///
+/// Embree asks for huge pages on every block it allocates (`madvise(MADV_HUGEPAGE)`); with
+/// the kernel's default `defrag=madvise` each first touch of such a block may stall in
+/// direct compaction and zeroes a whole 2 MiB page. On the dragon (871k triangles) that
+/// made Embree's build take 0.09–0.30 s instead of 0.09–0.13 s (fast build) and 0.34–0.43
+/// s instead of 0.25–0.29 s (full build), with no measurable gain in the render (see
+/// BENCHMARKS.md). A kernel without the flag refuses it; ray2 then runs as before.
+fn without_transparent_huge_pages() {
+    let _ = nix::sys::prctl::set_thp_disable(true);
+}
+
 /// On SIGINT or SIGTERM: remove the temporary file of an output being written, then exit
 /// with 128 + the signal (130, 143) as a shell reports a process killed by it.
 fn exit_cleanly_on_signals() -> Result<(), Failure> {
@@ -77,6 +89,7 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    without_transparent_huge_pages();
     let result = exit_cleanly_on_signals().and_then(|()| match cli.command {
         Command::Render(args) => cli::render::render(args),
         Command::Crossval(args) => cli::accels::crossval(args),
