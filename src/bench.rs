@@ -13,7 +13,7 @@
 //!
 //! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
 
-use crate::accel::{self, Accel, AccelKind};
+use crate::accel::{self, Accel, AccelKind, BuildQuality};
 use crate::crossval::random_ray;
 use crate::math::{Vec2, Vec3};
 use crate::memory::try_with_capacity;
@@ -138,6 +138,7 @@ fn any(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
 #[derive(Clone, Debug)]
 pub struct Figures {
     pub kind: AccelKind,
+    pub quality: BuildQuality,
     pub build: Duration,
     /// (rays/s, hits) for primary, shadow, diffuse, random.
     pub throughput: [(f64, usize); 4],
@@ -147,9 +148,15 @@ pub struct Figures {
     pub render_rate: f64,
 }
 
-/// Measures `kind` on `scene` with the shared `rays`.
-pub fn measure(kind: AccelKind, scene: &Scene, rays: &RaySets, repeats: usize) -> Result<Figures, String> {
-    let (build, accel) = best(repeats, || accel::build(kind, &scene.geometry, None));
+/// Measures `kind`, built at `quality`, on `scene` with the shared `rays`.
+pub fn measure(
+    kind: AccelKind,
+    quality: BuildQuality,
+    scene: &Scene,
+    rays: &RaySets,
+    repeats: usize,
+) -> Result<Figures, String> {
+    let (build, accel) = best(repeats, || accel::build_with_quality(kind, &scene.geometry, None, quality));
     let accel = accel.map_err(|e| e.to_string())?;
     let a = &accel;
     let throughput = [
@@ -175,5 +182,5 @@ pub fn measure(kind: AccelKind, scene: &Scene, rays: &RaySets, repeats: usize) -
     }
     let replay = queries.len() as f64 / bare.as_secs_f64();
     let render_rate = rays as f64 / render.as_secs_f64();
-    Ok(Figures { kind, build, throughput, render, replay, render_rate })
+    Ok(Figures { kind, quality, build, throughput, render, replay, render_rate })
 }

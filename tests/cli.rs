@@ -81,8 +81,9 @@ fn bench_reports_both_accelerators_side_by_side() {
         let row = format!("| {kind:?} |");
         assert!(stdout.contains(&row), "{row} missing: {stdout}");
     }
-    // The ratio row compares the two, when both are built in.
+    // The ratio row compares the two, when both are built in; Embree's fast build follows.
     assert_eq!(stdout.contains("| Bvh / Embree |"), cfg!(feature = "embree"), "{stdout}");
+    assert_eq!(stdout.contains("| Embree (fast build) |"), cfg!(feature = "embree"), "{stdout}");
     assert!(!stdout.contains("hit counts differ"), "{stdout}");
 }
 

@@ -7,7 +7,7 @@ use std::collections::HashSet;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuildQuality {
     /// Embree's low quality: a two-level build with a Morton-code BVH per mesh, about a
-    /// third of the SAH build's time on a large mesh, rays 5–15 % slower.
+    /// third of the SAH build's time on a large mesh, rays 5–25 % slower.
     Fast,
     /// Embree's medium quality (binned SAH), its default.
     Full,
@@ -15,12 +15,13 @@ pub enum BuildQuality {
 
 /// Camera rays per built primitive below which [`BuildQuality::Fast`] is chosen.
 ///
-/// Measured on the 871k-triangle dragon (`scenes/dragon.xml`, two shadowed lights, so about
-/// 2.5 rays per camera ray): the fast build saves 0.15 s and costs about 9 ns per ray, so it
-/// pays below some 18 rays (7 camera rays) per triangle; at 1 and 4.8 camera rays per
-/// triangle it was 0.13 s and 0.07 s quicker end to end, at 19 it was 0.18 s slower. The
-/// threshold sits well below the break-even, so that scenes with many secondary rays per
-/// camera ray (glass, reflections, soft shadows) keep the full build.
+/// Measured on the 871k-triangle dragon (`ray2 bench scenes/dragon.xml`, one run, Intel
+/// Xeon, 2 cores): the fast build takes 0.08 s against 0.23 s and the render of one sample
+/// per pixel (2.65 M rays) 0.226 s against 0.204 s (+11 %; primary rays −8 %, shadow −13 %,
+/// diffuse −23 % in throughput). So the fast build pays while the full build's render would
+/// take under some 1.4 s: about 7 samples per pixel there, i.e. 7 camera rays per triangle.
+/// The threshold sits well below that break-even, so that scenes with many secondary rays
+/// per camera ray (glass, reflections, soft shadows) keep the full build.
 pub const FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE: u64 = 2;
 
 impl BuildQuality {

@@ -108,13 +108,19 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
     println!();
     println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays |");
     println!("|---|---|---|---|---|---|---|---|");
+    // Each accelerator at its full build quality, then Embree's fast build as well.
+    let mut runs: Vec<(AccelKind, BuildQuality)> = kinds.iter().map(|&k| (k, BuildQuality::Full)).collect();
+    if kinds.contains(&AccelKind::Embree) {
+        runs.push((AccelKind::Embree, BuildQuality::Fast));
+    }
     let mut all = Vec::new();
-    for kind in kinds {
-        let f = measure(kind, &scene, &rays, args.repeats as usize).map_err(internal)?;
+    for (kind, quality) in runs {
+        let f = measure(kind, quality, &scene, &rays, args.repeats as usize).map_err(internal)?;
         let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
         println!(
-            "| {:?} | {:.3} | {} | {:.3} | {:.2} ({:.2} / {:.2} Mrays/s) |",
+            "| {:?}{} | {:.3} | {} | {:.3} | {:.2} ({:.2} / {:.2} Mrays/s) |",
             f.kind,
+            if quality == BuildQuality::Fast { " (fast build)" } else { "" },
             f.build.as_secs_f64(),
             m.join(" | "),
             f.render.as_secs_f64(),
@@ -124,7 +130,7 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
         );
         all.push(f);
     }
-    if let [e, b] = all.as_slice() {
+    if let [e, b, ..] = all.as_slice() {
         let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
         println!(
             "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) | |",

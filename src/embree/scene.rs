@@ -70,7 +70,7 @@ pub struct SceneBuilder {
 pub enum Quality {
     /// `RTC_BUILD_QUALITY_LOW` on the scene and on each geometry: a two-level build with a
     /// Morton-code (linear) BVH per mesh. About a third of the medium build's time on a
-    /// large mesh; rays trace some 5–15 % slower.
+    /// large mesh; rays trace some 5–25 % slower.
     Low,
     /// `RTC_BUILD_QUALITY_MEDIUM`: Embree's binned SAH build, its default.
     Medium,
