@@ -287,6 +287,24 @@ fn a_sphere_bomb_under_a_memory_limit_ends_in_a_clean_error() {
 }
 
 #[test]
+fn a_loader_thread_the_machine_cannot_start_is_a_retryable_failure() {
+    // Under an address-space limit below the loader's stack reservation the thread cannot
+    // start: the machine failed, not the scene, so exit 1 (worth retrying), one line.
+    let dir = scratch("hardening-loader-thread");
+    std::fs::write(dir.join("s.xml"), "<scene><surface type=\"Sphere\"/></scene>").unwrap();
+    let bin = env!("CARGO_BIN_EXE_ray2");
+    let limit_kib = ray2::scene::LOADER_STACK / 1024;
+    let mut cmd = std::process::Command::new("sh");
+    cmd.args(["-c", &format!("ulimit -v {limit_kib} && exec {bin} render s.xml -q")]).current_dir(&dir);
+    let out = run_within(cmd, Duration::from_secs(60));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("s.xml: cannot start the loader thread"), "{stderr}");
+    assert!(!dir.join("s.png").exists());
+}
+
+#[test]
 fn inputs_that_are_not_regular_files_are_refused_before_opening() {
     let dir = scratch("hardening-special-files");
     let mkfifo = |name: &str| {

@@ -7,7 +7,7 @@ pub(crate) mod render;
 
 use ray2::accel::{self, AccelKind, AnyAccel, BuildError, BuildQuality};
 use ray2::image::ImageError;
-use ray2::scene::Scene;
+use ray2::scene::{LoadError, Scene};
 use std::path::Path;
 
 /// The most worker threads `--threads` accepts.
@@ -32,6 +32,15 @@ pub(crate) fn internal(e: impl ToString) -> Failure {
     Failure { code: 1, message: e.to_string() }
 }
 
+/// A failed load: bad input, unless the machine failed (then worth retrying).
+pub(crate) fn load_failure(e: LoadError) -> Failure {
+    if e.retryable {
+        internal(e)
+    } else {
+        bad_input(e)
+    }
+}
+
 /// A failed save: a bad output path is bad input, a failed write an I/O failure.
 pub(crate) fn save_failure(e: ImageError) -> Failure {
     match e {
@@ -42,7 +51,7 @@ pub(crate) fn save_failure(e: ImageError) -> Failure {
 
 /// Loads a scene that must have surfaces (for `crossval` and `bench`).
 pub(crate) fn load_with_surfaces(path: &Path) -> Result<Scene, Failure> {
-    let scene = Scene::load(path).map_err(bad_input)?;
+    let scene = Scene::load(path).map_err(load_failure)?;
     if scene.geometry.primitive_count() == 0 {
         return Err(bad_input(format!("{}: the scene has no surfaces to trace", path.display())));
     }

@@ -1,6 +1,6 @@
 //! `ray2 render`: a whole image, or a part of it (`--tile`, `--crop`) as an EXR part.
 
-use super::{bad_input, build, internal, parse_accel, save_failure, Failure, MAX_THREADS};
+use super::{bad_input, build, internal, load_failure, parse_accel, save_failure, Failure, MAX_THREADS};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use ray2::accel::{Accel, AccelKind, BuildQuality};
@@ -112,7 +112,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     spinner.enable_steady_tick(std::time::Duration::from_millis(100));
     spinner.set_message(format!("loading {}", args.scene.display()));
     let t0 = Instant::now();
-    let mut scene = Scene::load(&args.scene).map_err(bad_input)?;
+    let mut scene = Scene::load(&args.scene).map_err(load_failure)?;
     if let Some(n) = args.samples {
         scene.samples = Scene::samples_per_axis(n);
     }

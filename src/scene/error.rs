@@ -3,22 +3,31 @@
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// What is wrong with an input file, and where.
+/// What is wrong with an input file, and where; or, rarely, what kept the machine from
+/// loading it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LoadError {
     pub path: PathBuf,
     /// 1-based line and column, where the problem has a position.
     pub pos: Option<(u32, u32)>,
     pub message: String,
+    /// The machine, not the input, failed (a thread could not be started): the same run
+    /// may succeed when retried.
+    pub retryable: bool,
 }
 
 impl LoadError {
     pub fn at(path: &Path, pos: (u32, u32), message: impl Into<String>) -> LoadError {
-        LoadError { path: path.to_path_buf(), pos: Some(pos), message: message.into() }
+        LoadError { path: path.to_path_buf(), pos: Some(pos), message: message.into(), retryable: false }
     }
 
     pub fn file(path: &Path, message: impl Into<String>) -> LoadError {
-        LoadError { path: path.to_path_buf(), pos: None, message: message.into() }
+        LoadError { path: path.to_path_buf(), pos: None, message: message.into(), retryable: false }
+    }
+
+    /// A failure of the machine while loading `path` (see [`LoadError::retryable`]).
+    pub fn resource(path: &Path, message: impl Into<String>) -> LoadError {
+        LoadError { retryable: true, ..LoadError::file(path, message) }
     }
 }
 

@@ -157,7 +157,7 @@ impl Scene {
                 .name("ray2-loader".to_string())
                 .stack_size(LOADER_STACK)
                 .spawn_scoped(s, || loader::Loader::new(path, src).scene(&root))
-                .map_err(|e| LoadError::file(path, format!("cannot start the loader thread: {e}")))?;
+                .map_err(|e| LoadError::resource(path, format!("cannot start the loader thread: {e}")))?;
             loader.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic))
         })
     }
