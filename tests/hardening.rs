@@ -266,19 +266,26 @@ fn ref_bombs_stop_at_the_primitive_limit() {
     );
 }
 
+/// Renders `dir/s.xml` under `ulimit -v kib`, checks it fails with exit `code` and one line
+/// on stderr, and returns that line.
+fn render_under_address_limit(dir: &std::path::Path, kib: usize, code: i32) -> String {
+    let bin = env!("CARGO_BIN_EXE_ray2");
+    let mut cmd = std::process::Command::new("sh");
+    cmd.args(["-c", &format!("ulimit -v {kib} && exec {bin} render s.xml -q")]).current_dir(dir);
+    let out = run_within(cmd, Duration::from_secs(120));
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(code), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    stderr
+}
+
 #[test]
 fn a_sphere_bomb_under_a_memory_limit_ends_in_a_clean_error() {
     // Spheres take memory: under `ulimit -v` the loader's buffers fail to grow (cleanly,
     // try_reserve) or the limit stops it; either way one line and exit 2, never an abort.
     let dir = scratch("hardening-sphere-bomb");
     std::fs::write(dir.join("s.xml"), ref_bomb("<surface type=\"Sphere\"/>", 40)).unwrap();
-    let bin = env!("CARGO_BIN_EXE_ray2");
-    let mut cmd = std::process::Command::new("sh");
-    cmd.args(["-c", &format!("ulimit -v 4000000 && exec {bin} render s.xml -q")]).current_dir(&dir);
-    let out = run_within(cmd, Duration::from_secs(120));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let stderr = render_under_address_limit(&dir, 4_000_000, 2);
     assert!(
         stderr.contains("out of memory: the scene's surfaces do not fit")
             || stderr.contains("the scene has more than 134217728 primitives"),
@@ -292,14 +299,7 @@ fn a_loader_thread_the_machine_cannot_start_is_a_retryable_failure() {
     // start: the machine failed, not the scene, so exit 1 (worth retrying), one line.
     let dir = scratch("hardening-loader-thread");
     std::fs::write(dir.join("s.xml"), "<scene><surface type=\"Sphere\"/></scene>").unwrap();
-    let bin = env!("CARGO_BIN_EXE_ray2");
-    let limit_kib = ray2::scene::LOADER_STACK / 1024;
-    let mut cmd = std::process::Command::new("sh");
-    cmd.args(["-c", &format!("ulimit -v {limit_kib} && exec {bin} render s.xml -q")]).current_dir(&dir);
-    let out = run_within(cmd, Duration::from_secs(60));
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    let stderr = render_under_address_limit(&dir, ray2::scene::LOADER_STACK / 1024, 1);
     assert!(stderr.contains("s.xml: cannot start the loader thread"), "{stderr}");
     assert!(!dir.join("s.png").exists());
 }
