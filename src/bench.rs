@@ -138,7 +138,6 @@ fn any(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
 #[derive(Clone, Debug)]
 pub struct Figures {
     pub kind: AccelKind,
-    pub quality: BuildQuality,
     pub build: Duration,
     /// (rays/s, hits) for primary, shadow, diffuse, random.
     pub throughput: [(f64, usize); 4],
@@ -182,5 +181,5 @@ pub fn measure(
     }
     let replay = queries.len() as f64 / bare.as_secs_f64();
     let render_rate = rays as f64 / render.as_secs_f64();
-    Ok(Figures { kind, quality, build, throughput, render, replay, render_rate })
+    Ok(Figures { kind, build, throughput, render, replay, render_rate })
 }

@@ -83,7 +83,7 @@ pub(crate) fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
 }
 
 pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
-    use ray2::bench::{measure, RaySets};
+    use ray2::bench::{measure, Figures, RaySets};
     let t = Instant::now();
     let scene = load_with_surfaces(&args.scene)?;
     let load = t.elapsed();
@@ -108,13 +108,8 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
     println!();
     println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays |");
     println!("|---|---|---|---|---|---|---|---|");
-    // Each accelerator at its full build quality, then Embree's fast build as well.
-    let mut runs: Vec<(AccelKind, BuildQuality)> = kinds.iter().map(|&k| (k, BuildQuality::Full)).collect();
-    if kinds.contains(&AccelKind::Embree) {
-        runs.push((AccelKind::Embree, BuildQuality::Fast));
-    }
-    let mut all = Vec::new();
-    for (kind, quality) in runs {
+    // Each accelerator at its full build quality, their ratio, then Embree's fast build.
+    let measured = |kind: AccelKind, quality: BuildQuality| -> Result<Figures, Failure> {
         let f = measure(kind, quality, &scene, &rays, args.repeats as usize).map_err(internal)?;
         let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
         println!(
@@ -128,9 +123,10 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
             f.render_rate / 1e6,
             f.replay / 1e6,
         );
-        all.push(f);
-    }
-    if let [e, b, ..] = all.as_slice() {
+        Ok(f)
+    };
+    let mut all = kinds.iter().map(|&k| measured(k, BuildQuality::Full)).collect::<Result<Vec<_>, _>>()?;
+    if let [e, b] = all.as_slice() {
         let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
         println!(
             "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) | |",
@@ -138,10 +134,14 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
             (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
             b.render.as_secs_f64() / e.render.as_secs_f64()
         );
-        let hits = |f: &ray2::bench::Figures| f.throughput.map(|(_, h)| h);
-        if hits(e) != hits(b) {
-            println!("\nnote: hit counts differ (Embree {:?}, Bvh {:?})", hits(e), hits(b));
-        }
+    }
+    if kinds.contains(&AccelKind::Embree) {
+        all.push(measured(AccelKind::Embree, BuildQuality::Fast)?);
+    }
+    let hits = |f: &Figures| f.throughput.map(|(_, h)| h);
+    if all.iter().any(|f| hits(f) != hits(&all[0])) {
+        let each: Vec<String> = all.iter().map(|f| format!("{:?} {:?}", f.kind, hits(f))).collect();
+        println!("\nnote: hit counts differ ({})", each.join(", "));
     }
     Ok(())
 }
