@@ -25,8 +25,8 @@
 //! contributing `(1/n)·f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)`. The
 //! weights sum to 1 in every direction, so the sum is unbiased; each strategy carries
 //! the directions it finds best (the lobe's peak, the map's lamps) and fireflies from
-//! lamps that BRDF sampling rarely hits are gone. What a lobe's ray finds on a surface is not weighted: only the
-//! environment has a second strategy.
+//! lamps that BRDF sampling rarely hits are gone. What a lobe's ray finds on a surface is
+//! not weighted: only the environment has a second strategy.
 
 use crate::accel::Accel;
 use crate::environment::EnvSampling;

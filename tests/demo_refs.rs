@@ -7,7 +7,7 @@
 //! `RAY2_BLESS=1 cargo test --test integration demo_refs`, look at them, and commit them.
 //! The large-mesh and HDR demos need `scripts/fetch-assets`, which `scripts/test` runs.
 
-use crate::support::check_against_reference;
+use crate::support::{check_against_reference, render_scene};
 use ray2::accel::AccelKind;
 use ray2::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -28,9 +28,7 @@ fn check_demo(stem: &str) {
     let mut scene = Scene::load(&path).unwrap_or_else(|e| panic!("{e} (run scripts/fetch-assets?)"));
     assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
     (scene.width, scene.height, scene.samples) = (scene.width / 4, scene.height / 4, 2);
-    let accel = ray2::accel::build(AccelKind::DEFAULT, &scene.geometry, None).unwrap();
-    let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
-    assert_eq!(stats.non_finite, 0, "{}", path.display());
+    let image = render_scene(&scene, AccelKind::DEFAULT);
     let lit = image.pixels.iter().filter(|p| !p.is_black()).count();
     assert!(lit > image.pixels.len() / 2, "{}: mostly black", path.display());
     if std::env::var_os("RAY2_BLESS").is_some() {

@@ -4,7 +4,8 @@
 //! sampling alone at many samples in the real studio map, and 16 samples per pixel of
 //! glossy metals in that map are within the relative RMSE #15 asks for.
 
-use ray2::accel::{self, AccelKind};
+use crate::support::render_scene;
+use ray2::accel::AccelKind;
 use ray2::environment::{EnvSampling, Environment, Equirect};
 use ray2::image::Image;
 use ray2::math::Rgb;
@@ -19,10 +20,7 @@ fn render(scene: &Scene, side: u32, env_sampling: bool) -> Image {
     if !env_sampling {
         s.env_sampling = None;
     }
-    let accel = accel::build(AccelKind::DEFAULT, &s.geometry, None).unwrap();
-    let (image, stats) = ray2::render::render(&s, &accel, &|_| {}).unwrap();
-    assert_eq!(stats.non_finite, 0);
-    image
+    render_scene(&s, AccelKind::DEFAULT)
 }
 
 /// The mean of `a − b` over the pixels `keep` accepts, and its

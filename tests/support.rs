@@ -50,11 +50,15 @@ pub fn bunny10k_scene(width: u32, height: u32) -> String {
 
 /// Loads and renders a scene file with accelerator `kind`.
 pub fn render_file(path: &Path, kind: AccelKind) -> Image {
-    let scene = Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
+    render_scene(&Scene::load(path).unwrap_or_else(|e| panic!("{e}")), kind)
+}
+
+/// Renders `scene` with accelerator `kind`, checking that every pixel is finite.
+pub fn render_scene(scene: &Scene, kind: AccelKind) -> Image {
     let accel = accel::build(kind, &scene.geometry, None).unwrap_or_else(|e| panic!("{e}"));
-    let (image, stats) = ray2::render::render(&scene, &accel, &|_| {}).unwrap();
+    let (image, stats) = ray2::render::render(scene, &accel, &|_| {}).unwrap();
     accel.health().unwrap();
-    assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", path.display());
+    assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", scene.path.display());
     image
 }
 

@@ -89,7 +89,7 @@ impl EmbreeAccel {
             BuildQuality::Fast => Quality::Low,
             BuildQuality::Full => Quality::Medium,
         };
-        let mut builder = SceneBuilder::with_quality(Device::with_config(&config)?, quality)?;
+        let mut builder = SceneBuilder::new(Device::with_config(&config)?, quality)?;
         // One child scene per shared mesh, keyed by the mesh's address.
         let mut children: HashMap<*const Mesh, Arc<CommittedScene>> = HashMap::new();
         for (id, shape) in geometry.shapes.iter().enumerate() {

@@ -13,7 +13,7 @@ mod naive;
 mod quality;
 pub use bvh::{Bvh, MAX_PRIMITIVES};
 pub use naive::Naive;
-pub use quality::{BuildQuality, FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE};
+pub use quality::BuildQuality;
 
 #[cfg(feature = "embree")]
 mod embree;

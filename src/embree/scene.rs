@@ -101,13 +101,8 @@ unsafe impl Sync for CommittedScene {}
 
 impl SceneBuilder {
     /// An empty scene on `device`, built robustly (no accuracy-reducing shortcuts) with
-    /// Embree's medium build quality.
-    pub fn new(device: Device) -> Result<SceneBuilder, Error> {
-        SceneBuilder::with_quality(device, Quality::Medium)
-    }
-
-    /// An empty scene on `device`, built robustly with build quality `quality`.
-    pub fn with_quality(device: Device, quality: Quality) -> Result<SceneBuilder, Error> {
+    /// build quality `quality`.
+    pub fn new(device: Device, quality: Quality) -> Result<SceneBuilder, Error> {
         SceneBuilder::on(Arc::new(device), quality)
     }
 

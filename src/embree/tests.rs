@@ -34,7 +34,7 @@ fn down_z(x: f32) -> Query {
 }
 
 fn scene(panic: bool) -> CommittedScene {
-    let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
     b.add_triangles(
         0,
         [[-10.0, -10.0, -2.0], [10.0, -10.0, -2.0], [0.0, 10.0, -2.0]].into_iter(),
@@ -103,7 +103,7 @@ fn a_panicking_callback_is_caught_and_reported() {
 fn embree_errors_become_results() {
     let e = Device::with_config("threads=lots,frobnicate").err().unwrap();
     assert!(e.message.contains("rtcNewDevice"), "{e}");
-    let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
     let e = b.add_triangles(0, [[0.0; 3]; 3].into_iter(), &[[0, 1, 3]]).unwrap_err();
     assert!(e.message.contains("vertex index 3 out of range"), "{e}");
 }
@@ -112,7 +112,7 @@ fn embree_errors_become_results() {
 fn a_real_device_error_is_a_result() {
     // Two geometries under one id: Embree itself refuses the second (through its error
     // callback), and the builder returns that error instead of going on.
-    let mut b = SceneBuilder::new(Device::new().unwrap()).unwrap();
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
     let triangle = || [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].into_iter();
     b.add_triangles(3, triangle(), &[[0, 1, 2]]).unwrap();
     let e = b.add_triangles(3, triangle(), &[[0, 1, 2]]).unwrap_err();

@@ -92,13 +92,19 @@ impl Cubemap {
     /// clamped to the face (the original bled into neighbouring faces at the edges).
     pub fn lookup(&self, d: Vec3) -> Rgb {
         let (face, u, v) = Cubemap::face_coords(d);
-        let (col, row, _) = FACES[face];
         let bs = self.face as f32;
-        let on_face = |i: i64| i.clamp(0, self.face as i64 - 1) as usize;
         let (x, y) = (bs * (u + 1.0) / 2.0 - 0.5, bs * (v + 1.0) / 2.0 - 0.5);
-        self.filter
-            .apply(x, y, |i, j| self.pfm.get(on_face(i) + self.face * col, on_face(j) + self.face * row))
-            * self.scale
+        self.filter.apply(x, y, |i, j| {
+            let (x, y) = self.texel(face, i, j);
+            self.pfm.get(x, y)
+        }) * self.scale
+    }
+
+    /// The pixel of the cross that tap `(i, j)` of face `face` reads: clamped to the face.
+    fn texel(&self, face: usize, i: i64, j: i64) -> (usize, usize) {
+        let (col, row, _) = FACES[face];
+        let on_face = |k: i64| k.clamp(0, self.face as i64 - 1) as usize;
+        (on_face(i) + self.face * col, on_face(j) + self.face * row)
     }
 }
 
@@ -115,10 +121,16 @@ impl Equirect {
     /// The lookup in direction `d`: pixel `(i, j)` is centred at `x = u·W − ½ = i`,
     /// `y = v·H − ½ = j`; wrapping in longitude, clamped at the poles.
     pub fn lookup(&self, d: Vec3) -> Rgb {
-        let (w, h) = (i64::from(self.image.width), i64::from(self.image.height));
         let (u, v) = Equirect::coords(d.normalize_or_zero());
-        let (x, y) = (u * w as f32 - 0.5, v * h as f32 - 0.5);
-        self.filter.apply(x, y, |i, j| self.image.pixels[(j.clamp(0, h - 1) * w + i.rem_euclid(w)) as usize])
+        let (x, y) = (u * self.image.width as f32 - 0.5, v * self.image.height as f32 - 0.5);
+        self.filter.apply(x, y, |i, j| self.image.pixels[self.texel(i, j)])
+    }
+
+    /// The index of the pixel that tap `(i, j)` reads: wrapping in longitude, clamped at
+    /// the poles.
+    fn texel(&self, i: i64, j: i64) -> usize {
+        let (w, h) = (i64::from(self.image.width), i64::from(self.image.height));
+        (j.clamp(0, h - 1) * w + i.rem_euclid(w)) as usize
     }
 
     /// The map coordinates `(u, v)` of unit direction `d`.

@@ -133,19 +133,7 @@ fn equirect_pdf(p: f32, sin_t: f32) -> f32 {
 fn equirect_distribution(map: &Equirect) -> Result<Option<Distribution2D>, String> {
     let (w, h) = (map.image.width as usize, map.image.height as usize);
     let lum = luminances(w * h, |k| map.image.pixels[k])?;
-    // As the lookup: wrapping in longitude, clamped at the poles (taps are at most one
-    // texel outside the map, so wrapping is one addition or subtraction).
-    let (wi, hi) = (w as i64, h as i64);
-    let wrap = |i: i64| {
-        if i < 0 {
-            i + wi
-        } else if i >= wi {
-            i - wi
-        } else {
-            i
-        }
-    };
-    let at = |i: i64, j: i64| lum[(j.clamp(0, hi - 1) * wi + wrap(i)) as usize];
+    let at = |i: i64, j: i64| lum[map.texel(i, j)];
     Distribution2D::new(w, h, |i, j| {
         let sin_t = (PI * (j as f32 + 0.5) / h as f32).sin();
         cell_mean(map.filter, i as i64, j as i64, at) * sin_t
@@ -159,9 +147,10 @@ fn cross_distribution(cross: &Cubemap) -> Result<Option<Distribution2D>, String>
     let lum = luminances(pfm.width * pfm.height, |k| pfm.get(k % pfm.width, k / pfm.width))?;
     Distribution2D::new(bs, 6 * bs, |iu, row| {
         let (face, iv) = (row / bs, row % bs);
-        let (col, frow, _) = FACES[face];
-        let on_face = |i: i64| i.clamp(0, bs as i64 - 1) as usize;
-        let at = |i: i64, j: i64| lum[(on_face(j) + bs * frow) * pfm.width + on_face(i) + bs * col];
+        let at = |i: i64, j: i64| {
+            let (x, y) = cross.texel(face, i, j);
+            lum[y * pfm.width + x]
+        };
         let centre = |k: usize| (k as f32 + 0.5) / bs as f32 * 2.0 - 1.0;
         let r2 = 1.0 + centre(iu).powi(2) + centre(iv).powi(2);
         cell_mean(cross.filter, iu as i64, iv as i64, at) / (r2 * r2.sqrt())
