@@ -4,7 +4,7 @@
 use crate::support::{built_in, conformance_dir, crossval_line, ray2_bin};
 use ray2::accel::{self, Accel, AccelKind};
 use ray2::crossval::{compare, RayKind};
-use ray2::geometry::{cuboid_mesh, Geometry, Mesh, Shape, Sphere, Transform};
+use ray2::geometry::{cuboid_mesh, Geometry, Mesh, MeshArrays, Shape, Sphere, Transform};
 use ray2::math::Vec3;
 use ray2::ray::Ray;
 
@@ -55,9 +55,9 @@ fn mesh(shape: Mesh) -> Shape {
 
 #[test]
 fn adversarial_rays_agree() {
-    let cube = cuboid_mesh(Vec3::splat(-1.0), Vec3::splat(1.0));
+    let cube = cuboid_mesh(Vec3::splat(-1.0), Vec3::splat(1.0)).unwrap();
     // A fan with degenerate (zero-area) triangles mixed in.
-    let fan = Mesh {
+    let fan = MeshArrays {
         positions: vec![
             Vec3::new(3.0, 0.0, 0.0),
             Vec3::new(5.0, 0.0, 0.0),
@@ -65,8 +65,10 @@ fn adversarial_rays_agree() {
             Vec3::new(4.0, 0.0, 0.0),
         ],
         triangles: vec![[0, 1, 2], [0, 3, 1], [2, 2, 2], [0, 1, 3]],
-        ..Mesh::default()
-    };
+        ..MeshArrays::default()
+    }
+    .finish()
+    .unwrap();
     let sphere = Sphere { center: Vec3::new(0.0, 4.0, 0.0), radius: 1.0, transform: Transform::IDENTITY };
     let geometry = Geometry { shapes: vec![mesh(cube.clone()), mesh(fan), Shape::Spheres(vec![sphere])] };
 
@@ -77,7 +79,7 @@ fn adversarial_rays_agree() {
     // against the oracle that shares its triangle test.
     let mut in_plane = Vec::new();
     // Through the cube's edges and vertices, from all around.
-    for corner in cube.positions.iter() {
+    for corner in cube.positions() {
         for &from in &[Vec3::new(5.0, 3.0, 7.0), Vec3::new(-6.0, 2.0, -1.0), Vec3::new(0.5, -8.0, 0.25)] {
             rays.push(Ray::new(from, *corner * 0.999 - from));
             rays.push(Ray::new(from, *corner * 0.5 - from)); // through a face's shared diagonal

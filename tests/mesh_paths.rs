@@ -3,7 +3,7 @@
 //! coordinates; a gzipped PLY parsed while it inflates gives the general parser's mesh.
 
 use crate::support::conformance_dir;
-use ray2::geometry::Mesh;
+use ray2::geometry::MeshArrays;
 use ray2::math::{Vec2, Vec3};
 use ray2::scene::{parse_obj, parse_obj_with_tobj, parse_simple_obj};
 use std::fmt::Write;
@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 /// Per triangle: its corners, and their normals and texture coordinates when the mesh has them.
 type Corners = ([Vec3; 3], Option<[Vec3; 3]>, Option<[Vec2; 3]>);
 
-fn corners(m: &Mesh) -> Vec<Corners> {
+fn corners(m: &MeshArrays) -> Vec<Corners> {
     m.triangles
         .iter()
         .map(|t| {
@@ -72,18 +72,18 @@ fn the_dragon_written_as_obj_reads_the_same_on_both_paths_across_chunks() {
     // Positions as read, made-up unit normals and texture coordinates per vertex, so the
     // chunks' attribute arrays must join in step; Rust prints floats so they read back exactly.
     let mut text = String::from("# the dragon, from its PLY\nmtllib none.mtl\no dragon\n");
-    for p in &dragon.positions {
+    for p in dragon.positions() {
         let (n, t) = (p.normalize_or_zero(), Vec2::new(p.x.fract(), p.y));
         writeln!(text, "v {} {} {}\nvn {} {} {}\nvt {} {}", p.x, p.y, p.z, n.x, n.y, n.z, t.x, t.y).unwrap();
     }
-    for t in &dragon.triangles {
+    for t in dragon.triangles() {
         let [a, b, c] = t.map(|k| k + 1);
         writeln!(text, "f {a}/{a}/{a} {b}/{b}/{b} {c}/{c}/{c}").unwrap();
     }
     assert!(compare("the dragon as OBJ", text.as_bytes()), "the dragon did not take the fast path");
     let (mesh, libraries) = parse_obj(text.as_bytes()).unwrap();
-    assert_eq!(mesh.positions, dragon.positions);
-    assert_eq!(mesh.triangles, dragon.triangles);
+    assert_eq!(mesh.positions, dragon.positions());
+    assert_eq!(mesh.triangles, dragon.triangles());
     assert_eq!(libraries, ["none.mtl"]);
 }
 
@@ -106,5 +106,9 @@ fn the_dragon_ply_parsed_while_it_inflates_is_the_general_parsers_mesh() {
     let streamed = lines.finish().expect("the dragon did not take the streaming path");
     assert!(streamed == general, "the streamed dragon differs from the general parser's");
     let (loaded, _) = ray2::scene::load_mesh(&ply).unwrap();
-    assert!(loaded == general, "load_mesh's dragon differs from the general parser's");
+    let same = loaded.positions() == general.positions
+        && loaded.triangles() == general.triangles
+        && loaded.normals == general.normals
+        && loaded.uvs == general.uvs;
+    assert!(same, "load_mesh's dragon differs from the general parser's");
 }

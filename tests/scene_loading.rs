@@ -108,7 +108,7 @@ fn boxes_are_twelve_world_space_triangles() {
          <surface type=\"Box\"><minPt>-1 -1 -1</minPt><maxPt>1 1 1</maxPt></surface></surface>",
     );
     let Shape::Mesh(m) = &s.geometry.shapes[0] else { panic!("not a mesh") };
-    assert_eq!(m.triangles.len(), 12);
+    assert_eq!(m.triangles().len(), 12);
     assert_relative_eq!(m.bounds().min.x, 9.0);
 }
 
@@ -131,5 +131,5 @@ fn gzipped_obj_and_ply_load_like_plain_ones() {
     }
     // The OBJ quad is fanned into two triangles, and the negative indices resolve.
     let (m, _) = ray2::scene::load_mesh(&dir.join("m.obj")).unwrap();
-    assert_eq!(m.triangles.len(), 3);
+    assert_eq!(m.triangles().len(), 3);
 }

@@ -99,7 +99,7 @@ impl EmbreeAccel {
             let id = id as u32;
             match shape {
                 Shape::Mesh(m) => {
-                    builder.add_triangles(id, m.positions.iter().map(|p| p.to_array()), &m.triangles)?
+                    builder.add_triangles(id, m.padded_positions().clone(), m.shared_triangles().clone())?
                 }
                 Shape::Spheres(_) | Shape::Cylinders(_) => {
                     builder.add_user(id, Box::new(Quadrics(shape.clone())))?
@@ -111,7 +111,11 @@ impl EmbreeAccel {
                         None => {
                             let mut child = builder.child()?;
                             let m = &i.mesh;
-                            child.add_triangles(0, m.positions.iter().map(|p| p.to_array()), &m.triangles)?;
+                            child.add_triangles(
+                                0,
+                                m.padded_positions().clone(),
+                                m.shared_triangles().clone(),
+                            )?;
                             let child = Arc::new(child.commit()?);
                             children.insert(key, Arc::clone(&child));
                             child
@@ -210,7 +214,7 @@ mod tests {
             radius: 1.0,
             transform: crate::geometry::Transform::IDENTITY,
         };
-        let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE);
+        let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE).unwrap();
         let geometry = Geometry { shapes: vec![Shape::Mesh(shape), Shape::Spheres(vec![sphere])] };
         let accel = EmbreeAccel::new(&geometry, Some(1), BuildQuality::Full).unwrap();
         let good = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);

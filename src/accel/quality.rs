@@ -61,7 +61,7 @@ mod tests {
 
     #[test]
     fn few_camera_rays_per_primitive_get_the_fast_build() {
-        let cube = cuboid_mesh(Vec3::ZERO, Vec3::ONE); // 12 triangles
+        let cube = cuboid_mesh(Vec3::ZERO, Vec3::ONE).unwrap(); // 12 triangles
         let geometry = Geometry { shapes: vec![Shape::Mesh(cube)] };
         assert_eq!(BuildQuality::for_render(23, &geometry), BuildQuality::Fast);
         assert_eq!(BuildQuality::for_render(24, &geometry), BuildQuality::Full);
@@ -70,11 +70,11 @@ mod tests {
 
     #[test]
     fn a_mesh_shared_by_instances_counts_once() {
-        let mesh = Arc::new(cuboid_mesh(Vec3::ZERO, Vec3::ONE));
+        let mesh = Arc::new(cuboid_mesh(Vec3::ZERO, Vec3::ONE).unwrap());
         let instance = |mesh: &Arc<Mesh>| {
             Shape::Instance(Instance { mesh: Arc::clone(mesh), transform: Transform::IDENTITY })
         };
-        let other = Arc::new(cuboid_mesh(Vec3::ONE, Vec3::splat(2.0)));
+        let other = Arc::new(cuboid_mesh(Vec3::ONE, Vec3::splat(2.0)).unwrap());
         let geometry = Geometry { shapes: vec![instance(&mesh), instance(&mesh), instance(&other)] };
         assert_eq!(built_primitives(&geometry), 24);
     }

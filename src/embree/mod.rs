@@ -1,7 +1,7 @@
 //! The safe wrapper over `embree3-sys`: the only module of ray2 with `unsafe` code.
 //!
 //! [`Device`] owns an `RTCDevice` and turns the errors Embree reports into [`Error`]s;
-//! a [`SceneBuilder`] takes triangle meshes (copied into Embree-owned buffers) and user
+//! a [`SceneBuilder`] takes triangle meshes (shared buffers: Embree reads ray2's arrays) and user
 //! geometries ([`UserGeometry`], called back from Embree's traversal) and commits to a
 //! [`CommittedScene`], which is `Send + Sync` and answers [`Query`]s from any thread.
 //! This module knows nothing of ray2's scene types: `accel/embree.rs` connects the two.

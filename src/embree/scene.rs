@@ -4,6 +4,7 @@ use super::device::{Device, Error};
 use super::user::{self, Holder, UserGeometry};
 use super::Query;
 use embree3_sys as sys;
+use rayon::prelude::*;
 use std::ffi::c_void;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -59,6 +60,8 @@ pub struct SceneBuilder {
     users: Vec<Box<Holder>>,
     /// Scenes placed by instances, kept alive as long as this one.
     children: Vec<Arc<CommittedScene>>,
+    /// The shared vertex and index arrays Embree reads, kept alive as long as this scene.
+    owners: Vec<Box<dyn Send + Sync>>,
     /// Shared with the scenes made by `child`.
     device: Arc<Device>,
     /// Passed on to every geometry and to the scenes made by `child`.
@@ -115,62 +118,64 @@ impl SceneBuilder {
             sys::rtcSetSceneFlags(raw, sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST);
             sys::rtcSetSceneBuildQuality(raw, quality.raw());
         }
-        Ok(SceneBuilder { raw, users: Vec::new(), children: Vec::new(), device, quality })
+        Ok(SceneBuilder { raw, users: Vec::new(), children: Vec::new(), owners: Vec::new(), device, quality })
     }
 
-    /// Adds a triangle mesh under geometry id `id`, copying the data into Embree's buffers.
-    /// Every index must be below the number of positions (checked: Embree would read out
-    /// of bounds otherwise).
-    pub fn add_triangles(
+    /// Adds a triangle mesh under geometry id `id` whose arrays Embree reads in place
+    /// (shared buffers, no copy): `padded_vertices` holds each vertex's x, y, z (any plain
+    /// 12-byte, 4-aligned type) and, last, one padding item, which Embree's 16-byte reads of
+    /// the last vertex may touch; `triangles` holds vertex indices, each below the number of
+    /// vertices (checked: Embree would read out of bounds otherwise). The scene holds both
+    /// arrays until it is released; they are immutable while shared.
+    pub fn add_triangles<V: bytemuck::Pod + Send + Sync>(
         &mut self,
         id: u32,
-        positions: impl ExactSizeIterator<Item = [f32; 3]>,
-        triangles: &[[u32; 3]],
+        padded_vertices: Arc<Vec<V>>,
+        triangles: Arc<Vec<[u32; 3]>>,
     ) -> Result<(), Error> {
-        let count = positions.len();
-        if let Some(bad) = triangles.iter().flatten().find(|&&k| k as usize >= count) {
-            return Err(Error {
-                code: "RTC_ERROR_INVALID_ARGUMENT".to_string(),
-                message: format!("geometry {id}: vertex index {bad} out of range ({count} vertices)"),
-            });
+        const { assert!(std::mem::size_of::<V>() == 12 && std::mem::align_of::<V>() == 4) };
+        let invalid = |message: String| Error { code: "RTC_ERROR_INVALID_ARGUMENT".to_string(), message };
+        let count = padded_vertices
+            .len()
+            .checked_sub(1)
+            .ok_or_else(|| invalid(format!("geometry {id}: no padding item after the vertices")))?;
+        let indices: &[u32] = bytemuck::cast_slice(&triangles[..]);
+        let largest = indices.par_chunks(1 << 16).map(|c| c.iter().copied().max().unwrap_or(0)).max();
+        if let Some(bad) = largest.filter(|&k| k as usize >= count) {
+            return Err(invalid(format!(
+                "geometry {id}: vertex index {bad} out of range ({count} vertices)"
+            )));
         }
         let geom = Geometry::new(&self.device, sys::RTCGeometryType::RTC_GEOMETRY_TYPE_TRIANGLE)?;
-        // A 16-byte stride keeps Embree's 16-byte reads of the last vertex in bounds.
-        // SAFETY: `geom` is live; Embree allocates buffers of exactly the given shape.
-        let (vertices, indices) = unsafe {
-            let v = sys::rtcSetNewGeometryBuffer(
+        // SAFETY: `geom` is live; the vertex array holds `count` items of 12 bytes and one
+        // more (so the 16-byte read of the last vertex stays inside it), the index array
+        // `triangles.len()` triples of in-range indices (checked above); both are 4-byte
+        // aligned, and `owners` keeps them alive and unmoved (an `Arc<Vec>` is immutable)
+        // until the Embree scene is released (`Drop` releases it before the fields drop).
+        unsafe {
+            sys::rtcSetSharedGeometryBuffer(
                 geom.0,
                 sys::RTCBufferType::RTC_BUFFER_TYPE_VERTEX,
                 0,
                 sys::RTCFormat::RTC_FORMAT_FLOAT3,
-                16,
+                padded_vertices.as_ptr() as *const c_void,
+                0,
+                12,
                 count,
-            ) as *mut [f32; 4];
-            let i = sys::rtcSetNewGeometryBuffer(
+            );
+            sys::rtcSetSharedGeometryBuffer(
                 geom.0,
                 sys::RTCBufferType::RTC_BUFFER_TYPE_INDEX,
                 0,
                 sys::RTCFormat::RTC_FORMAT_UINT3,
+                triangles.as_ptr() as *const c_void,
+                0,
                 12,
                 triangles.len(),
-            ) as *mut [u32; 3];
-            (v, i)
-        };
+            );
+        }
         self.device.check()?;
-        if vertices.is_null() || indices.is_null() {
-            return Err(Error {
-                code: "RTC_ERROR_OUT_OF_MEMORY".to_string(),
-                message: format!("geometry {id}: Embree returned no buffer"),
-            });
-        }
-        // SAFETY: the buffers hold `count` and `triangles.len()` items; the iterator's
-        // length was checked by ExactSizeIterator (take() guards a lying implementation).
-        unsafe {
-            for (k, p) in positions.take(count).enumerate() {
-                *vertices.add(k) = [p[0], p[1], p[2], 0.0];
-            }
-            std::ptr::copy_nonoverlapping(triangles.as_ptr(), indices, triangles.len());
-        }
+        self.owners.push(Box::new((padded_vertices, triangles)));
         self.attach(geom, id)
     }
 

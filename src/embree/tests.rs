@@ -2,6 +2,7 @@
 //! interval, and a panicking callback neither aborts nor unwinds into C.
 
 use super::*;
+use std::sync::Arc;
 
 /// One unit sphere at the origin, per primitive `k` shifted by `k` along x, optionally
 /// panicking.
@@ -35,12 +36,8 @@ fn down_z(x: f32) -> Query {
 
 fn scene(panic: bool) -> CommittedScene {
     let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
-    b.add_triangles(
-        0,
-        [[-10.0, -10.0, -2.0], [10.0, -10.0, -2.0], [0.0, 10.0, -2.0]].into_iter(),
-        &[[0, 1, 2]],
-    )
-    .unwrap();
+    let vertices = vec![[-10.0f32, -10.0, -2.0], [10.0, -10.0, -2.0], [0.0, 10.0, -2.0], [0.0; 3]];
+    b.add_triangles(0, Arc::new(vertices), Arc::new(vec![[0, 1, 2]])).unwrap();
     b.add_user(7, Box::new(Balls { count: 2, panic })).unwrap();
     b.commit().unwrap()
 }
@@ -104,8 +101,11 @@ fn embree_errors_become_results() {
     let e = Device::with_config("threads=lots,frobnicate").err().unwrap();
     assert!(e.message.contains("rtcNewDevice"), "{e}");
     let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
-    let e = b.add_triangles(0, [[0.0; 3]; 3].into_iter(), &[[0, 1, 3]]).unwrap_err();
-    assert!(e.message.contains("vertex index 3 out of range"), "{e}");
+    // Three vertices and the padding item: index 3 is the padding, out of range.
+    let e = b.add_triangles(0, Arc::new(vec![[0.0f32; 3]; 4]), Arc::new(vec![[0, 1, 3]])).unwrap_err();
+    assert!(e.message.contains("vertex index 3 out of range (3 vertices)"), "{e}");
+    let e = b.add_triangles(0, Arc::new(Vec::<[f32; 3]>::new()), Arc::new(vec![])).unwrap_err();
+    assert!(e.message.contains("no padding item"), "{e}");
 }
 
 #[test]
@@ -113,9 +113,10 @@ fn a_real_device_error_is_a_result() {
     // Two geometries under one id: Embree itself refuses the second (through its error
     // callback), and the builder returns that error instead of going on.
     let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
-    let triangle = || [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].into_iter();
-    b.add_triangles(3, triangle(), &[[0, 1, 2]]).unwrap();
-    let e = b.add_triangles(3, triangle(), &[[0, 1, 2]]).unwrap_err();
+    let vertices = Arc::new(vec![[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0; 3]]);
+    let triangles = Arc::new(vec![[0, 1, 2]]);
+    b.add_triangles(3, Arc::clone(&vertices), Arc::clone(&triangles)).unwrap();
+    let e = b.add_triangles(3, vertices, triangles).unwrap_err();
     assert!(e.code.starts_with("RTC_ERROR_INVALID"), "{e}");
     assert!(!e.message.is_empty() && e.message != "no message", "{e}");
 }

@@ -1,29 +1,82 @@
-//! Triangle meshes in flat arrays, in world space.
+//! Triangle meshes in flat arrays.
+//!
+//! The vertex and index arrays of a [`Mesh`] are immutable and reference-counted, so an
+//! accelerator can read them in place (Embree's shared buffers) and hold them for as long
+//! as it lives: the arrays exist once in memory, however many structures use them.
 
 use super::{Aabb, Transform};
 use crate::math::{Vec2, Vec3};
+use crate::memory::try_grow;
+use std::sync::Arc;
 
-/// Indexed triangles. `normals` and `uvs`, when present, have one entry per position.
+/// Indexed triangles as files and boxes produce them, before they become a [`Mesh`].
+/// `normals` and `uvs`, when present, have one entry per position.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Mesh {
+pub struct MeshArrays {
     pub positions: Vec<Vec3>,
     pub triangles: Vec<[u32; 3]>,
     pub normals: Option<Vec<Vec3>>,
     pub uvs: Option<Vec<Vec2>>,
 }
 
+impl MeshArrays {
+    /// The mesh of these arrays. The position array gets one padding entry (grown
+    /// fallibly; a loader that reserves one more position than it reads never reallocates
+    /// here), which accelerators may read past the last vertex: Embree loads each vertex
+    /// with one 16-byte read.
+    pub fn finish(self) -> Result<Mesh, String> {
+        let MeshArrays { mut positions, triangles, normals, uvs } = self;
+        try_grow(&mut positions, 1, "the mesh's vertices")?;
+        positions.push(Vec3::ZERO);
+        Ok(Mesh { padded_positions: Arc::new(positions), triangles: Arc::new(triangles), normals, uvs })
+    }
+}
+
+/// Indexed triangles. `normals` and `uvs`, when present, have one entry per position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mesh {
+    /// The positions, then one padding entry (see [`MeshArrays::finish`]).
+    padded_positions: Arc<Vec<Vec3>>,
+    triangles: Arc<Vec<[u32; 3]>>,
+    pub normals: Option<Vec<Vec3>>,
+    pub uvs: Option<Vec<Vec2>>,
+}
+
 impl Mesh {
-    /// The three corners of triangle `i`.
-    pub fn corners(&self, i: usize) -> [Vec3; 3] {
-        self.triangles[i].map(|k| self.positions[k as usize])
+    /// The vertex positions.
+    pub fn positions(&self) -> &[Vec3] {
+        &self.padded_positions[..self.padded_positions.len() - 1]
     }
 
-    /// The mesh moved to world space: points by `M`, normals by `(M⁻¹)ᵀ`.
+    /// The positions followed by one padding entry, shared (for Embree's buffers).
+    pub fn padded_positions(&self) -> &Arc<Vec<Vec3>> {
+        &self.padded_positions
+    }
+
+    /// The triangles' vertex indices.
+    pub fn triangles(&self) -> &[[u32; 3]] {
+        &self.triangles
+    }
+
+    /// The triangles, shared (for Embree's buffers).
+    pub fn shared_triangles(&self) -> &Arc<Vec<[u32; 3]>> {
+        &self.triangles
+    }
+
+    /// The three corners of triangle `i`.
+    pub fn corners(&self, i: usize) -> [Vec3; 3] {
+        self.triangles[i].map(|k| self.padded_positions[k as usize])
+    }
+
+    /// The mesh moved to world space: points by `M`, normals by `(M⁻¹)ᵀ`. In place when
+    /// nothing else holds the positions (as after loading), else on a copy.
     pub fn transformed(mut self, t: &Transform) -> Mesh {
         if *t == Transform::IDENTITY {
             return self;
         }
-        self.positions.iter_mut().for_each(|p| *p = t.point(*p));
+        let positions = Arc::make_mut(&mut self.padded_positions);
+        let n = positions.len() - 1;
+        positions[..n].iter_mut().for_each(|p| *p = t.point(*p));
         if let Some(normals) = &mut self.normals {
             normals.iter_mut().for_each(|n| *n = t.normal(*n));
         }
@@ -60,6 +113,6 @@ impl Mesh {
 
     /// Bounds of all positions.
     pub fn bounds(&self) -> Aabb {
-        self.positions.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
+        self.positions().iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
     }
 }

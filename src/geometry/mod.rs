@@ -19,7 +19,7 @@ mod triangle;
 pub use aabb::Aabb;
 pub use cuboid::cuboid_mesh;
 pub use cylinder::Cylinder;
-pub use mesh::Mesh;
+pub use mesh::{Mesh, MeshArrays};
 pub use sphere::Sphere;
 pub use transform::Transform;
 
@@ -59,10 +59,10 @@ impl Shape {
     /// Number of primitives (triangles or spheres).
     pub fn len(&self) -> usize {
         match self {
-            Shape::Mesh(m) => m.triangles.len(),
+            Shape::Mesh(m) => m.triangles().len(),
             Shape::Spheres(s) => s.len(),
             Shape::Cylinders(c) => c.len(),
-            Shape::Instance(i) => i.mesh.triangles.len(),
+            Shape::Instance(i) => i.mesh.triangles().len(),
         }
     }
 

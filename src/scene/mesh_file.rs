@@ -3,7 +3,7 @@
 use super::obj::parse_obj;
 use super::ply::parse_ply;
 use super::ply_lines::PlyLines;
-use crate::geometry::Mesh;
+use crate::geometry::{Mesh, MeshArrays};
 use std::io::Read;
 use std::path::Path;
 
@@ -11,7 +11,7 @@ use std::path::Path;
 pub const MAX_MESH_BYTES: u64 = 4 << 30;
 
 /// A mesh file's parser: the mesh and the material libraries the file names.
-type Parser = fn(&[u8]) -> Result<(Mesh, Vec<String>), String>;
+type Parser = fn(&[u8]) -> Result<(MeshArrays, Vec<String>), String>;
 
 /// Loads a mesh (object space, default shader), with warnings about the file; errors
 /// are plain messages.
@@ -55,7 +55,7 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     warnings.extend(libraries.into_iter().filter(|lib| !dir.join(lib).is_file()).map(|lib| {
         format!("{}: material library {lib} not found (ray2 does not use OBJ materials)", path.display())
     }));
-    Ok((mesh, warnings))
+    Ok((mesh.finish()?, warnings))
 }
 
 /// Inflates gzip data (members concatenated) on a second thread, one block at a time,
@@ -98,7 +98,7 @@ fn inflate(raw: &[u8], mut consume: impl FnMut(&[u8], bool)) -> Result<Vec<u8>, 
 /// Refuses vertex normals and texture coordinates that are not finite (they would reach
 /// shading as NaN); zero-length normals are accepted with a warning (where the normals
 /// interpolate to zero the geometric normal shades, see `Mesh::interpolated_normal`).
-fn check_attributes(mesh: &Mesh) -> Result<Option<String>, String> {
+fn check_attributes(mesh: &MeshArrays) -> Result<Option<String>, String> {
     let normals = mesh.normals.as_deref().unwrap_or_default();
     if let Some(i) = normals.iter().position(|n| !n.is_finite()) {
         return Err(format!("vertex {i}: normal is not finite"));

@@ -4,14 +4,14 @@
 //! file by tobj.
 
 use super::obj_fast::parse_simple_obj;
-use crate::geometry::Mesh;
+use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
 
 /// Parses OBJ text into one mesh (object space, default shader) over all its objects, and
 /// the names of the material libraries it names. Vertex normals and texture coordinates
 /// are kept only when every object has them; `mtllib` files are not read (shading comes
 /// from the scene).
-pub fn parse_obj(data: &[u8]) -> Result<(Mesh, Vec<String>), String> {
+pub fn parse_obj(data: &[u8]) -> Result<(MeshArrays, Vec<String>), String> {
     match parse_simple_obj(data)? {
         Some(found) => Ok(found),
         None => Ok((parse_obj_with_tobj(data)?, material_libraries(data))),
@@ -19,7 +19,7 @@ pub fn parse_obj(data: &[u8]) -> Result<(Mesh, Vec<String>), String> {
 }
 
 /// Parses OBJ text as [`parse_obj`] does, always with tobj (the general path).
-pub fn parse_obj_with_tobj(data: &[u8]) -> Result<Mesh, String> {
+pub fn parse_obj_with_tobj(data: &[u8]) -> Result<MeshArrays, String> {
     let options =
         tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
     let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(data), &options, |_| {
@@ -28,8 +28,11 @@ pub fn parse_obj_with_tobj(data: &[u8]) -> Result<Mesh, String> {
     .map_err(|e| format!("cannot read OBJ: {e}"))?;
     let with_normals = models.iter().all(|m| !m.mesh.normals.is_empty());
     let with_uvs = models.iter().all(|m| !m.mesh.texcoords.is_empty());
-    let mut mesh =
-        Mesh { normals: with_normals.then(Vec::new), uvs: with_uvs.then(Vec::new), ..Mesh::default() };
+    let mut mesh = MeshArrays {
+        normals: with_normals.then(Vec::new),
+        uvs: with_uvs.then(Vec::new),
+        ..MeshArrays::default()
+    };
     for m in &models {
         let m = &m.mesh;
         let base = mesh.positions.len() as u32;

@@ -14,7 +14,7 @@
 //! the same order (the vertex arrays themselves keep the file's order and every vertex,
 //! where tobj keeps the referenced ones in order of first use).
 
-use crate::geometry::Mesh;
+use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
 use crate::memory::try_with_capacity;
 use rayon::prelude::*;
@@ -71,7 +71,7 @@ struct Chunk {
 /// Parses `data` as the plain OBJ subset into one mesh and the names its `mtllib` lines
 /// give; `Ok(None)` when the file is outside the subset (the general path reads it then).
 /// Errors are only a lack of memory.
-pub fn parse_simple_obj(data: &[u8]) -> Result<Option<(Mesh, Vec<String>)>, String> {
+pub fn parse_simple_obj(data: &[u8]) -> Result<Option<(MeshArrays, Vec<String>)>, String> {
     match parse(data) {
         Ok(found) => Ok(Some(found)),
         Err(Stop::General) => Ok(None),
@@ -79,7 +79,7 @@ pub fn parse_simple_obj(data: &[u8]) -> Result<Option<(Mesh, Vec<String>)>, Stri
     }
 }
 
-fn parse(data: &[u8]) -> Result<(Mesh, Vec<String>), Stop> {
+fn parse(data: &[u8]) -> Result<(MeshArrays, Vec<String>), Stop> {
     let chunks = line_aligned_chunks(data, rayon::current_num_threads() * 4);
     let parts: Vec<Chunk> = chunks
         .par_iter()
@@ -223,7 +223,7 @@ fn push<T>(v: &mut Vec<T>, x: T) -> Result<(), Stop> {
 
 /// Joins the chunks into one mesh, or hands the file to the general path where the
 /// subset's conditions fail across chunks.
-fn assemble(parts: Vec<Chunk>) -> Result<(Mesh, Vec<String>), Stop> {
+fn assemble(parts: Vec<Chunk>) -> Result<(MeshArrays, Vec<String>), Stop> {
     let total = |f: fn(&Chunk) -> usize| parts.iter().map(f).sum::<usize>();
     let (n_pos, n_tri) = (total(|c| c.positions.len()), total(|c| c.triangles.len()));
     let corner_normals = parts.iter().fold(Seen::default(), |s, c| s.merge(c.corner_normals));
@@ -241,7 +241,7 @@ fn assemble(parts: Vec<Chunk>) -> Result<(Mesh, Vec<String>), Stop> {
     if n_tri == 0 || mixed || short {
         return Err(Stop::General);
     }
-    let mut mesh = Mesh {
+    let mut mesh = MeshArrays {
         positions: try_with_capacity(n_pos, "the OBJ's vertices")?,
         triangles: try_with_capacity(n_tri, "the OBJ's triangles")?,
         normals: if with_normals { Some(try_with_capacity(n_pos, "the OBJ's normals")?) } else { None },

@@ -6,7 +6,7 @@
 //! into triangles. Other elements and properties are skipped. Counts in the header are
 //! checked against the data before anything is allocated for them.
 
-use crate::geometry::Mesh;
+use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
 use crate::memory::{try_grow, try_with_capacity};
 
@@ -177,7 +177,7 @@ fn find(e: &ElementDef, names: &[&str]) -> Option<usize> {
 }
 
 /// Parses PLY bytes (already decompressed) into a mesh in object space.
-pub fn parse_ply(data: &[u8]) -> Result<Mesh, String> {
+pub fn parse_ply(data: &[u8]) -> Result<MeshArrays, String> {
     let (format, elements, start) = header(data)?;
     let rest = &data[start..];
     let mut body = match format {
@@ -186,7 +186,7 @@ pub fn parse_ply(data: &[u8]) -> Result<Mesh, String> {
         ),
         Format::Little | Format::Big => Body::Binary { bytes: rest, at: 0, big: format == Format::Big },
     };
-    let mut mesh = Mesh::default();
+    let mut mesh = MeshArrays::default();
     let mut vertex_count = None;
     for e in &elements {
         let min_bytes: usize = e
@@ -258,7 +258,7 @@ pub(super) fn vertex_index(v: f64, vertices: usize) -> Option<u32> {
     ((0.0..vertices as f64).contains(&v) && v.fract() == 0.0).then_some(v as u32)
 }
 
-fn read_vertices(body: &mut Body, e: &ElementDef, mesh: &mut Mesh) -> Result<(), String> {
+fn read_vertices(body: &mut Body, e: &ElementDef, mesh: &mut MeshArrays) -> Result<(), String> {
     let layout = VertexLayout::of(e).ok_or("vertices need x, y and z")?;
     let (normal, uv) = (layout.normal, layout.uv);
     try_grow(&mut mesh.positions, e.count, "the vertices")?;
@@ -295,7 +295,7 @@ fn read_vertices(body: &mut Body, e: &ElementDef, mesh: &mut Mesh) -> Result<(),
     Ok(())
 }
 
-fn read_faces(body: &mut Body, e: &ElementDef, vertices: usize, mesh: &mut Mesh) -> Result<(), String> {
+fn read_faces(body: &mut Body, e: &ElementDef, vertices: usize, mesh: &mut MeshArrays) -> Result<(), String> {
     let list = e
         .props
         .iter()

@@ -11,7 +11,7 @@
 //! would.
 
 use super::ply::{header, vertex_index, ElementDef, Format, Property, VertexLayout};
-use crate::geometry::Mesh;
+use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
 use crate::memory::try_push;
 
@@ -33,7 +33,7 @@ enum State {
 /// A PLY parse fed the file's growing first bytes, one block at a time.
 pub struct PlyLines {
     state: State,
-    mesh: Mesh,
+    mesh: MeshArrays,
     /// How far the data has been parsed (whole lines only).
     parsed: usize,
     /// How far the data has been searched (for the header's end, then for line breaks),
@@ -56,7 +56,7 @@ impl PlyLines {
     pub fn new() -> PlyLines {
         PlyLines {
             state: State::Header,
-            mesh: Mesh::default(),
+            mesh: MeshArrays::default(),
             parsed: 0,
             searched: 0,
             faces_read: 0,
@@ -159,7 +159,7 @@ impl PlyLines {
     }
 
     /// The mesh, if this path read every record.
-    pub fn finish(self) -> Option<Mesh> {
+    pub fn finish(self) -> Option<MeshArrays> {
         let State::Records { layout, vertices, faces, normals, uvs, .. } = self.state else { return None };
         let mut mesh = self.mesh;
         if mesh.positions.len() != vertices || self.faces_read != faces || mesh.triangles.is_empty() {
@@ -237,7 +237,7 @@ mod tests {
         0 0 0 0 0 1 0 0\n1 0 0 0 0 1 1 0\n\n1 1 0 0 0 1 1 1\n0 1 0 0 0 1 0 1\n4 0 1 2 3\n3 0 2 3\ntrailing\n";
 
     /// Feeds `data` in blocks of `block` bytes.
-    fn streamed(data: &[u8], block: usize) -> Option<Mesh> {
+    fn streamed(data: &[u8], block: usize) -> Option<MeshArrays> {
         let mut lines = PlyLines::new();
         let mut end = 0;
         while end < data.len() {

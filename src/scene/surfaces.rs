@@ -78,8 +78,8 @@ impl<'a> Loader<'a> {
                 if a.cmpgt(b).any() {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
-                let mesh = cuboid_mesh(a, b).transformed(&transform);
-                self.admit(e, mesh.bounds(), mesh.triangles.len())?;
+                let mesh = cuboid_mesh(a, b).map_err(|m| self.error(e, m))?.transformed(&transform);
+                self.admit(e, mesh.bounds(), mesh.triangles().len())?;
                 push(&mut self.meshes, (Shape::Mesh(mesh), shader)).map_err(|m| self.error(e, m))?;
             }
             _ => {
@@ -97,7 +97,7 @@ impl<'a> Loader<'a> {
                     }
                 };
                 let instance = Instance { mesh, transform };
-                self.admit(e, instance.bounds(), instance.mesh.triangles.len())?;
+                self.admit(e, instance.bounds(), instance.mesh.triangles().len())?;
                 push(&mut self.instances, (instance, shader)).map_err(|m| self.error(e, m))?;
             }
         }

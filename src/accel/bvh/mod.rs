@@ -102,7 +102,7 @@ impl Input {
     }
 
     fn add_mesh(&mut self, g: u32, m: &Mesh) {
-        for p in 0..m.triangles.len() {
+        for p in 0..m.triangles().len() {
             let b = m.triangle_bounds(p);
             self.prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
             self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, false));
@@ -208,7 +208,7 @@ impl Bvh {
     /// A bottom-level hierarchy over one object-space mesh (geometry id 0).
     fn over_mesh(mesh: &Mesh) -> Result<Bvh, String> {
         let mut input = Input::default();
-        input.reserve(mesh.triangles.len())?;
+        input.reserve(mesh.triangles().len())?;
         input.add_mesh(0, mesh);
         input.finish(|p| mesh.corners(p.prim as usize))
     }

@@ -3,7 +3,7 @@
 
 use super::Bvh;
 use crate::accel::{Accel, Naive};
-use crate::geometry::{Geometry, Instance, Mesh, Shape, Sphere, Transform};
+use crate::geometry::{Geometry, Instance, Mesh, MeshArrays, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
 use crate::ray::Ray;
 use rand::{Rng, SeedableRng};
@@ -16,11 +16,13 @@ fn point(rng: &mut Pcg64Mcg, scale: f32) -> Vec3 {
 
 /// A mesh of separate triangles (three positions each).
 fn soup(triangles: &[[Vec3; 3]]) -> Mesh {
-    Mesh {
+    MeshArrays {
         positions: triangles.iter().flatten().copied().collect(),
         triangles: (0..triangles.len() as u32).map(|i| [3 * i, 3 * i + 1, 3 * i + 2]).collect(),
-        ..Mesh::default()
+        ..MeshArrays::default()
     }
+    .finish()
+    .unwrap()
 }
 
 /// Rays from around the scene through it and from inside it, in random directions.
@@ -239,7 +241,7 @@ fn globe(rings: u32, segments: u32) -> Mesh {
             })
         })
         .collect();
-    Mesh { positions, triangles, ..Mesh::default() }
+    MeshArrays { positions, triangles, ..MeshArrays::default() }.finish().unwrap()
 }
 
 #[test]
