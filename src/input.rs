@@ -56,10 +56,14 @@ pub fn check_file(path: &Path) -> Result<(), String> {
     }
 }
 
-/// Reads a whole regular file (see the module docs), with [`check_file`]'s messages.
-pub fn read(path: &Path) -> Result<Vec<u8>, String> {
+/// Opens a regular file (see the module docs) for reading, with [`check_file`]'s messages
+/// but no size limit (for readers that never hold the file whole); returns it and its size.
+pub fn open(path: &Path) -> Result<(std::fs::File, u64), String> {
     use std::os::unix::fs::OpenOptionsExt;
-    check_file(path)?;
+    let metadata = std::fs::metadata(path).map_err(|e| format!("cannot open: {}", io_reason(&e)))?;
+    if let Some(why) = not_regular(&metadata) {
+        return Err(why.to_string());
+    }
     let cannot_read = |e: std::io::Error| format!("cannot read: {}", io_reason(&e));
     let file = std::fs::OpenOptions::new()
         .read(true)
@@ -70,9 +74,21 @@ pub fn read(path: &Path) -> Result<Vec<u8>, String> {
     if let Some(why) = not_regular(&metadata) {
         return Err(why.to_string());
     }
-    let size = metadata.len().min(MAX_INPUT_BYTES);
+    Ok((file, metadata.len()))
+}
+
+/// Reads a whole regular file (see the module docs), with [`check_file`]'s messages.
+pub fn read(path: &Path) -> Result<Vec<u8>, String> {
+    check_file(path)?;
+    let (file, size) = open(path)?;
+    read_from(file, size.min(MAX_INPUT_BYTES))
+}
+
+/// The first `size` bytes of `file` (fewer if it is shorter), in a buffer allocated
+/// fallibly.
+pub fn read_from(file: std::fs::File, size: u64) -> Result<Vec<u8>, String> {
     let mut bytes = crate::memory::try_with_capacity(size as usize, "reading the file")?;
-    file.take(size).read_to_end(&mut bytes).map_err(cannot_read)?;
+    file.take(size).read_to_end(&mut bytes).map_err(|e| format!("cannot read: {}", io_reason(&e)))?;
     Ok(bytes)
 }
 

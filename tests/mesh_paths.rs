@@ -112,3 +112,38 @@ fn the_dragon_ply_parsed_while_it_inflates_is_the_general_parsers_mesh() {
         && loaded.uvs == general.uvs;
     assert!(same, "load_mesh's dragon differs from the general parser's");
 }
+
+#[test]
+fn the_dragon_written_as_binary_ply_loads_from_the_file_as_the_general_parser_reads_it() {
+    let ply = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/dragon_vrip.ply.gz");
+    let (dragon, _) = ray2::scene::load_mesh(&ply)
+        .unwrap_or_else(|e| panic!("{}: {e} (run scripts/fetch-assets)", ply.display()));
+    let (nv, nf) = (dragon.positions().len(), dragon.triangles().len());
+    let mut data = format!(
+        "ply\nformat binary_little_endian 1.0\nelement vertex {nv}\nproperty float x\nproperty float y\n\
+         property float z\nelement face {nf}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    .into_bytes();
+    for p in dragon.positions() {
+        data.extend(p.to_array().iter().flat_map(|c| c.to_le_bytes()));
+    }
+    for t in dragon.triangles() {
+        data.push(3);
+        data.extend(t.iter().flat_map(|k| k.to_le_bytes()));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("dragon.ply");
+    std::fs::write(&file, &data).unwrap();
+    let (loaded, warnings) = ray2::scene::load_mesh(&file).unwrap();
+    assert!(warnings.is_empty(), "{warnings:?}");
+    let general = ray2::scene::parse_ply_records(&data).unwrap();
+    assert!(loaded.positions() == general.positions && loaded.triangles() == general.triangles);
+    assert!(loaded.positions() == dragon.positions() && loaded.triangles() == dragon.triangles());
+    // A face index out of range: the same message from the file path as from the general one.
+    let last = data.len() - 4;
+    data[last..].copy_from_slice(&(nv as i32).to_le_bytes());
+    std::fs::write(&file, &data).unwrap();
+    let message = format!("face {}: vertex index {nv} out of range ({nv} vertices)", nf - 1);
+    assert_eq!(ray2::scene::load_mesh(&file).unwrap_err(), message);
+    assert!(ray2::scene::parse_ply_records(&data).unwrap_err().contains(&message));
+}

@@ -7,6 +7,7 @@
 use super::{Aabb, Transform};
 use crate::math::{Vec2, Vec3};
 use crate::memory::try_grow;
+use rayon::prelude::*;
 use std::sync::Arc;
 
 /// Indexed triangles as files and boxes produce them, before they become a [`Mesh`].
@@ -111,8 +112,11 @@ impl Mesh {
         self.corners(i).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p))
     }
 
-    /// Bounds of all positions.
+    /// Bounds of all positions (in parallel blocks).
     pub fn bounds(&self) -> Aabb {
-        self.positions().iter().fold(Aabb::EMPTY, |b, p| b.grow(*p))
+        self.positions()
+            .par_chunks(1 << 16)
+            .map(|block| block.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p)))
+            .reduce(|| Aabb::EMPTY, Aabb::union)
     }
 }

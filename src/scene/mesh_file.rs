@@ -2,6 +2,7 @@
 
 use super::obj::parse_obj;
 use super::ply::parse_ply;
+use super::ply_binary::read_binary_ply;
 use super::ply_lines::PlyLines;
 use crate::geometry::{Mesh, MeshArrays};
 use std::io::Read;
@@ -29,6 +30,11 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     } else {
         return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
     };
+    if is_ply && !gz {
+        if let Some(mesh) = read_binary_file(path)? {
+            return finish(path, mesh, Vec::new());
+        }
+    }
     let raw = crate::input::read(path)?;
     let (data, streamed) = if gz {
         // A gzipped ASCII PLY is parsed while it inflates.
@@ -46,6 +52,23 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         Some(mesh) => (mesh, Vec::new()),
         None => parse(&data)?,
     };
+    drop(data);
+    finish(path, mesh, libraries)
+}
+
+/// A binary PLY of the common layout read from the file straight into the mesh's arrays
+/// (`ply_binary`); `None` for any other file, which is then read whole.
+fn read_binary_file(path: &Path) -> Result<Option<MeshArrays>, String> {
+    const PREFIX: u64 = 1 << 16;
+    let (file, size) = crate::input::open(path)?;
+    let mut prefix = Vec::new();
+    let cannot_read = |e: std::io::Error| format!("cannot read: {}", crate::input::io_reason(&e));
+    (&file).take(PREFIX).read_to_end(&mut prefix).map_err(cannot_read)?;
+    read_binary_ply(&file, &prefix, size)
+}
+
+/// The loaded mesh with the warnings about `path`'s attributes and material libraries.
+fn finish(path: &Path, mesh: MeshArrays, libraries: Vec<String>) -> Result<(Mesh, Vec<String>), String> {
     let mut warnings = Vec::new();
     if let Some(w) = check_attributes(&mesh)? {
         warnings.push(format!("{}: {w}", path.display()));

@@ -17,6 +17,7 @@ mod mesh_file;
 mod obj;
 mod obj_fast;
 mod ply;
+mod ply_binary;
 mod ply_lines;
 mod surfaces;
 pub mod xml;
@@ -26,7 +27,7 @@ pub use loader::{MAX_COORDINATE, MAX_IMAGE_SIDE, MAX_SAMPLES};
 pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
 pub use obj::{parse_obj, parse_obj_with_tobj};
 pub use obj_fast::parse_simple_obj;
-pub use ply::parse_ply;
+pub use ply::{parse_ply, parse_ply_records};
 pub use ply_lines::PlyLines;
 pub use surfaces::MAX_PRIMITIVES;
 

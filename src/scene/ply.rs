@@ -176,8 +176,17 @@ fn find(e: &ElementDef, names: &[&str]) -> Option<usize> {
     e.props.iter().position(|p| matches!(p, Property::Scalar(n, _) if names.contains(&n.as_str())))
 }
 
-/// Parses PLY bytes (already decompressed) into a mesh in object space.
+/// Parses PLY bytes (already decompressed) into a mesh in object space: the common binary
+/// layout by `ply_binary`'s parallel path, everything else record by record.
 pub fn parse_ply(data: &[u8]) -> Result<MeshArrays, String> {
+    match super::ply_binary::read_binary_ply(data, data, data.len() as u64)? {
+        Some(mesh) => Ok(mesh),
+        None => parse_ply_records(data),
+    }
+}
+
+/// [`parse_ply`] record by record, whatever the layout (the general path).
+pub fn parse_ply_records(data: &[u8]) -> Result<MeshArrays, String> {
     let (format, elements, start) = header(data)?;
     let rest = &data[start..];
     let mut body = match format {
@@ -224,7 +233,7 @@ pub fn parse_ply(data: &[u8]) -> Result<MeshArrays, String> {
 /// Where a vertex record's position, normal and texture coordinates sit among its
 /// properties (normals and texture coordinates only when all their components are there).
 pub(super) struct VertexLayout {
-    xyz: [usize; 3],
+    pub(super) xyz: [usize; 3],
     pub(super) normal: Option<[usize; 3]>,
     pub(super) uv: Option<[usize; 2]>,
 }
