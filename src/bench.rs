@@ -155,7 +155,8 @@ pub fn measure(
     rays: &RaySets,
     repeats: usize,
 ) -> Result<Figures, String> {
-    let (build, accel) = best(repeats, || accel::build_with_quality(kind, &scene.geometry, None, quality));
+    let (build, accel) =
+        best(repeats, || accel::build_with_mode(kind, &scene.geometry, None, quality.into()));
     let accel = accel.map_err(|e| e.to_string())?;
     let a = &accel;
     let throughput = [

@@ -85,8 +85,9 @@ pub fn read(path: &Path) -> Result<Vec<u8>, String> {
 }
 
 /// The first `size` bytes of `file` (fewer if it is shorter), in a buffer allocated
-/// fallibly.
+/// fallibly once the memory budget has room for it.
 pub fn read_from(file: std::fs::File, size: u64) -> Result<Vec<u8>, String> {
+    crate::memory::check_budget(size, "reading the file")?;
     let mut bytes = crate::memory::try_with_capacity(size as usize, "reading the file")?;
     file.take(size).read_to_end(&mut bytes).map_err(|e| format!("cannot read: {}", io_reason(&e)))?;
     Ok(bytes)

@@ -1,6 +1,60 @@
 //! Fallible allocation for buffers whose size an input controls: an image, a mesh, a ray
 //! set. Under a memory limit (`ulimit -v`) such a buffer ends the run with a clean error
-//! instead of aborting the process.
+//! instead of aborting the process. And the memory budget: what the process may still
+//! take, which the loader and the accelerators' layout choice are measured against.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The budget the user set (`--memory`), in bytes; `u64::MAX` when none.
+static LIMIT: AtomicU64 = AtomicU64::new(u64::MAX);
+
+/// Caps the process's memory at `bytes` in all (`ray2 render --memory`): [`budget`] never
+/// exceeds what is left of it.
+pub fn set_limit(bytes: u64) {
+    LIMIT.store(bytes, Ordering::Relaxed);
+}
+
+/// The bytes this process may still take: the least of what the kernel could give without
+/// swapping (`MemAvailable`), what an address-space limit (`ulimit -v`) leaves above the
+/// current address space, and what [`set_limit`]'s cap leaves above the current resident
+/// memory. Read when asked, so it accounts for everything allocated so far.
+pub fn budget() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+    let field = |text: &str, name: &str| -> Option<u64> {
+        let line = text.lines().find(|l| l.starts_with(name))?;
+        Some(line[name.len()..].trim().trim_end_matches("kB").trim().parse::<u64>().ok()? * 1024)
+    };
+    let available = field(&meminfo, "MemAvailable:").unwrap_or(u64::MAX);
+    let address_space = match nix::sys::resource::getrlimit(nix::sys::resource::Resource::RLIMIT_AS) {
+        Ok((soft, _)) if soft != nix::sys::resource::RLIM_INFINITY => {
+            soft.saturating_sub(field(&status, "VmSize:").unwrap_or(0))
+        }
+        _ => u64::MAX,
+    };
+    let capped = LIMIT.load(Ordering::Relaxed).saturating_sub(field(&status, "VmRSS:").unwrap_or(0));
+    available.min(address_space).min(capped)
+}
+
+/// `bytes` as a short size for messages: "870 MB", "12.4 GB".
+pub fn size(bytes: u64) -> String {
+    match bytes {
+        b if b >= 10 << 30 => format!("{:.0} GB", b as f64 / (1u64 << 30) as f64),
+        b if b >= 1 << 30 => format!("{:.1} GB", b as f64 / (1u64 << 30) as f64),
+        b => format!("{} MB", b.div_ceil(1 << 20)),
+    }
+}
+
+/// Fails, naming `what`, when `bytes` more would not fit in the [`budget`]: for buffers
+/// whose size an input sets, before they are allocated (an allocation the kernel grants
+/// may still not be there when it is filled).
+pub fn check_budget(bytes: u64, what: &str) -> Result<(), String> {
+    let budget = budget();
+    if bytes > budget {
+        return Err(format!("out of memory: {what} needs {}, {} available", size(bytes), size(budget)));
+    }
+    Ok(())
+}
 
 /// `len` copies of `value`, or an error naming `what` when the memory cannot be had.
 pub fn try_vec<T: Clone>(len: usize, value: T, what: &str) -> Result<Vec<T>, String> {
@@ -37,6 +91,15 @@ pub fn try_push<T>(v: &mut Vec<T>, x: T) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_budget_follows_the_cap() {
+        assert!(budget() > 0, "this machine has some memory available");
+        assert_eq!(size(5 << 20), "5 MB");
+        assert_eq!(size(3 << 29), "1.5 GB");
+        assert_eq!(size(12 << 30), "12 GB");
+        assert!(check_budget(u64::MAX, "the test").unwrap_err().starts_with("out of memory: the test needs"));
+    }
 
     #[test]
     fn impossible_sizes_are_errors_not_aborts() {

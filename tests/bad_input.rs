@@ -8,11 +8,20 @@ use std::path::Path;
 /// Writes `scene` to a file, renders it through the CLI, and returns stderr; asserts the
 /// exit code and that no image appeared.
 pub fn fails_with(test: &str, scene: &str, expected: &str) {
+    fails_with_args(test, scene, &[], expected)
+}
+
+/// [`fails_with`] with more arguments to `ray2 render`.
+pub fn fails_with_args(test: &str, scene: &str, args: &[&str], expected: &str) {
     let dir = scratch(&format!("bad-input-{test}"));
     let path = dir.join("s.xml");
     std::fs::write(&path, scene).unwrap();
-    let out =
-        ray2_bin().args(["render", "s.xml", "-o", "out.png", "--quiet"]).current_dir(&dir).output().unwrap();
+    let out = ray2_bin()
+        .args(["render", "s.xml", "-o", "out.png", "--quiet"])
+        .args(args)
+        .current_dir(&dir)
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{test}: {stderr}");
     assert!(stderr.contains(expected), "{test}: expected {expected:?} in {stderr:?}");

@@ -133,7 +133,7 @@ fn build_quality_is_chosen_or_overridden_and_not_for_parts() {
         let out = run(extra);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{stderr}");
-        assert_eq!(stderr.contains(", Embree fast build |"), expect_fast, "{extra:?}: {stderr}");
+        assert_eq!(stderr.contains(", Embree fast build,"), expect_fast, "{extra:?}: {stderr}");
     }
     let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
     assert!(png("auto.png") == png("full.png"), "the same image from either build");
@@ -145,4 +145,39 @@ fn build_quality_is_chosen_or_overridden_and_not_for_parts() {
         assert_eq!(out.status.code(), Some(2), "{extra:?}: {}", String::from_utf8_lossy(&out.stderr));
     }
     assert!(!dir.join("x.png").exists() && !dir.join("p.exr").exists());
+}
+
+#[test]
+fn a_memory_budget_picks_a_compact_structure_or_refuses_one_that_cannot_fit() {
+    // The dragon: 871k triangles (16 MB of arrays); Embree's fast layout takes ~96 MB, its
+    // compact one ~56 MB, the BVH ~130 MB. The process holds ~25 MB before building.
+    let dir = scratch("cli-memory");
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dragon.xml");
+    let run = |extra: &[&str]| {
+        let out = ray2_bin().arg("render").arg(&scene).args(extra).current_dir(&dir).output().unwrap();
+        (out.status.code(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (code, roomy) = run(&["-o", "roomy.png", "--memory", "64G"]);
+    assert_eq!(code, Some(0), "{roomy}");
+    assert!(!roomy.contains("compact"), "{roomy}");
+    assert_eq!(roomy.contains(", Embree "), cfg!(feature = "embree"), "Embree's memory is reported: {roomy}");
+    if cfg!(feature = "embree") {
+        let (code, tight) = run(&["-o", "tight.png", "--memory", "140M"]);
+        assert_eq!(code, Some(0), "{tight}");
+        assert!(tight.contains(", Embree fast build, compact, Embree "), "{tight}");
+        let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
+        assert!(png("roomy.png") == png("tight.png"), "the same image from either layout");
+    }
+    for (accel, memory) in [("bvh", "140M"), ("embree", "60M")] {
+        let (code, refused) = run(&["-o", "x.png", "--memory", memory, "--accel", accel]);
+        assert_eq!(code, Some(2), "{refused}");
+        let expected =
+            if accel == "bvh" || cfg!(feature = "embree") { " available" } else { "without the `embree`" };
+        assert!(refused.contains(expected) && refused.lines().count() == 1, "{refused}");
+    }
+    for bad in ["lots", "0", "-1G", "12Q", "1e30T"] {
+        let (code, stderr) = run(&["-o", "x.png", "--memory", bad]);
+        assert_eq!(code, Some(2), "{bad}: {stderr}");
+    }
+    assert!(!dir.join("x.png").exists());
 }

@@ -215,9 +215,13 @@ fn embree_fast_build_agrees_with_the_oracle() {
     for path in &scenes {
         let scene = ray2::scene::Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
         let naive = accel::build(AccelKind::Naive, &scene.geometry, None).unwrap();
-        let fast =
-            accel::build_with_quality(AccelKind::Embree, &scene.geometry, None, accel::BuildQuality::Fast)
-                .unwrap();
+        let fast = accel::build_with_mode(
+            AccelKind::Embree,
+            &scene.geometry,
+            None,
+            accel::BuildQuality::Fast.into(),
+        )
+        .unwrap();
         let rays = ray2::crossval::ray_sets(&scene, &naive, 5000, 11).unwrap();
         let report = compare(&scene.geometry, &naive, &fast, &rays);
         assert_eq!(report.mismatches(), 0, "{}: {report:?}", path.display());

@@ -3,7 +3,7 @@
 //! `ref` bombs, files that are not regular files, command-line extremes, write failures
 //! and signals.
 
-use crate::bad_input::fails_with;
+use crate::bad_input::{fails_with, fails_with_args};
 use crate::scene_loading::scene_with;
 use crate::support::{ray2_bin, run_within, scratch};
 use std::path::Path;
@@ -250,8 +250,9 @@ fn ref_bomb(leaf: &str, levels: usize) -> String {
 }
 
 #[test]
-fn ref_bombs_stop_at_the_primitive_limit() {
-    // 2⁴⁰ instances of a 1000-triangle mesh; the limit counts each instance's triangles.
+fn ref_bombs_stop_at_the_memory_budget() {
+    // 2⁴⁰ instances of a 1000-triangle mesh: each instance costs its memory and that of one
+    // primitive of an acceleration structure, so the 1 GB budget stops them early.
     let dir = scratch("hardening-bomb-data");
     let mut obj = String::new();
     for k in 0..1000 {
@@ -259,10 +260,11 @@ fn ref_bombs_stop_at_the_primitive_limit() {
     }
     std::fs::write(dir.join("m.obj"), obj).unwrap();
     let mesh = format!("<surface type=\"Mesh\"><data>{}</data></surface>", dir.join("m.obj").display());
-    fails_with(
+    fails_with_args(
         "instance-bomb",
         &ref_bomb(&mesh, 40),
-        "the scene has more than 134217728 primitives (triangles, instances counted per instance, 8 a sphere or cylinder)",
+        &["--memory", "1G"],
+        "the scene's surfaces and the least acceleration structure over them need more than the",
     );
 }
 
@@ -288,7 +290,8 @@ fn a_sphere_bomb_under_a_memory_limit_ends_in_a_clean_error() {
     let stderr = render_under_address_limit(&dir, 4_000_000, 2);
     assert!(
         stderr.contains("out of memory: the scene's surfaces do not fit")
-            || stderr.contains("the scene has more than 134217728 primitives"),
+            || stderr
+                .contains("the scene's surfaces and the least acceleration structure over them need more"),
         "{stderr}"
     );
 }

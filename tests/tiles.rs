@@ -69,7 +69,7 @@ fn tiles_of_a_fast_built_scene_merge_bit_identically() {
     std::fs::write(dir.join("bunny.xml"), crate::support::bunny10k_scene(60, 50)).unwrap();
     let stats = String::from_utf8_lossy(&ok(ray2(&dir, &["render", "bunny.xml", "-o", "stats.png"])).stderr)
         .into_owned();
-    assert_eq!(stats.contains(", Embree fast build |"), cfg!(feature = "embree"), "{stats}");
+    assert_eq!(stats.contains(", Embree fast build,"), cfg!(feature = "embree"), "{stats}");
     tiles_merge_exactly(&dir.join("bunny.xml"), 5, &dir);
 }
 

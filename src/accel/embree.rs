@@ -4,7 +4,7 @@
 //! (two-level: the mesh's BVH is built once). The one file that knows both ray2's
 //! geometry and the Embree wrapper.
 
-use super::{Accel, BuildQuality};
+use super::{Accel, BuildMode, BuildQuality};
 use crate::embree::{self, CommittedScene, Device, Quality, Query, SceneBuilder, UserGeometry};
 use crate::geometry::{Geometry, Mesh, Shape};
 use crate::math::Vec3;
@@ -77,19 +77,22 @@ fn hit(h: embree::RawHit) -> Hit {
 }
 
 impl EmbreeAccel {
-    /// Builds the Embree scene with `threads` build threads (default: all cores) at
-    /// `quality` (fast: Embree's low, full: its medium); shape `i` becomes geometry id `i`.
+    /// Builds the Embree scene with `threads` build threads (default: all cores) in `mode`
+    /// (fast: Embree's low quality, full: its medium; compact or not), its allocations
+    /// refused beyond the memory budget; shape `i` becomes geometry id `i`.
     pub fn new(
         geometry: &Geometry,
         threads: Option<usize>,
-        quality: BuildQuality,
+        mode: BuildMode,
     ) -> Result<EmbreeAccel, embree::Error> {
         let config = threads.map(|n| format!("threads={n}")).unwrap_or_default();
-        let quality = match quality {
+        let quality = match mode.quality {
             BuildQuality::Fast => Quality::Low,
             BuildQuality::Full => Quality::Medium,
         };
-        let mut builder = SceneBuilder::new(Device::with_config(&config)?, quality)?;
+        let device = Device::with_config(&config)?;
+        device.set_memory_limit(crate::memory::budget());
+        let mut builder = SceneBuilder::new(device, quality, mode.compact)?;
         // One child scene per shared mesh, keyed by the mesh's address.
         let mut children: HashMap<*const Mesh, Arc<CommittedScene>> = HashMap::new();
         for (id, shape) in geometry.shapes.iter().enumerate() {
@@ -132,6 +135,11 @@ impl EmbreeAccel {
             }
         }
         Ok(EmbreeAccel { scene: builder.commit()?, rejected: AtomicU64::new(0) })
+    }
+
+    /// The most memory Embree held for this structure and its build, in bytes.
+    pub fn memory_peak(&self) -> u64 {
+        self.scene.memory_peak()
     }
 
     /// The queries of up to [`STREAM`] rays, each refused one replaced by [`NO_QUERY`] (and
@@ -216,7 +224,7 @@ mod tests {
         };
         let shape = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE).unwrap();
         let geometry = Geometry { shapes: vec![Shape::Mesh(shape), Shape::Spheres(vec![sphere])] };
-        let accel = EmbreeAccel::new(&geometry, Some(1), BuildQuality::Full).unwrap();
+        let accel = EmbreeAccel::new(&geometry, Some(1), BuildQuality::Full.into()).unwrap();
         let good = Ray::new(Vec3::new(0.0, 0.0, 5.0), -Vec3::Z);
         assert!(accel.intersect(&good).is_some() && accel.occluded(&good));
         let bad = [

@@ -9,11 +9,13 @@
 //! know geometry only, never shaders.
 
 mod bvh;
+mod footprint;
 mod naive;
 mod quality;
 pub use bvh::{Bvh, MAX_PRIMITIVES};
+pub use footprint::{estimate, fit, MIN_BYTES_PER_PRIMITIVE};
 pub use naive::Naive;
-pub use quality::BuildQuality;
+pub use quality::{BuildMode, BuildQuality};
 
 #[cfg(feature = "embree")]
 mod embree;
@@ -92,8 +94,8 @@ pub enum BuildError {
     EmbreeNotBuilt,
     #[error("{0}")]
     Embree(String),
-    #[error("{0} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})")]
-    TooLarge(usize),
+    #[error("{0}")]
+    TooLarge(String),
     #[error("{0}")]
     OutOfMemory(String),
 }
@@ -106,6 +108,18 @@ pub enum AnyAccel {
     Naive(Naive),
     #[cfg(feature = "embree")]
     Embree(EmbreeAccel),
+}
+
+impl AnyAccel {
+    /// The most memory Embree held for the structure and its build, in bytes (`None` for
+    /// the in-house accelerators, whose memory is the process's own).
+    pub fn embree_memory(&self) -> Option<u64> {
+        match self {
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree(a) => Some(a.memory_peak()),
+            _ => None,
+        }
+    }
 }
 
 impl Accel for AnyAccel {
@@ -169,29 +183,41 @@ impl Accel for AnyAccel {
 /// Builds the accelerator `kind` over `geometry`, with at most `threads` build threads and
 /// the full build quality.
 pub fn build(kind: AccelKind, geometry: &Geometry, threads: Option<usize>) -> Result<AnyAccel, BuildError> {
-    build_with_quality(kind, geometry, threads, BuildQuality::Full)
+    build_with_mode(kind, geometry, threads, BuildQuality::Full.into())
 }
 
-/// [`build`] with build quality `quality` (Embree's; the other accelerators have one).
-pub fn build_with_quality(
+/// [`build`] in build mode `mode` (Embree's quality and layout; the other accelerators have
+/// one of each). Embree's allocations stop (its build fails cleanly) at the memory
+/// [`budget`](crate::memory::budget).
+pub fn build_with_mode(
     kind: AccelKind,
     geometry: &Geometry,
     threads: Option<usize>,
-    quality: BuildQuality,
+    mode: BuildMode,
 ) -> Result<AnyAccel, BuildError> {
     match kind {
         AccelKind::Naive => Ok(AnyAccel::Naive(Naive::new(geometry.clone()))),
-        AccelKind::Bvh if geometry.primitive_count() > MAX_PRIMITIVES => {
-            Err(BuildError::TooLarge(geometry.primitive_count()))
+        AccelKind::Bvh if quality::built_primitives(geometry) > MAX_PRIMITIVES as u64 => {
+            Err(BuildError::TooLarge(format!(
+                "{} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})",
+                quality::built_primitives(geometry)
+            )))
         }
         AccelKind::Bvh => Ok(AnyAccel::Bvh(Bvh::new(geometry).map_err(BuildError::OutOfMemory)?)),
         #[cfg(feature = "embree")]
-        AccelKind::Embree => Ok(AnyAccel::Embree(
-            EmbreeAccel::new(geometry, threads, quality).map_err(|e| BuildError::Embree(e.to_string()))?,
-        )),
+        AccelKind::Embree => {
+            Ok(AnyAccel::Embree(EmbreeAccel::new(geometry, threads, mode).map_err(|e| {
+                if e.code == "RTC_ERROR_OUT_OF_MEMORY" {
+                    let budget = crate::memory::size(crate::memory::budget());
+                    BuildError::TooLarge(format!("Embree's build ran out of memory ({budget} available)"))
+                } else {
+                    BuildError::Embree(e.to_string())
+                }
+            })?))
+        }
         #[cfg(not(feature = "embree"))]
         AccelKind::Embree => {
-            let _ = (threads, quality); // only Embree's build takes a thread count and a quality
+            let _ = (threads, mode); // only Embree's build takes a thread count and a mode
             Err(BuildError::EmbreeNotBuilt)
         }
     }

@@ -1,4 +1,5 @@
-//! How thoroughly the acceleration structure is built, chosen by how many rays will use it.
+//! How thoroughly the acceleration structure is built, chosen by how many rays will use it,
+//! and how compactly, chosen by the memory it may take.
 
 use crate::geometry::{Geometry, Mesh, Shape};
 use std::collections::HashSet;
@@ -11,6 +12,22 @@ pub enum BuildQuality {
     Fast,
     /// Embree's medium quality (binned SAH), its default.
     Full,
+}
+
+/// How an accelerator is built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BuildMode {
+    pub quality: BuildQuality,
+    /// Embree's compact layout (`RTC_SCENE_FLAG_COMPACT`: leaves index the mesh's vertex
+    /// array, smaller nodes): about half the memory, rays somewhat slower. The in-house BVH
+    /// has one layout.
+    pub compact: bool,
+}
+
+impl From<BuildQuality> for BuildMode {
+    fn from(quality: BuildQuality) -> BuildMode {
+        BuildMode { quality, compact: false }
+    }
 }
 
 /// Camera rays per built primitive below which [`BuildQuality::Fast`] is chosen.
@@ -40,7 +57,7 @@ impl BuildQuality {
 
 /// The primitives a build goes over: every shape's, with a mesh shared by instances
 /// counted once (its structure is built once).
-fn built_primitives(geometry: &Geometry) -> u64 {
+pub(super) fn built_primitives(geometry: &Geometry) -> u64 {
     let mut shared: HashSet<*const Mesh> = HashSet::new();
     let mut count = 0u64;
     for shape in &geometry.shapes {

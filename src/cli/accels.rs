@@ -42,8 +42,10 @@ pub(crate) fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
     if work <= NAIVE_WORK_LIMIT {
         kinds.insert(0, AccelKind::Naive);
     }
-    let accels =
-        kinds.iter().map(|&k| build(k, &scene, None, BuildQuality::Full)).collect::<Result<Vec<_>, _>>()?;
+    let accels = kinds
+        .iter()
+        .map(|&k| build(k, &scene, None, BuildQuality::Full.into()))
+        .collect::<Result<Vec<_>, _>>()?;
     let rays = crossval::ray_sets(&scene, &accels[0], rays, args.seed).map_err(internal)?;
     let count = |k: RayKind| rays.iter().filter(|(kind, _)| *kind == k).count();
     let names: Vec<String> = kinds.iter().map(|k| format!("{k:?}")).collect();
@@ -88,7 +90,7 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
     let scene = load_with_surfaces(&args.scene)?;
     let load = t.elapsed();
     let kinds = built_in();
-    let guide = build(kinds[0], &scene, None, BuildQuality::Full)?;
+    let guide = build(kinds[0], &scene, None, BuildQuality::Full.into())?;
     let rays = RaySets::new(&scene, &guide, 1).map_err(internal)?;
     drop(guide);
     println!(

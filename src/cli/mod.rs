@@ -5,7 +5,7 @@ pub(crate) mod convert;
 pub(crate) mod merge;
 pub(crate) mod render;
 
-use ray2::accel::{self, AccelKind, AnyAccel, BuildError, BuildQuality};
+use ray2::accel::{self, AccelKind, AnyAccel, BuildError, BuildMode};
 use ray2::image::ImageError;
 use ray2::scene::{LoadError, Scene};
 use std::path::Path;
@@ -62,10 +62,11 @@ pub(crate) fn build(
     kind: AccelKind,
     scene: &Scene,
     threads: Option<usize>,
-    quality: BuildQuality,
+    mode: BuildMode,
 ) -> Result<AnyAccel, Failure> {
-    accel::build_with_quality(kind, &scene.geometry, threads, quality).map_err(|e| match e {
-        BuildError::EmbreeNotBuilt | BuildError::TooLarge(_) => bad_input(e),
+    accel::build_with_mode(kind, &scene.geometry, threads, mode).map_err(|e| match e {
+        BuildError::EmbreeNotBuilt => bad_input(e),
+        BuildError::TooLarge(_) => bad_input(format!("{}: {e}", scene.path.display())),
         BuildError::Embree(_) | BuildError::OutOfMemory(_) => internal(e),
     })
 }

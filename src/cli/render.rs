@@ -3,7 +3,7 @@
 use super::{bad_input, build, internal, load_failure, parse_accel, save_failure, Failure, MAX_THREADS};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use ray2::accel::{Accel, AccelKind, BuildQuality};
+use ray2::accel::{Accel, AccelKind, BuildMode, BuildQuality};
 use ray2::image::{write_part, PartInfo};
 use ray2::region::Region;
 use ray2::scene::{Scene, MAX_SAMPLES};
@@ -37,6 +37,11 @@ pub(crate) struct RenderArgs {
     /// image has fewer than 2 camera rays per primitive (not with --tile or --crop).
     #[arg(long, value_name = "fast|full", value_parser = parse_quality, conflicts_with_all = ["tile", "crop"])]
     pub(crate) build_quality: Option<BuildQuality>,
+    /// The most memory the whole process may take, e.g. 16G or 800M (default: what the
+    /// machine has available); acceleration structures that would not fit comfortably are
+    /// built compact, and what cannot fit at all is refused before it is built.
+    #[arg(long, value_name = "SIZE", value_parser = parse_size)]
+    pub(crate) memory: Option<u64>,
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub(crate) quiet: bool,
@@ -71,6 +76,45 @@ fn parse_quality(s: &str) -> Result<BuildQuality, String> {
     }
 }
 
+/// What the stats line says of the structure: Embree's build when it is not the full,
+/// non-compact one, and the memory Embree took.
+fn structure(kind: AccelKind, mode: BuildMode, accel: &ray2::accel::AnyAccel) -> String {
+    let mut words = Vec::new();
+    if kind == AccelKind::Embree && mode.quality == BuildQuality::Fast {
+        words.push("Embree fast build".to_string());
+    }
+    if kind == AccelKind::Embree && mode.compact {
+        words.push("compact".to_string());
+    }
+    if let Some(bytes) = accel.embree_memory() {
+        words.push(format!("Embree {}", ray2::memory::size(bytes)));
+    }
+    words.iter().map(|w| format!(", {w}")).collect()
+}
+
+/// A size in bytes: a number with an optional K, M, G or T (powers of 1024), e.g. 1.5G.
+fn parse_size(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let (number, unit) = match t.char_indices().last() {
+        Some((i, c)) if c.is_ascii_alphabetic() => (&t[..i], c.to_ascii_uppercase()),
+        _ => (t, 'B'),
+    };
+    let scale = match unit {
+        'B' => 1u64,
+        'K' => 1 << 10,
+        'M' => 1 << 20,
+        'G' => 1 << 30,
+        'T' => 1 << 40,
+        _ => 0,
+    };
+    match number.parse::<f64>() {
+        Ok(n) if scale > 0 && n.is_finite() && n >= 1.0 && n * (scale as f64) < 1.8e19 => {
+            Ok((n * scale as f64) as u64)
+        }
+        _ => Err(format!("expected a size such as 16G or 800M, found \"{}\"", ray2::scene::echo(s))),
+    }
+}
+
 /// The worker threads: `--threads`, else `SLURM_CPUS_PER_TASK` when set (a task must not
 /// take every core of a shared node), else all cores (`None`).
 fn thread_count(arg: Option<u16>) -> Result<Option<usize>, Failure> {
@@ -88,6 +132,9 @@ fn thread_count(arg: Option<u16>) -> Result<Option<usize>, Failure> {
 
 pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let threads = thread_count(args.threads)?;
+    if let Some(bytes) = args.memory {
+        ray2::memory::set_limit(bytes);
+    }
     if let Some(n) = threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(internal)?;
     }
@@ -152,7 +199,9 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let quality =
         args.build_quality.unwrap_or_else(|| BuildQuality::for_render(camera_rays, &scene.geometry));
     let kind = args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT);
-    let accel = build(kind, &scene, threads, quality)?;
+    let mode = ray2::accel::fit(kind, quality.into(), &scene.geometry, ray2::memory::budget())
+        .map_err(|e| bad_input(format!("{}: {e}", args.scene.display())))?;
+    let accel = build(kind, &scene, threads, mode)?;
     let t2 = Instant::now();
     spinner.finish_and_clear();
 
@@ -209,7 +258,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
             region.width(),
             region.height(),
             scene.geometry.primitive_count(),
-            if kind == AccelKind::Embree && quality == BuildQuality::Fast { ", Embree fast build" } else { "" },
+            structure(kind, mode, &accel),
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
             render,

@@ -2,6 +2,7 @@
 
 use embree3_sys as sys;
 use std::ffi::{c_char, c_void, CStr};
+use std::sync::atomic::{AtomicI64, Ordering};
 use std::sync::Mutex;
 
 /// An error Embree reported: its code and the message its error callback gave.
@@ -16,16 +17,43 @@ pub struct Error {
 #[derive(Default)]
 struct ErrorSlot(Mutex<Option<Error>>);
 
+/// What the memory monitor keeps: the bytes Embree holds now, the most it has held, and
+/// the most it may hold (an allocation beyond is refused: the API call fails with
+/// `RTC_ERROR_OUT_OF_MEMORY` instead of the process running out).
+struct Memory {
+    now: AtomicI64,
+    peak: AtomicI64,
+    limit: AtomicI64,
+}
+
+/// Embree's memory monitor: counts each allocation (`bytes > 0`) and release (`bytes < 0`),
+/// refusing an allocation that would pass the limit (then not counting it). Atomic adds
+/// only: it cannot unwind into C, and it may run on many threads at once.
+unsafe extern "C" fn on_memory(user: *mut c_void, bytes: isize, _post: bool) -> bool {
+    // SAFETY: `user` is the `Memory` registered in `Device::with_config`, alive while the
+    // device is.
+    let memory = unsafe { &*(user as *const Memory) };
+    let bytes = bytes as i64;
+    let now = memory.now.fetch_add(bytes, Ordering::Relaxed) + bytes;
+    if bytes > 0 && now > memory.limit.load(Ordering::Relaxed) {
+        memory.now.fetch_sub(bytes, Ordering::Relaxed);
+        return false;
+    }
+    memory.peak.fetch_max(now, Ordering::Relaxed);
+    true
+}
+
 /// An `RTCDevice`, released on drop. Geometries and scenes made from it keep their own
 /// reference to it (Embree reference-counts devices), so it may be dropped before them.
 pub struct Device {
     raw: sys::RTCDevice,
-    // Boxed so its address, handed to Embree as the callback's user pointer, is stable.
+    // Boxed so their addresses, handed to Embree as the callbacks' user pointers, are stable.
     errors: Box<ErrorSlot>,
+    memory: Box<Memory>,
 }
 
 // SAFETY: Embree devices are thread-safe (its API documents concurrent use of a device);
-// the error slot is behind a Mutex.
+// the error slot is behind a Mutex, the memory counters are atomics.
 unsafe impl Send for Device {}
 // SAFETY: as above.
 unsafe impl Sync for Device {}
@@ -88,12 +116,34 @@ impl Device {
             });
         }
         let errors = Box::<ErrorSlot>::default();
-        // SAFETY: `raw` is a live device; the slot outlives it because `Drop` releases the
-        // device before the box is freed.
+        let memory = Box::new(Memory {
+            now: AtomicI64::new(0),
+            peak: AtomicI64::new(0),
+            limit: AtomicI64::new(i64::MAX),
+        });
+        // SAFETY: `raw` is a live device; the slot and the counters outlive it because `Drop`
+        // detaches the callbacks and releases the device before the boxes are freed.
         unsafe {
-            sys::rtcSetDeviceErrorFunction(raw, Some(on_error), &*errors as *const ErrorSlot as *mut c_void)
-        };
-        Ok(Device { raw, errors })
+            sys::rtcSetDeviceErrorFunction(raw, Some(on_error), &*errors as *const ErrorSlot as *mut c_void);
+            sys::rtcSetDeviceMemoryMonitorFunction(
+                raw,
+                Some(on_memory),
+                &*memory as *const Memory as *mut c_void,
+            );
+        }
+        Ok(Device { raw, errors, memory })
+    }
+
+    /// Refuses Embree allocations that would make it hold more than `bytes` in all (its
+    /// build then fails with `RTC_ERROR_OUT_OF_MEMORY`).
+    pub fn set_memory_limit(&self, bytes: u64) {
+        self.memory.limit.store(bytes.min(i64::MAX as u64) as i64, Ordering::Relaxed);
+    }
+
+    /// The most memory Embree's objects of this device have held at once, in bytes (what
+    /// its memory monitor reports: its structures and their build's temporary memory).
+    pub fn memory_peak(&self) -> u64 {
+        self.memory.peak.load(Ordering::Relaxed).max(0) as u64
     }
 
     /// The handle, for the other parts of this module.
@@ -120,6 +170,7 @@ impl Drop for Device {
         // still hold the device, and the slot is freed with `self`.
         unsafe {
             sys::rtcSetDeviceErrorFunction(self.raw, None, std::ptr::null_mut());
+            sys::rtcSetDeviceMemoryMonitorFunction(self.raw, None, std::ptr::null_mut());
             sys::rtcReleaseDevice(self.raw);
         }
     }

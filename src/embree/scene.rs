@@ -66,6 +66,8 @@ pub struct SceneBuilder {
     device: Arc<Device>,
     /// Passed on to every geometry and to the scenes made by `child`.
     quality: Quality,
+    /// Whether the scene (and its children) is built compact, see [`SceneBuilder::new`].
+    compact: bool,
 }
 
 /// How much work Embree's build spends on the BVH.
@@ -104,21 +106,28 @@ unsafe impl Sync for CommittedScene {}
 
 impl SceneBuilder {
     /// An empty scene on `device`, built robustly (no accuracy-reducing shortcuts) with
-    /// build quality `quality`.
-    pub fn new(device: Device, quality: Quality) -> Result<SceneBuilder, Error> {
-        SceneBuilder::on(Arc::new(device), quality)
+    /// build quality `quality`; `compact` asks for Embree's compact layout
+    /// (`RTC_SCENE_FLAG_COMPACT`: leaves index the shared vertex arrays instead of copying
+    /// the corners, smaller nodes), which takes much less memory and traces somewhat slower.
+    pub fn new(device: Device, quality: Quality, compact: bool) -> Result<SceneBuilder, Error> {
+        SceneBuilder::on(Arc::new(device), quality, compact)
     }
 
-    fn on(device: Arc<Device>, quality: Quality) -> Result<SceneBuilder, Error> {
+    fn on(device: Arc<Device>, quality: Quality, compact: bool) -> Result<SceneBuilder, Error> {
         // SAFETY: the device is live.
         let raw = unsafe { sys::rtcNewScene(device.raw()) };
         device.check()?;
+        let mut flags = sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST;
+        if compact {
+            flags |= sys::RTCSceneFlags::RTC_SCENE_FLAG_COMPACT;
+        }
         // SAFETY: `raw` is a live scene.
         unsafe {
-            sys::rtcSetSceneFlags(raw, sys::RTCSceneFlags::RTC_SCENE_FLAG_ROBUST);
+            sys::rtcSetSceneFlags(raw, flags);
             sys::rtcSetSceneBuildQuality(raw, quality.raw());
         }
-        Ok(SceneBuilder { raw, users: Vec::new(), children: Vec::new(), owners: Vec::new(), device, quality })
+        let (users, children, owners) = (Vec::new(), Vec::new(), Vec::new());
+        Ok(SceneBuilder { raw, users, children, owners, device, quality, compact })
     }
 
     /// Adds a triangle mesh under geometry id `id` whose arrays Embree reads in place
@@ -225,10 +234,10 @@ impl SceneBuilder {
         self.attach(geom, id)
     }
 
-    /// A new, empty scene on the same device with the same build quality (for instancing
+    /// A new, empty scene on the same device with the same build quality and layout (for instancing
     /// into this one).
     pub fn child(&self) -> Result<SceneBuilder, Error> {
-        SceneBuilder::on(Arc::clone(&self.device), self.quality)
+        SceneBuilder::on(Arc::clone(&self.device), self.quality, self.compact)
     }
 
     /// Commits `geom` (with this scene's build quality) and attaches it under `id`; the
@@ -419,5 +428,11 @@ impl CommittedScene {
     /// The first error Embree reported since the last check.
     pub fn check(&self) -> Result<(), Error> {
         self.scene.device.check()
+    }
+
+    /// The most memory Embree held for this scene's device, in bytes (see
+    /// [`Device::memory_peak`]).
+    pub fn memory_peak(&self) -> u64 {
+        self.scene.device.memory_peak()
     }
 }

@@ -35,7 +35,7 @@ fn down_z(x: f32) -> Query {
 }
 
 fn scene(panic: bool) -> CommittedScene {
-    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium, false).unwrap();
     let vertices = vec![[-10.0f32, -10.0, -2.0], [10.0, -10.0, -2.0], [0.0, 10.0, -2.0], [0.0; 3]];
     b.add_triangles(0, Arc::new(vertices), Arc::new(vec![[0, 1, 2]])).unwrap();
     b.add_user(7, Box::new(Balls { count: 2, panic })).unwrap();
@@ -100,7 +100,7 @@ fn a_panicking_callback_is_caught_and_reported() {
 fn embree_errors_become_results() {
     let e = Device::with_config("threads=lots,frobnicate").err().unwrap();
     assert!(e.message.contains("rtcNewDevice"), "{e}");
-    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium, false).unwrap();
     // Three vertices and the padding item: index 3 is the padding, out of range.
     let e = b.add_triangles(0, Arc::new(vec![[0.0f32; 3]; 4]), Arc::new(vec![[0, 1, 3]])).unwrap_err();
     assert!(e.message.contains("vertex index 3 out of range (3 vertices)"), "{e}");
@@ -112,7 +112,7 @@ fn embree_errors_become_results() {
 fn a_real_device_error_is_a_result() {
     // Two geometries under one id: Embree itself refuses the second (through its error
     // callback), and the builder returns that error instead of going on.
-    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium).unwrap();
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium, false).unwrap();
     let vertices = Arc::new(vec![[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0; 3]]);
     let triangles = Arc::new(vec![[0, 1, 2]]);
     b.add_triangles(3, Arc::clone(&vertices), Arc::clone(&triangles)).unwrap();

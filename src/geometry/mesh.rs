@@ -28,8 +28,15 @@ impl MeshArrays {
     pub fn finish(self) -> Result<Mesh, String> {
         let MeshArrays { mut positions, triangles, normals, uvs } = self;
         try_grow(&mut positions, 1, "the mesh's vertices")?;
+        let bounds = bounds(&positions);
         positions.push(Vec3::ZERO);
-        Ok(Mesh { padded_positions: Arc::new(positions), triangles: Arc::new(triangles), normals, uvs })
+        Ok(Mesh {
+            padded_positions: Arc::new(positions),
+            triangles: Arc::new(triangles),
+            normals,
+            uvs,
+            bounds,
+        })
     }
 }
 
@@ -41,6 +48,16 @@ pub struct Mesh {
     triangles: Arc<Vec<[u32; 3]>>,
     pub normals: Option<Vec<Vec3>>,
     pub uvs: Option<Vec<Vec2>>,
+    /// The bounds of the positions.
+    bounds: Aabb,
+}
+
+/// The bounds of `positions` (in parallel blocks).
+fn bounds(positions: &[Vec3]) -> Aabb {
+    positions
+        .par_chunks(1 << 16)
+        .map(|block| block.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p)))
+        .reduce(|| Aabb::EMPTY, Aabb::union)
 }
 
 impl Mesh {
@@ -77,7 +94,8 @@ impl Mesh {
         }
         let positions = Arc::make_mut(&mut self.padded_positions);
         let n = positions.len() - 1;
-        positions[..n].iter_mut().for_each(|p| *p = t.point(*p));
+        positions[..n].par_iter_mut().for_each(|p| *p = t.point(*p));
+        self.bounds = bounds(&positions[..n]);
         if let Some(normals) = &mut self.normals {
             normals.iter_mut().for_each(|n| *n = t.normal(*n));
         }
@@ -112,11 +130,8 @@ impl Mesh {
         self.corners(i).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p))
     }
 
-    /// Bounds of all positions (in parallel blocks).
+    /// Bounds of all positions.
     pub fn bounds(&self) -> Aabb {
-        self.positions()
-            .par_chunks(1 << 16)
-            .map(|block| block.iter().fold(Aabb::EMPTY, |b, p| b.grow(*p)))
-            .reduce(|| Aabb::EMPTY, Aabb::union)
+        self.bounds
     }
 }

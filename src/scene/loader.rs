@@ -66,8 +66,10 @@ pub(super) struct Loader<'a> {
     /// The meshes loaded so far, by path.
     pub(super) mesh_files: HashMap<PathBuf, Arc<Mesh>>,
     pub(super) warnings: Vec<String>,
-    /// Primitives created so far (an instance counts its mesh's triangles).
-    pub(super) primitives: usize,
+    /// What the surfaces so far cost against the budget, in bytes (`surfaces::surface_bytes`).
+    pub(super) bytes: u64,
+    /// The memory budget when loading started, in bytes.
+    pub(super) budget: u64,
     /// The files read so far (meshes, textures, maps), in order.
     pub(super) inputs: Vec<PathBuf>,
     lights: Vec<Light>,
@@ -124,7 +126,8 @@ impl<'a> Loader<'a> {
             instances: Vec::new(),
             mesh_files: HashMap::new(),
             warnings: Vec::new(),
-            primitives: 0,
+            bytes: 0,
+            budget: crate::memory::budget(),
             inputs: Vec::new(),
             lights: Vec::new(),
         }

@@ -22,14 +22,13 @@ mod ply_lines;
 mod surfaces;
 pub mod xml;
 
-pub use error::LoadError;
+pub use error::{echo, LoadError};
 pub use loader::{MAX_COORDINATE, MAX_IMAGE_SIDE, MAX_SAMPLES};
 pub use mesh_file::{load_mesh, MAX_MESH_BYTES};
 pub use obj::{parse_obj, parse_obj_with_tobj};
 pub use obj_fast::parse_simple_obj;
 pub use ply::{parse_ply, parse_ply_records};
 pub use ply_lines::PlyLines;
-pub use surfaces::MAX_PRIMITIVES;
 
 use crate::accel::AccelKind;
 use crate::camera::Camera;

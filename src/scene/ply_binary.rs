@@ -109,6 +109,10 @@ pub(super) fn read_binary_ply(
     if layout.vertices > u32::MAX as usize {
         return Err(format!("{} vertices: more than a mesh of 32-bit indices can name", layout.vertices));
     }
+    // Positions and triangles, and the records while they are gathered.
+    let records = if layout.floats == 3 { 0 } else { 4 * layout.floats as u64 };
+    let arrays = (layout.vertices as u64) * (12 + records) + (layout.faces as u64) * 12;
+    crate::memory::check_budget(arrays, "the mesh")?;
     let (positions, normals, uvs) = read_vertices(source, &layout)?;
     let Some(triangles) = read_faces(source, &layout)? else { return Ok(None) };
     Ok(Some(MeshArrays { positions, triangles, normals, uvs }))

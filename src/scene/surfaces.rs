@@ -3,22 +3,23 @@
 use super::loader::{Loader, Result, MAX_COORDINATE};
 use super::mesh_file::load_mesh;
 use super::xml::Element;
+use crate::accel::MIN_BYTES_PER_PRIMITIVE;
 use crate::geometry::{cuboid_mesh, Aabb, Cylinder, Instance, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
+use crate::memory::size;
+use crate::shader::ShaderId;
 use std::sync::Arc;
 
 const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
 
-/// The most primitives a scene may hold, in triangles: each instance of a mesh counts its
-/// triangles, a sphere or cylinder counts [`QUADRIC_WEIGHT`]. 2²⁷ (the sixteen-dragon
-/// demo has 1.4·10⁷); what the scene itself holds in memory stays below about 4 GB. A few
-/// KB of groups that each `ref` the previous one twice would otherwise expand to 2⁴⁰
-/// primitives.
-pub const MAX_PRIMITIVES: usize = 1 << 27;
-
-/// What a sphere or cylinder counts against [`MAX_PRIMITIVES`]: about its memory
-/// (~200 bytes with its transform) in triangles (~24 bytes each).
-pub const QUADRIC_WEIGHT: usize = 8;
+/// The bytes a surface costs against the memory budget: its own data and the least an
+/// acceleration structure takes per primitive over it ([`MIN_BYTES_PER_PRIMITIVE`]). A
+/// scene may hold what the budget holds (`memory::budget`, read when loading starts): a
+/// few KB of groups that each `ref` the previous one twice would otherwise expand to 2⁴⁰
+/// surfaces, and a mesh file is refused before it is read when it cannot fit.
+fn surface_bytes<T>(primitives: usize) -> u64 {
+    (std::mem::size_of::<T>() as u64 + MIN_BYTES_PER_PRIMITIVE).saturating_mul(primitives as u64)
+}
 
 /// Pushes `x`, failing cleanly (not aborting) when the memory for it cannot be had.
 fn push<T>(v: &mut Vec<T>, x: T) -> std::result::Result<(), String> {
@@ -64,13 +65,13 @@ impl<'a> Loader<'a> {
         match kind {
             "Sphere" => {
                 let sphere = Sphere { center: a, radius, transform };
-                self.admit(e, sphere.bounds(), QUADRIC_WEIGHT)?;
+                self.admit(e, sphere.bounds(), surface_bytes::<(Sphere, ShaderId)>(1))?;
                 push(&mut self.spheres, sphere).map_err(|m| self.error(e, m))?;
                 push(&mut self.sphere_shaders, shader).map_err(|m| self.error(e, m))?;
             }
             "Cylinder" => {
                 let cylinder = Cylinder { center: a, radius, height, transform };
-                self.admit(e, cylinder.bounds(), QUADRIC_WEIGHT)?;
+                self.admit(e, cylinder.bounds(), surface_bytes::<(Cylinder, ShaderId)>(1))?;
                 push(&mut self.cylinders, cylinder).map_err(|m| self.error(e, m))?;
                 push(&mut self.cylinder_shaders, shader).map_err(|m| self.error(e, m))?;
             }
@@ -79,7 +80,7 @@ impl<'a> Loader<'a> {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
                 let mesh = cuboid_mesh(a, b).map_err(|m| self.error(e, m))?.transformed(&transform);
-                self.admit(e, mesh.bounds(), mesh.triangles().len())?;
+                self.admit(e, mesh.bounds(), surface_bytes::<[u32; 4]>(mesh.triangles().len()))?;
                 push(&mut self.meshes, (Shape::Mesh(mesh), shader)).map_err(|m| self.error(e, m))?;
             }
             _ => {
@@ -90,6 +91,8 @@ impl<'a> Loader<'a> {
                         let (m, warnings) = load_mesh(&path)
                             .map_err(|m| self.error(at, format!("{}: {m}", path.display())))?;
                         self.warnings.extend(warnings);
+                        let arrays = m.positions().len() * 12 + m.triangles().len() * 12;
+                        self.charge(e, surface_bytes::<()>(m.triangles().len()) + arrays as u64)?;
                         let m = Arc::new(m);
                         self.inputs.push(path.clone());
                         self.mesh_files.insert(path, Arc::clone(&m));
@@ -97,7 +100,7 @@ impl<'a> Loader<'a> {
                     }
                 };
                 let instance = Instance { mesh, transform };
-                self.admit(e, instance.bounds(), instance.mesh.triangles().len())?;
+                self.admit(e, instance.bounds(), surface_bytes::<(Instance, ShaderId)>(1))?;
                 push(&mut self.instances, (instance, shader)).map_err(|m| self.error(e, m))?;
             }
         }
@@ -105,10 +108,10 @@ impl<'a> Loader<'a> {
         Ok(())
     }
 
-    /// Admits a new surface of `e` whose world box is `bounds` and which counts `n`
-    /// primitives (in triangles, see [`MAX_PRIMITIVES`]): it must lie within
-    /// ±[`MAX_COORDINATE`] and keep the scene within the primitive limit. Errors name `e`.
-    fn admit(&mut self, e: &Element, bounds: Aabb, n: usize) -> Result<()> {
+    /// Admits a new surface of `e` whose world box is `bounds` and which costs `bytes` (see
+    /// [`surface_bytes`]): it must lie within ±[`MAX_COORDINATE`] and keep the scene within
+    /// the memory budget. Errors name `e`.
+    fn admit(&mut self, e: &Element, bounds: Aabb, bytes: u64) -> Result<()> {
         let reach = bounds.min.abs().max(bounds.max.abs()).max_element();
         if reach > MAX_COORDINATE {
             let message = format!(
@@ -116,15 +119,19 @@ impl<'a> Loader<'a> {
             );
             return Err(self.error(e, message));
         }
-        self.primitives = self.primitives.saturating_add(n);
-        if self.primitives > MAX_PRIMITIVES {
-            return Err(self.error(
-                e,
-                format!(
-                    "the scene has more than {MAX_PRIMITIVES} primitives (triangles, instances counted \
-                     per instance, {QUADRIC_WEIGHT} a sphere or cylinder)"
-                ),
-            ));
+        self.charge(e, bytes)
+    }
+
+    /// Counts `bytes` more against the memory budget for surface `e`.
+    fn charge(&mut self, e: &Element, bytes: u64) -> Result<()> {
+        self.bytes = self.bytes.saturating_add(bytes);
+        if self.bytes > self.budget {
+            let message = format!(
+                "the scene's surfaces and the least acceleration structure over them need more than the {} \
+                 of memory available",
+                size(self.budget)
+            );
+            return Err(self.error(e, message));
         }
         Ok(())
     }
