@@ -40,8 +40,8 @@ pub fn estimate(kind: AccelKind, mode: BuildMode, geometry: &Geometry) -> u64 {
 }
 
 /// The build mode for `kind` over `geometry` with `budget` bytes of memory to spare:
-/// `preferred` when its estimate fits comfortably (within 3/4 of the budget, leaving room
-/// for the render and the estimate's error), else Embree's compact layout at the same
+/// `preferred` when its estimate fits comfortably (within 2/3 of the budget, leaving a
+/// third for the render, other processes and the estimate's error), else Embree's compact layout at the same
 /// quality, else Embree's leanest (compact, full build: the medium build's temporary memory
 /// is far below the Morton build's), when that fits the budget at all. A structure that
 /// cannot fit is refused before anything is built, naming its estimate and the budget.
@@ -59,7 +59,7 @@ pub fn fit(
         ],
         _ => &[preferred],
     };
-    let comfortable = budget / 4 * 3;
+    let comfortable = budget / 3 * 2;
     if let Some(&mode) = candidates.iter().find(|&&m| estimate(kind, m, geometry) <= comfortable) {
         return Ok(mode);
     }
@@ -91,9 +91,9 @@ mod tests {
         let embree = |budget| fit(AccelKind::Embree, fast, &geometry, budget);
         assert_eq!(embree(1 << 30).unwrap(), fast);
         let compact = BuildMode { compact: true, ..fast };
-        assert_eq!(embree(per(compact) * 4 / 3 + 4).unwrap(), compact);
+        assert_eq!(embree(per(compact) * 3 / 2 + 6).unwrap(), compact);
         let leanest = BuildMode { quality: BuildQuality::Full, compact: true };
-        assert_eq!(embree(per(leanest) * 4 / 3 + 4).unwrap(), leanest);
+        assert_eq!(embree(per(leanest) * 3 / 2 + 6).unwrap(), leanest);
         assert_eq!(embree(per(leanest)).unwrap(), leanest);
         let e = embree(per(leanest) - 1).unwrap_err().to_string();
         assert!(
