@@ -7,7 +7,8 @@
 //! of [`shader`]; [`image::Image::save`] writes PNG, OpenEXR or PFM.
 //!
 //! Two rules keep the modules apart: accelerators know geometry only, and shaders never
-//! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate).
+//! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate) and in
+//! [`mapped`] (memory-mapped input).
 
 #![deny(unsafe_code)]
 
@@ -22,6 +23,7 @@ pub mod geometry;
 pub mod image;
 pub mod input;
 pub mod light;
+pub mod mapped;
 pub mod math;
 pub mod memory;
 pub mod merge;

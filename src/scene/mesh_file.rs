@@ -35,24 +35,25 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
             return finish(path, mesh, Vec::new());
         }
     }
-    let raw = crate::input::read(path)?;
-    let (data, streamed) = if gz {
+    // Parsed where the page cache holds it (mapped), or inflated into memory first.
+    let raw = crate::input::map(path)?;
+    let inflated;
+    let (data, streamed): (&[u8], _) = if gz {
         // A gzipped ASCII PLY is parsed while it inflates.
         let mut lines = PlyLines::new();
-        let data = inflate(&raw, |data, last| {
+        inflated = inflate(&raw, |data, last| {
             if is_ply {
                 lines.feed(data, last)
             }
         })?;
-        (data, lines.finish())
+        (&inflated, lines.finish())
     } else {
-        (raw, None)
+        (&raw, None)
     };
     let (mesh, libraries) = match streamed {
         Some(mesh) => (mesh, Vec::new()),
-        None => parse(&data)?,
+        None => parse(data)?,
     };
-    drop(data);
     finish(path, mesh, libraries)
 }
 

@@ -118,6 +118,15 @@ fn parse_chunk(text: &str, offset: usize) -> Result<Chunk, Stop> {
     for line in text.split_inclusive('\n') {
         let line_start = at;
         at += line.len();
+        // The lines of large meshes: `v x y z` and `f a b c` (plain indices), read word by
+        // word over the bytes; anything else goes through the general match below.
+        if let Some(done) = plain_line(line, &mut c) {
+            done?;
+            if line.as_bytes()[0] == b'f' {
+                c.last_face = Some(line_start);
+            }
+            continue;
+        }
         let mut words = line.split_ascii_whitespace();
         let Some(keyword) = words.next() else { continue };
         match keyword {
@@ -147,6 +156,51 @@ fn parse_chunk(text: &str, offset: usize) -> Result<Chunk, Stop> {
         }
     }
     Ok(c)
+}
+
+/// A `v` line of three numbers or an `f` line of plain indices (no `/`), read into `c`;
+/// `None` for any other line (left to the general match, which gives the same result).
+fn plain_line(line: &str, c: &mut Chunk) -> Option<Result<(), Stop>> {
+    let bytes = line.as_bytes();
+    let kind = match bytes {
+        [b'v', b' ', ..] => b'v',
+        [b'f', b' ', ..] if !bytes.contains(&b'/') => b'f',
+        _ => return None,
+    };
+    // The words after the keyword: byte ranges between ASCII whitespace.
+    let mut words = [(0, 0); 4];
+    let (mut n, mut at) = (0, 2);
+    while at < bytes.len() {
+        while at < bytes.len() && bytes[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        let start = at;
+        while at < bytes.len() && !bytes[at].is_ascii_whitespace() {
+            at += 1;
+        }
+        if at > start {
+            if n == 4 {
+                return None;
+            }
+            words[n] = (start, at);
+            n += 1;
+        }
+    }
+    let word = |k: usize| &line[words[k].0..words[k].1];
+    Some(match (kind, n) {
+        (b'v', 3) => {
+            floats::<3>(&mut (0..3).map(word)).and_then(|p| push(&mut c.positions, Vec3::from_array(p)))
+        }
+        (b'f', 3) => (|| {
+            let t = [index(Some(word(0)))?, index(Some(word(1)))?, index(Some(word(2)))?];
+            for _ in 0..3 {
+                c.corner_uvs.add(false);
+                c.corner_normals.add(false);
+            }
+            push(&mut c.triangles, t)
+        })(),
+        _ => return None,
+    })
 }
 
 /// The next `N` words as finite numbers.
@@ -183,6 +237,11 @@ fn face<'a>(words: impl Iterator<Item = &'a str>, c: &mut Chunk) -> Result<(), S
 
 /// One corner `v`, `v/t`, `v//n` or `v/t/n`: the 0-based vertex it names.
 fn corner(word: &str, c: &mut Chunk) -> Result<u32, Stop> {
+    if !word.contains('/') {
+        c.corner_uvs.add(false);
+        c.corner_normals.add(false);
+        return index(Some(word));
+    }
     let mut parts = word.split('/');
     let v = index(parts.next())?;
     let (t, n) = (parts.next(), parts.next());
@@ -202,11 +261,17 @@ fn corner(word: &str, c: &mut Chunk) -> Result<u32, Stop> {
     Ok(v)
 }
 
-/// A positive 1-based index written in decimal digits, as 0-based.
+/// A positive 1-based index written in decimal digits (at most 10), as 0-based.
 fn index(word: Option<&str>) -> Result<u32, Stop> {
-    let word =
-        word.filter(|w| !w.is_empty() && w.bytes().all(|b| b.is_ascii_digit())).ok_or(Stop::General)?;
-    match word.parse::<u32>() {
+    let word = word.map(str::as_bytes).filter(|w| (1..=10).contains(&w.len())).ok_or(Stop::General)?;
+    let mut k = 0u64;
+    for &b in word {
+        if !b.is_ascii_digit() {
+            return Err(Stop::General);
+        }
+        k = k * 10 + u64::from(b - b'0');
+    }
+    match u32::try_from(k) {
         Ok(k) if k >= 1 => Ok(k - 1),
         _ => Err(Stop::General),
     }
