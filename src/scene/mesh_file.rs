@@ -48,6 +48,8 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         })?;
         (&inflated, lines.finish())
     } else {
+        // A text mesh's arrays take about as much memory as its text.
+        crate::memory::check_budget(raw.len() as u64, "the mesh")?;
         (&raw, None)
     };
     let (mesh, libraries) = match streamed {
