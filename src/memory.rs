@@ -63,6 +63,15 @@ pub fn try_vec<T: Clone>(len: usize, value: T, what: &str) -> Result<Vec<T>, Str
     Ok(v)
 }
 
+/// `len` zeros, or an error naming `what`: allocated as zeroed memory (fresh pages the kernel
+/// has zeroed already: no pass over them, and pages never written take no memory).
+pub fn try_zeroed<T: bytemuck::Zeroable>(len: usize, what: &str) -> Result<Vec<T>, String> {
+    bytemuck::allocation::try_zeroed_vec(len).map_err(|_| {
+        let bytes = (len as u128).saturating_mul(std::mem::size_of::<T>() as u128);
+        format!("out of memory: {what} needs {} MB", bytes.div_ceil(1 << 20))
+    })
+}
+
 /// An empty vector with room for `len` items, or an error naming `what`.
 pub fn try_with_capacity<T>(len: usize, what: &str) -> Result<Vec<T>, String> {
     let mut v = Vec::new();

@@ -23,7 +23,7 @@ pub fn embree_bytes_per_primitive(mode: BuildMode) -> u64 {
 }
 
 /// Peak bytes per built primitive of the in-house BVH's build.
-pub const BVH_BYTES_PER_PRIMITIVE: u64 = 152;
+pub const BVH_BYTES_PER_PRIMITIVE: u64 = 116;
 
 /// The least any accelerator takes per built primitive (Embree's compact full build), what
 /// the loader counts for every primitive against the memory budget.

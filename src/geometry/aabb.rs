@@ -3,7 +3,7 @@
 use crate::math::{Affine3A, Vec3};
 
 /// The box `[min, max]`; the empty box has `min = +∞`, `max = −∞`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Zeroable)]
 pub struct Aabb {
     pub min: Vec3,
     pub max: Vec3,

@@ -15,7 +15,7 @@
 use super::ply::{header, Format, Property, Scalar, VertexLayout};
 use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
-use crate::memory::try_with_capacity;
+use crate::memory::{try_with_capacity, try_zeroed};
 use rayon::prelude::*;
 
 /// Where the data comes from: something read at byte offsets, from any thread.
@@ -123,13 +123,13 @@ type Vertices = (Vec<Vec3>, Option<Vec<Vec3>>, Option<Vec<Vec2>>);
 fn read_vertices(source: &(impl Source + ?Sized), layout: &Layout) -> Result<Vertices, String> {
     let n = layout.vertices;
     // One more position than read: MeshArrays::finish pads without reallocating.
-    let mut positions: Vec<Vec3> = zeroed(n + 1, "the vertices")?;
+    let mut positions: Vec<Vec3> = try_zeroed(n + 1, "the vertices")?;
     positions.truncate(n);
     let (mut normals, mut uvs) = (None, None);
     if layout.floats == 3 && layout.vertex.xyz == [0, 1, 2] {
         read_floats(source, layout.body, bytemuck::cast_slice_mut(&mut positions[..]), layout.big)?;
     } else {
-        let mut records: Vec<f32> = zeroed(n * layout.floats, "the vertex records")?;
+        let mut records: Vec<f32> = try_zeroed(n * layout.floats, "the vertex records")?;
         read_floats(source, layout.body, &mut records, layout.big)?;
         let records = records.par_chunks_exact(layout.floats);
         let v = &layout.vertex;
@@ -157,15 +157,6 @@ fn read_vertices(source: &(impl Source + ?Sized), layout: &Layout) -> Result<Ver
     Ok((positions, normals, uvs))
 }
 
-/// `len` zeros, allocated fallibly as zeroed memory (fresh pages the kernel has zeroed
-/// already: no pass over them before they are read into).
-fn zeroed<T: bytemuck::Zeroable>(len: usize, what: &str) -> Result<Vec<T>, String> {
-    bytemuck::allocation::try_zeroed_vec(len).map_err(|_| {
-        let bytes = (len as u128).saturating_mul(std::mem::size_of::<T>() as u128);
-        format!("out of memory: {what} needs {} MB", bytes.div_ceil(1 << 20))
-    })
-}
-
 /// Fills `out` with the floats stored from byte `offset`, in parallel blocks, swapping the
 /// byte order of big-endian data.
 fn read_floats(
@@ -189,7 +180,7 @@ fn read_floats(
 fn read_faces(source: &(impl Source + ?Sized), layout: &Layout) -> Result<Option<Vec<[u32; 3]>>, String> {
     let start = layout.body + (layout.vertices * layout.floats * 4) as u64;
     let per_block = BLOCK_BYTES / FACE_BYTES;
-    let mut triangles: Vec<[u32; 3]> = zeroed(layout.faces, "the faces")?;
+    let mut triangles: Vec<[u32; 3]> = try_zeroed(layout.faces, "the faces")?;
     // Indices read as u32: a negative `int` reads as 2³¹ or more, so one comparison with
     // `limit` checks both ends.
     let limit = if layout.signed { layout.vertices.min(1 << 31) } else { layout.vertices } as u64;

@@ -28,8 +28,9 @@ const PARALLEL_MIN: usize = 4096;
 pub const MAX_SAH_DEPTH: usize = 64;
 
 /// A binary node in 32 bytes: its box and either its two children's indices in the build
-/// array or (bit 31 of the second word set) its first primitive and count.
-#[derive(Clone, Copy, Debug)]
+/// array or (bit 31 of the second word set) its first primitive and count. All zeros is a
+/// slot not (yet) written.
+#[derive(Clone, Copy, Debug, bytemuck::Zeroable)]
 pub struct BuildNode {
     pub bounds: Aabb,
     a: u32,
@@ -42,8 +43,6 @@ const _: () = assert!(std::mem::size_of::<BuildNode>() == 32);
 const LEAF_NODE: u32 = 1 << 31;
 
 impl BuildNode {
-    const EMPTY: BuildNode = BuildNode { bounds: Aabb::EMPTY, a: 0, b: 0 };
-
     fn leaf(bounds: Aabb, first: u32, count: u32) -> BuildNode {
         BuildNode { bounds, a: first, b: LEAF_NODE | count }
     }
@@ -159,8 +158,10 @@ pub struct Tree {
 /// had.
 pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     let n = refs.len();
-    // A subtree over k primitives uses at most 2k − 1 nodes.
-    let mut nodes = crate::memory::try_vec((2 * n).max(2) - 1, BuildNode::EMPTY, "the BVH's build nodes")?;
+    // A subtree over k primitives uses at most 2k − 1 nodes; leaves of up to four make it
+    // about k/2 in practice, and the zeroed slots never written are never touched (the
+    // kernel maps them as they are first written), so they take no memory.
+    let mut nodes = crate::memory::try_zeroed((2 * n).max(2) - 1, "the BVH's build nodes")?;
     let extent = Extent::of(&refs);
     let leaves = subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
     let mut order = crate::memory::try_with_capacity(n, "the BVH's order")?;

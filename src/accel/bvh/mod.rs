@@ -139,18 +139,20 @@ impl Input {
         refs: Vec<build::PrimRef>,
         corners: impl Fn(&Prim) -> [Vec3; 3] + Sync,
     ) -> Result<(Vec<Node>, Vec<Leaf>), String> {
-        let tree = build::build(refs)?;
+        let build::Tree { nodes: binary, order, leaves: leaf_count } = build::build(refs)?;
         let quadric = |first: u32| {
-            let p = &prims[tree.order[first as usize] as usize];
+            let p = &prims[order[first as usize] as usize];
             p.is_quadric().then(|| p.quadric() as u32)
         };
-        let (nodes, ranges) = wide::collapse(&tree.nodes, tree.leaves, quadric)?;
+        let (nodes, ranges) = wide::collapse(&binary, leaf_count, quadric)?;
+        // The binary tree is done with before the leaves take their memory.
+        drop(binary);
         // The triangle leaves, in parallel, written straight into their preallocated array.
         let mut leaves: Vec<Leaf> = try_with_capacity(ranges.len(), "the BVH's leaves")?;
         leaves.par_extend(ranges.par_iter().map(|&(first, count)| {
             let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], geom: [0; 4], prim: [NO_PRIM; 4] };
             for l in 0..count as usize {
-                let p = &prims[tree.order[first as usize + l] as usize];
+                let p = &prims[order[first as usize + l] as usize];
                 (leaf.geom[l], leaf.prim[l]) = (p.geom, p.prim);
                 for (c, corner) in corners(p).iter().enumerate() {
                     for k in 0..3 {
