@@ -243,4 +243,24 @@ mod tests {
         assert_eq!(accel.rejected_rays(), 2 * bad.len() as u64);
         accel.health().unwrap();
     }
+
+    #[test]
+    fn embree_holds_the_shared_arrays_after_the_scene_lets_go_of_them() {
+        // A mesh and an instance of another: Embree reads both meshes' arrays in place.
+        let mesh = crate::geometry::cuboid_mesh(Vec3::splat(-1.0), Vec3::ONE).unwrap();
+        let placed = std::sync::Arc::new(crate::geometry::cuboid_mesh(Vec3::ZERO, Vec3::ONE).unwrap());
+        let transform =
+            crate::geometry::Transform::new(crate::math::Affine3A::from_translation(Vec3::X * 4.0));
+        let instance = crate::geometry::Instance { mesh: placed, transform };
+        let geometry = Geometry { shapes: vec![Shape::Mesh(mesh), Shape::Instance(instance)] };
+        let accel = EmbreeAccel::new(&geometry, Some(1), BuildQuality::Full.into()).unwrap();
+        drop(geometry);
+        let hit =
+            |x: f32| accel.intersect(&Ray::new(Vec3::new(x, 0.5, 5.0), -Vec3::Z)).map(|h| (h.t, h.geom));
+        let (t, geom) = hit(0.0).expect("the mesh is hit");
+        assert!((t - 4.0).abs() < 1e-5 && geom == 0, "{t} {geom}");
+        let (t, geom) = hit(4.5).expect("the instance is hit");
+        assert!((t - 4.0).abs() < 1e-5 && geom == 1, "{t} {geom}");
+        assert!(accel.memory_peak() > 0, "the memory monitor counted the build");
+    }
 }

@@ -120,3 +120,24 @@ fn a_real_device_error_is_a_result() {
     assert!(e.code.starts_with("RTC_ERROR_INVALID"), "{e}");
     assert!(!e.message.is_empty() && e.message != "no message", "{e}");
 }
+
+#[test]
+fn the_memory_limit_stops_a_build_cleanly() {
+    // A triangle soup of 20,000 triangles needs more than 64 KB for its BVH.
+    let n = 20_000u32;
+    let vertices: Vec<[f32; 3]> =
+        (0..3 * n + 1).map(|k| [k as f32, (k % 3) as f32, (k % 7) as f32]).collect();
+    let triangles: Vec<[u32; 3]> = (0..n).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect();
+    let (vertices, triangles) = (Arc::new(vertices), Arc::new(triangles));
+    let device = Device::new().unwrap();
+    device.set_memory_limit(64 << 10);
+    let mut b = SceneBuilder::new(device, Quality::Medium, false).unwrap();
+    b.add_triangles(0, Arc::clone(&vertices), Arc::clone(&triangles)).unwrap();
+    let e = b.commit().err().expect("the build passes the limit");
+    assert_eq!(e.code, "RTC_ERROR_OUT_OF_MEMORY", "{e}");
+    // Without the limit the same build succeeds, and its peak passed the limit.
+    let mut b = SceneBuilder::new(Device::new().unwrap(), Quality::Medium, true).unwrap();
+    b.add_triangles(0, vertices, triangles).unwrap();
+    let scene = b.commit().unwrap();
+    assert!(scene.memory_peak() > 64 << 10, "{}", scene.memory_peak());
+}
