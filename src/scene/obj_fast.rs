@@ -16,7 +16,6 @@
 
 use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
-use crate::memory::try_with_capacity;
 use rayon::prelude::*;
 
 /// Chunks are at least this long, so a small file is one chunk.
@@ -288,7 +287,7 @@ fn push<T>(v: &mut Vec<T>, x: T) -> Result<(), Stop> {
 
 /// Joins the chunks into one mesh, or hands the file to the general path where the
 /// subset's conditions fail across chunks.
-fn assemble(parts: Vec<Chunk>) -> Result<(MeshArrays, Vec<String>), Stop> {
+fn assemble(mut parts: Vec<Chunk>) -> Result<(MeshArrays, Vec<String>), Stop> {
     let total = |f: fn(&Chunk) -> usize| parts.iter().map(f).sum::<usize>();
     let (n_pos, n_tri) = (total(|c| c.positions.len()), total(|c| c.triangles.len()));
     let corner_normals = parts.iter().fold(Seen::default(), |s, c| s.merge(c.corner_normals));
@@ -306,28 +305,48 @@ fn assemble(parts: Vec<Chunk>) -> Result<(MeshArrays, Vec<String>), Stop> {
     if n_tri == 0 || mixed || short {
         return Err(Stop::General);
     }
-    let mut mesh = MeshArrays {
-        positions: try_with_capacity(n_pos, "the OBJ's vertices")?,
-        triangles: try_with_capacity(n_tri, "the OBJ's triangles")?,
-        normals: if with_normals { Some(try_with_capacity(n_pos, "the OBJ's normals")?) } else { None },
-        uvs: if with_uvs { Some(try_with_capacity(n_pos, "the OBJ's texture coordinates")?) } else { None },
+    let mesh = MeshArrays {
+        // One more position than read: MeshArrays::finish pads without reallocating.
+        positions: joined(&mut parts, |c| &mut c.positions, 1, "the OBJ's vertices")?,
+        triangles: joined(&mut parts, |c| &mut c.triangles, 0, "the OBJ's triangles")?,
+        normals: match with_normals {
+            true => Some(joined(&mut parts, |c| &mut c.normals, 0, "the OBJ's normals")?),
+            false => None,
+        },
+        uvs: match with_uvs {
+            true => Some(joined(&mut parts, |c| &mut c.uvs, 0, "the OBJ's texture coordinates")?),
+            false => None,
+        },
     };
-    let mut libraries = Vec::new();
-    for c in parts {
-        mesh.positions.extend_from_slice(&c.positions);
-        mesh.triangles.extend_from_slice(&c.triangles);
-        if let Some(n) = &mut mesh.normals {
-            n.extend_from_slice(&c.normals);
-        }
-        if let Some(t) = &mut mesh.uvs {
-            t.extend_from_slice(&c.uvs);
-        }
-        libraries.extend(c.material_libraries);
-    }
-    if mesh.triangles.iter().flatten().any(|&k| k as usize >= n_pos) {
+    let libraries = parts.into_iter().flat_map(|c| c.material_libraries).collect();
+    let out_of_range = |t: &[[u32; 3]]| t.iter().flatten().any(|&k| k as usize >= n_pos);
+    if mesh.triangles.par_chunks(1 << 16).any(out_of_range) {
         return Err(Stop::General);
     }
     Ok((mesh, libraries))
+}
+
+/// The chunks' arrays `of` one after the other in one array (with room for `spare` more
+/// items), copied in parallel; each chunk's array is freed once it is copied.
+fn joined<T: Copy + Send + Sync + bytemuck::Zeroable>(
+    parts: &mut [Chunk],
+    of: fn(&mut Chunk) -> &mut Vec<T>,
+    spare: usize,
+    what: &str,
+) -> Result<Vec<T>, String> {
+    let total = parts.iter_mut().map(|c| of(c).len()).sum::<usize>();
+    let mut out = crate::memory::try_zeroed(total + spare, what)?;
+    out.truncate(total);
+    let mut rest = &mut out[..];
+    let mut pieces = Vec::with_capacity(parts.len());
+    for c in parts {
+        let from = std::mem::take(of(c));
+        let (piece, tail) = rest.split_at_mut(from.len());
+        pieces.push((piece, from));
+        rest = tail;
+    }
+    pieces.into_par_iter().for_each(|(piece, from)| piece.copy_from_slice(&from));
+    Ok(out)
 }
 
 #[cfg(test)]
