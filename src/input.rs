@@ -77,13 +77,6 @@ pub fn open(path: &Path) -> Result<(std::fs::File, u64), String> {
     Ok((file, metadata.len()))
 }
 
-/// A whole regular file mapped read-only (see [`crate::mapped`]), with [`open`]'s messages:
-/// for large inputs parsed in place.
-pub fn map(path: &Path) -> Result<crate::mapped::Mapped, String> {
-    let (file, size) = open(path)?;
-    crate::mapped::map(&file, size)
-}
-
 /// Reads a whole regular file (see the module docs), with [`check_file`]'s messages.
 pub fn read(path: &Path) -> Result<Vec<u8>, String> {
     check_file(path)?;

@@ -66,10 +66,13 @@ pub fn try_vec<T: Clone>(len: usize, value: T, what: &str) -> Result<Vec<T>, Str
 /// `len` zeros, or an error naming `what`: allocated as zeroed memory (fresh pages the kernel
 /// has zeroed already: no pass over them, and pages never written take no memory).
 pub fn try_zeroed<T: bytemuck::Zeroable>(len: usize, what: &str) -> Result<Vec<T>, String> {
-    bytemuck::allocation::try_zeroed_vec(len).map_err(|_| {
-        let bytes = (len as u128).saturating_mul(std::mem::size_of::<T>() as u128);
-        format!("out of memory: {what} needs {} MB", bytes.div_ceil(1 << 20))
-    })
+    bytemuck::allocation::try_zeroed_vec(len).map_err(|_| out_of_memory::<T>(len, what))
+}
+
+/// The message for `len` more items of `T` that could not be had for `what`.
+fn out_of_memory<T>(len: usize, what: &str) -> String {
+    let bytes = (len as u128).saturating_mul(std::mem::size_of::<T>() as u128);
+    format!("out of memory: {what} needs {} MB more", bytes.div_ceil(1 << 20))
 }
 
 /// An empty vector with room for `len` items, or an error naming `what`.
@@ -81,10 +84,7 @@ pub fn try_with_capacity<T>(len: usize, what: &str) -> Result<Vec<T>, String> {
 
 /// Makes room for `more` items in `v`, or an error naming `what`.
 pub fn try_grow<T>(v: &mut Vec<T>, more: usize, what: &str) -> Result<(), String> {
-    v.try_reserve_exact(more).map_err(|_| {
-        let bytes = (more as u128).saturating_mul(std::mem::size_of::<T>() as u128);
-        format!("out of memory: {what} needs {} MB more", bytes.div_ceil(1 << 20))
-    })
+    v.try_reserve_exact(more).map_err(|_| out_of_memory::<T>(more, what))
 }
 
 /// Appends `x` to `v`, growing it fallibly (amortized, as `push` grows); false when the

@@ -13,7 +13,7 @@ mod footprint;
 mod naive;
 mod quality;
 pub use bvh::{Bvh, MAX_PRIMITIVES};
-pub use footprint::{estimate, fit, MIN_BYTES_PER_PRIMITIVE};
+pub use footprint::{fit, MIN_BYTES_PER_PRIMITIVE};
 pub use naive::Naive;
 pub use quality::{BuildMode, BuildQuality};
 
@@ -197,13 +197,12 @@ pub fn build_with_mode(
 ) -> Result<AnyAccel, BuildError> {
     match kind {
         AccelKind::Naive => Ok(AnyAccel::Naive(Naive::new(geometry.clone()))),
-        AccelKind::Bvh if quality::built_primitives(geometry) > MAX_PRIMITIVES as u64 => {
-            Err(BuildError::TooLarge(format!(
-                "{} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})",
-                quality::built_primitives(geometry)
-            )))
-        }
-        AccelKind::Bvh => Ok(AnyAccel::Bvh(Bvh::new(geometry).map_err(BuildError::OutOfMemory)?)),
+        AccelKind::Bvh => match quality::built_primitives(geometry) {
+            n if n > MAX_PRIMITIVES as u64 => Err(BuildError::TooLarge(format!(
+                "{n} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})"
+            ))),
+            _ => Ok(AnyAccel::Bvh(Bvh::new(geometry).map_err(BuildError::OutOfMemory)?)),
+        },
         #[cfg(feature = "embree")]
         AccelKind::Embree => {
             Ok(AnyAccel::Embree(EmbreeAccel::new(geometry, threads, mode).map_err(|e| {

@@ -30,13 +30,14 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     } else {
         return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
     };
+    let (file, size) = crate::input::open(path)?;
     if is_ply && !gz {
-        if let Some(mesh) = read_binary_file(path)? {
+        if let Some(mesh) = read_binary_file(&file, size)? {
             return finish(path, mesh, Vec::new());
         }
     }
     // Parsed where the page cache holds it (mapped), or inflated into memory first.
-    let raw = crate::input::map(path)?;
+    let raw = crate::mapped::map(&file, size)?;
     let inflated;
     let (data, streamed): (&[u8], _) = if gz {
         // A gzipped ASCII PLY is parsed while it inflates.
@@ -59,15 +60,14 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     finish(path, mesh, libraries)
 }
 
-/// A binary PLY of the common layout read from the file straight into the mesh's arrays
-/// (`ply_binary`); `None` for any other file, which is then read whole.
-fn read_binary_file(path: &Path) -> Result<Option<MeshArrays>, String> {
+/// A binary PLY of the common layout read from `file` (`size` bytes) straight into the
+/// mesh's arrays (`ply_binary`); `None` for any other file, which is then parsed whole.
+fn read_binary_file(file: &std::fs::File, size: u64) -> Result<Option<MeshArrays>, String> {
     const PREFIX: u64 = 1 << 16;
-    let (file, size) = crate::input::open(path)?;
     let mut prefix = Vec::new();
     let cannot_read = |e: std::io::Error| format!("cannot read: {}", crate::input::io_reason(&e));
-    (&file).take(PREFIX).read_to_end(&mut prefix).map_err(cannot_read)?;
-    read_binary_ply(&file, &prefix, size)
+    file.take(PREFIX).read_to_end(&mut prefix).map_err(cannot_read)?;
+    read_binary_ply(file, &prefix, size)
 }
 
 /// The loaded mesh with the warnings about `path`'s attributes and material libraries.

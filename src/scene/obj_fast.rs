@@ -191,11 +191,7 @@ fn plain_line(line: &str, c: &mut Chunk) -> Option<Result<(), Stop>> {
             floats::<3>(&mut (0..3).map(word)).and_then(|p| push(&mut c.positions, Vec3::from_array(p)))
         }
         (b'f', 3) => (|| {
-            let t = [index(Some(word(0)))?, index(Some(word(1)))?, index(Some(word(2)))?];
-            for _ in 0..3 {
-                c.corner_uvs.add(false);
-                c.corner_normals.add(false);
-            }
+            let t = [corner(word(0), c)?, corner(word(1), c)?, corner(word(2), c)?];
             push(&mut c.triangles, t)
         })(),
         _ => return None,

@@ -16,7 +16,7 @@ const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
 /// acceleration structure takes per primitive over it ([`MIN_BYTES_PER_PRIMITIVE`]). A
 /// scene may hold what the budget holds (`memory::budget`, read when loading starts): a
 /// few KB of groups that each `ref` the previous one twice would otherwise expand to 2⁴⁰
-/// surfaces, and a mesh file is refused before it is read when it cannot fit.
+/// surfaces. (The mesh readers check the budget before they allocate a mesh's arrays.)
 fn surface_bytes<T>(primitives: usize) -> u64 {
     (std::mem::size_of::<T>() as u64 + MIN_BYTES_PER_PRIMITIVE).saturating_mul(primitives as u64)
 }

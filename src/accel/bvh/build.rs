@@ -158,9 +158,9 @@ pub struct Tree {
 /// had.
 pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     let n = refs.len();
-    // A subtree over k primitives uses at most 2k − 1 nodes; leaves of up to four make it
-    // about k/2 in practice, and the zeroed slots never written are never touched (the
-    // kernel maps them as they are first written), so they take no memory.
+    // A subtree over k primitives uses at most 2k − 1 nodes (leaves of up to four make it
+    // about 2k/3 in practice). Zeroed memory needs no fill pass; the used slots lie spread
+    // over the whole array, so nearly all of its pages are touched all the same.
     let mut nodes = crate::memory::try_zeroed((2 * n).max(2) - 1, "the BVH's build nodes")?;
     let extent = Extent::of(&refs);
     let leaves = subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
