@@ -123,17 +123,18 @@ fn build_quality_is_chosen_or_overridden_and_not_for_parts() {
     std::fs::write(dir.join("b.xml"), crate::support::bunny10k_scene(64, 64)).unwrap();
     let run =
         |extra: &[&str]| ray2_bin().args(["render", "b.xml"]).args(extra).current_dir(&dir).output().unwrap();
-    let fast = cfg!(feature = "embree");
+    // Embree's or the BVH's (without the embree feature).
+    let fast = if cfg!(feature = "embree") { ", Embree fast build," } else { ", fast build," };
     for (extra, expect_fast) in [
-        (&["-o", "auto.png"][..], fast),
+        (&["-o", "auto.png"][..], true),
         (&["-o", "full.png", "--build-quality", "full"][..], false),
-        (&["-o", "fast.png", "--build-quality", "fast"][..], fast),
+        (&["-o", "fast.png", "--build-quality", "fast"][..], true),
         (&["-o", "many.png", "--samples", "9"][..], false), // 9 × 4096 rays: the full build
     ] {
         let out = run(extra);
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{stderr}");
-        assert_eq!(stderr.contains(", Embree fast build,"), expect_fast, "{extra:?}: {stderr}");
+        assert_eq!(stderr.contains(fast), expect_fast, "{extra:?}: {stderr}");
     }
     let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
     assert!(png("auto.png") == png("full.png"), "the same image from either build");
@@ -161,14 +162,20 @@ fn a_memory_budget_picks_a_compact_structure_or_refuses_one_that_cannot_fit() {
     assert_eq!(code, Some(0), "{roomy}");
     assert!(!roomy.contains("compact"), "{roomy}");
     assert_eq!(roomy.contains(", Embree "), cfg!(feature = "embree"), "Embree's memory is reported: {roomy}");
+    let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
     if cfg!(feature = "embree") {
         let (code, tight) = run(&["-o", "tight.png", "--memory", "140M"]);
         assert_eq!(code, Some(0), "{tight}");
         assert!(tight.contains(", Embree fast build, compact, Embree "), "{tight}");
-        let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
         assert!(png("roomy.png") == png("tight.png"), "the same image from either layout");
     }
-    for (accel, memory) in [("bvh", "100M"), ("embree", "60M")] {
+    let (code, bvh) = run(&["-o", "bvh.png", "--memory", "140M", "--accel", "bvh"]);
+    assert_eq!(code, Some(0), "{bvh}");
+    assert!(bvh.contains(", fast build, compact |"), "{bvh}");
+    let (code, _) = run(&["-o", "bvh-roomy.png", "--memory", "64G", "--accel", "bvh"]);
+    assert_eq!(code, Some(0));
+    assert!(png("bvh-roomy.png") == png("bvh.png"), "the same image from either BVH layout");
+    for (accel, memory) in [("bvh", "60M"), ("embree", "60M")] {
         let (code, refused) = run(&["-o", "x.png", "--memory", memory, "--accel", accel]);
         assert_eq!(code, Some(2), "{refused}");
         // Without the embree feature, --accel embree is refused for that or for the memory.

@@ -22,8 +22,15 @@ pub fn embree_bytes_per_primitive(mode: BuildMode) -> u64 {
     }
 }
 
-/// Peak bytes per built primitive of the in-house BVH's build.
-pub const BVH_BYTES_PER_PRIMITIVE: u64 = 116;
+/// Peak bytes per built primitive of the in-house BVH's structure and build in `mode`.
+pub fn bvh_bytes_per_primitive(mode: BuildMode) -> u64 {
+    match (mode.quality, mode.compact) {
+        (BuildQuality::Fast, false) => 100,
+        (BuildQuality::Fast, true) => 44,
+        (BuildQuality::Full, false) => 104,
+        (BuildQuality::Full, true) => 100,
+    }
+}
 
 /// The least any accelerator takes per built primitive (Embree's compact full build), what
 /// the loader counts for every primitive against the memory budget.
@@ -33,7 +40,7 @@ pub const MIN_BYTES_PER_PRIMITIVE: u64 = 44;
 pub fn estimate(kind: AccelKind, mode: BuildMode, geometry: &Geometry) -> u64 {
     let per = match kind {
         AccelKind::Embree => embree_bytes_per_primitive(mode),
-        AccelKind::Bvh => BVH_BYTES_PER_PRIMITIVE,
+        AccelKind::Bvh => bvh_bytes_per_primitive(mode),
         AccelKind::Naive => 0,
     };
     built_primitives(geometry).saturating_mul(per)
@@ -52,13 +59,18 @@ pub fn fit(
     geometry: &Geometry,
     budget: u64,
 ) -> Result<BuildMode, BuildError> {
+    // The leanest build: Embree's compact SAH build, the BVH's compact Morton build.
+    let leanest = match kind {
+        AccelKind::Embree => BuildQuality::Full,
+        _ => BuildQuality::Fast,
+    };
     let candidates: &[BuildMode] = match kind {
-        AccelKind::Embree => &[
+        AccelKind::Naive => &[preferred],
+        _ => &[
             preferred,
             BuildMode { compact: true, ..preferred },
-            BuildMode { quality: BuildQuality::Full, compact: true },
+            BuildMode { quality: leanest, compact: true },
         ],
-        _ => &[preferred],
     };
     let comfortable = budget / 3 * 2;
     if let Some(&mode) = candidates.iter().find(|&&m| estimate(kind, m, geometry) <= comfortable) {
@@ -101,7 +113,13 @@ mod tests {
             e.contains("over 12 primitives needs about 1 MB, more than the 1 MB of memory available"),
             "{e}"
         );
-        assert!(fit(AccelKind::Bvh, fast, &geometry, 12 * BVH_BYTES_PER_PRIMITIVE - 1).is_err());
+        assert!(fit(
+            AccelKind::Bvh,
+            fast,
+            &geometry,
+            12 * bvh_bytes_per_primitive(BuildMode { compact: true, ..fast }) - 1
+        )
+        .is_err());
         assert_eq!(fit(AccelKind::Bvh, fast, &geometry, 1 << 30).unwrap(), fast);
     }
 }

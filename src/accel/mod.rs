@@ -201,7 +201,7 @@ pub fn build_with_mode(
             n if n > MAX_PRIMITIVES as u64 => Err(BuildError::TooLarge(format!(
                 "{n} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})"
             ))),
-            _ => Ok(AnyAccel::Bvh(Bvh::new(geometry).map_err(BuildError::OutOfMemory)?)),
+            _ => Ok(AnyAccel::Bvh(Bvh::new(geometry, mode).map_err(BuildError::OutOfMemory)?)),
         },
         #[cfg(feature = "embree")]
         AccelKind::Embree => {

@@ -76,14 +76,14 @@ fn parse_quality(s: &str) -> Result<BuildQuality, String> {
     }
 }
 
-/// What the stats line says of the structure: Embree's build when it is not the full,
-/// non-compact one, and the memory Embree took.
+/// What the stats line says of the structure: its build when it is not the full,
+/// non-compact one (the naive scan has one), and the memory Embree took.
 fn structure(kind: AccelKind, mode: BuildMode, accel: &ray2::accel::AnyAccel) -> String {
     let mut words = Vec::new();
-    if kind == AccelKind::Embree && mode.quality == BuildQuality::Fast {
-        words.push("Embree fast build".to_string());
+    if kind != AccelKind::Naive && mode.quality == BuildQuality::Fast {
+        words.push(if kind == AccelKind::Embree { "Embree fast build" } else { "fast build" }.to_string());
     }
-    if kind == AccelKind::Embree && mode.compact {
+    if kind != AccelKind::Naive && mode.compact {
         words.push("compact".to_string());
     }
     if let Some(bytes) = accel.embree_memory() {

@@ -1,14 +1,21 @@
 //! The in-house bounding volume hierarchy over all primitives of a scene.
 //!
-//! Built by binned SAH as a binary tree ([`build`]) and collapsed into 8-wide nodes
-//! ([`wide`], 256 bytes: child boxes in structure-of-arrays form and the children's
-//! front-to-back order per ray octant). Leaves hold up to four primitives in one [`Leaf`]:
-//! triangles' corners in SoA form, tested four at a time; spheres, cylinders and mesh
-//! instances keep their own definition and are flagged in the leaf reference.
-//! [`traverse`] walks the tree (AVX2 or SSE2, chosen at run time) and, for shadow rays,
-//! stops at the first hit.
+//! Two builders, chosen by the build quality: binned SAH as a binary tree ([`build`]),
+//! collapsed into 8-wide nodes ([`wide`], 256 bytes: child boxes in structure-of-arrays
+//! form and the children's front-to-back order per ray octant); and the fast linear build
+//! over Morton codes ([`morton`]), which writes the wide nodes directly. Leaves hold up to
+//! four triangles, in one of two layouts chosen by the memory budget: [`Leaf`], the
+//! triangles' corners copied in SoA form (176 bytes, one load per leaf), or compact, the
+//! triangles' ids only (16 bytes; the corners are read from the mesh's own arrays).
+//! Spheres, cylinders and mesh instances keep their own definition and are flagged in the
+//! leaf reference. [`traverse`] walks the tree (AVX2 or SSE2, chosen at run time) and, for
+//! shadow rays, stops at the first hit.
+//!
+//! Primitives are numbered once for the whole build: the meshes' triangles, mesh after
+//! mesh ([`Span`]), then the quadrics.
 
 mod build;
+mod morton;
 #[cfg(test)]
 mod tests;
 mod traverse;
@@ -16,7 +23,7 @@ mod traverse;
 mod validate;
 mod wide;
 
-use super::Accel;
+use super::{Accel, BuildMode, BuildQuality};
 use crate::geometry::{Aabb, Geometry, Mesh, Shape, Transform, Triangles4};
 use crate::math::{Vec3, Vec4};
 use crate::memory::{try_grow, try_with_capacity};
@@ -30,32 +37,11 @@ use wide::Node;
 /// indices stay well inside 32 bits).
 pub const MAX_PRIMITIVES: usize = 1 << 28;
 
-/// A primitive while building: where it came from, and (bit 31 of `slot`) whether it is
-/// a quadric, whose data then sits at `quadrics[slot & !QUADRIC]`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Prim {
-    geom: u32,
-    prim: u32,
-    slot: u32,
-}
-
-const QUADRIC: u32 = 1 << 31;
-
-impl Prim {
-    fn is_quadric(&self) -> bool {
-        self.slot & QUADRIC != 0
-    }
-
-    fn quadric(&self) -> usize {
-        (self.slot & !QUADRIC) as usize
-    }
-}
-
 /// Up to four triangles: their corners in SoA lanes and each lane's geometry and
 /// primitive ids (`NO_PRIM` for padding, whose NaN corners never hit), so a hit is named
 /// without reading anything else. (A leaf reference flagged `QUADRICS` names an entry of
 /// [`Bvh::quadrics`] instead.)
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Zeroable)]
 #[repr(C, align(16))]
 struct Leaf {
     corners: Triangles4,
@@ -64,6 +50,23 @@ struct Leaf {
 }
 
 const NO_PRIM: u32 = u32::MAX;
+
+/// The triangle leaves in one of the two layouts.
+enum Leaves {
+    /// Corners copied: fastest to test.
+    Corners(Vec<Leaf>),
+    /// The triangles' ids (`NO_PRIM` for padding), whose corners [`Bvh::corners`] reads
+    /// from the meshes.
+    Compact(Vec<[u32; 4]>),
+}
+
+/// The triangles of one mesh: ids `start..start + triangles.len()`.
+struct Span {
+    start: u32,
+    geom: u32,
+    positions: Arc<Vec<Vec3>>,
+    triangles: Arc<Vec<[u32; 3]>>,
+}
 
 /// A primitive that is not a triangle of this level: one of a list of quadrics, or an
 /// instance whose mesh has its own bottom-level BVH.
@@ -76,7 +79,8 @@ enum Quadric {
 
 pub struct Bvh {
     nodes: Vec<Node>,
-    leaves: Vec<Leaf>,
+    leaves: Leaves,
+    spans: Vec<Span>,
     /// The primitives that are no triangle: geometry id, primitive id, what it is.
     quadrics: Vec<(u32, u32, Quadric)>,
     shapes: Vec<Shape>,
@@ -86,45 +90,152 @@ pub struct Bvh {
 }
 
 /// The primitives of one level before building.
-#[derive(Default)]
 struct Input {
-    prims: Vec<Prim>,
-    refs: Vec<build::PrimRef>,
+    /// The bounds of all primitives.
+    extent: Aabb,
+    spans: Vec<Span>,
+    triangles: u32,
     quadrics: Vec<(u32, u32, Quadric)>,
+    quadric_bounds: Vec<Aabb>,
     shapes: Vec<Shape>,
 }
 
-impl Input {
-    /// Room for `n` more primitives, allocated fallibly.
-    fn reserve(&mut self, n: usize) -> Result<(), String> {
-        try_grow(&mut self.prims, n, "the BVH's primitives")?;
-        try_grow(&mut self.refs, n, "the BVH's primitive references")
+impl Default for Input {
+    fn default() -> Input {
+        Input {
+            extent: Aabb::EMPTY,
+            spans: Vec::new(),
+            triangles: 0,
+            quadrics: Vec::new(),
+            quadric_bounds: Vec::new(),
+            shapes: Vec::new(),
+        }
+    }
+}
+
+/// A leaf layout: how a leaf is made from its triangles' ids.
+trait Layout: Sized + Send + Sync + bytemuck::Zeroable {
+    /// The leaf of triangles `ids` (1 to 4) and its bounds.
+    fn make(input: &Input, ids: &[u32]) -> (Self, Aabb);
+}
+
+impl Layout for Leaf {
+    fn make(input: &Input, ids: &[u32]) -> (Leaf, Aabb) {
+        let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], geom: [0; 4], prim: [NO_PRIM; 4] };
+        let mut bounds = Aabb::EMPTY;
+        for (l, &id) in ids.iter().enumerate() {
+            let s = span_of(&input.spans, id);
+            (leaf.geom[l], leaf.prim[l]) = (s.geom, id - s.start);
+            for (c, corner) in s.corners(id).into_iter().enumerate() {
+                bounds = bounds.grow(corner);
+                for k in 0..3 {
+                    leaf.corners[c][k][l] = corner[k];
+                }
+            }
+        }
+        (leaf, bounds)
+    }
+}
+
+impl Layout for [u32; 4] {
+    fn make(input: &Input, ids: &[u32]) -> ([u32; 4], Aabb) {
+        let mut leaf = [NO_PRIM; 4];
+        leaf[..ids.len()].copy_from_slice(ids);
+        let bounds = ids.iter().fold(Aabb::EMPTY, |b, &id| b.union(input.bounds(id)));
+        (leaf, bounds)
+    }
+}
+
+/// The input as the Morton build sees it, making leaves in layout `L`.
+struct Making<'a, L> {
+    input: &'a Input,
+    layout: std::marker::PhantomData<L>,
+}
+
+impl<L: Layout> morton::Prims for Making<'_, L> {
+    type Leaf = L;
+
+    fn extent(&self) -> Aabb {
+        self.input.extent
     }
 
+    fn bounds(&self, id: u32) -> Aabb {
+        self.input.bounds(id)
+    }
+
+    fn quadric(&self, id: u32) -> Option<u32> {
+        id.checked_sub(self.input.triangles)
+    }
+
+    fn leaf(&self, ids: &[u32]) -> (L, Aabb) {
+        L::make(self.input, ids)
+    }
+}
+
+/// The span that holds triangle `id`.
+fn span_of(spans: &[Span], id: u32) -> &Span {
+    match spans {
+        [one] => one,
+        _ => &spans[spans.partition_point(|s| s.start <= id) - 1],
+    }
+}
+
+impl Span {
+    /// The corners of triangle `id` (of this span).
+    fn corners(&self, id: u32) -> [Vec3; 3] {
+        self.triangles[(id - self.start) as usize].map(|k| self.positions[k as usize])
+    }
+}
+
+impl Input {
     fn add_mesh(&mut self, g: u32, m: &Mesh) {
-        for p in 0..m.triangles().len() {
-            let b = m.triangle_bounds(p);
-            self.prims.push(Prim { geom: g, prim: p as u32, slot: 0 });
-            self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, false));
+        let start = self.triangles;
+        self.triangles += m.triangles().len() as u32;
+        let (positions, triangles) = (Arc::clone(m.padded_positions()), Arc::clone(m.shared_triangles()));
+        self.spans.push(Span { start, geom: g, positions, triangles });
+        self.extent = self.extent.union(m.bounds());
+    }
+
+    fn add_quadric(&mut self, g: u32, p: u32, q: Quadric, b: Aabb) -> Result<(), String> {
+        try_grow(&mut self.quadrics, 1, "the BVH's primitives")?;
+        try_grow(&mut self.quadric_bounds, 1, "the BVH's primitives")?;
+        self.quadrics.push((g, p, q));
+        self.quadric_bounds.push(b);
+        self.extent = self.extent.union(b);
+        Ok(())
+    }
+
+    fn count(&self) -> u32 {
+        self.triangles + self.quadrics.len() as u32
+    }
+
+    /// Primitive `id`'s bounds.
+    fn bounds(&self, id: u32) -> Aabb {
+        match id.checked_sub(self.triangles) {
+            Some(q) => self.quadric_bounds[q as usize],
+            None => span_of(&self.spans, id).corners(id).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p)),
         }
     }
 
-    fn add_quadric(&mut self, g: u32, p: u32, q: Quadric, b: Aabb) {
-        self.prims.push(Prim { geom: g, prim: p, slot: QUADRIC | self.quadrics.len() as u32 });
-        self.refs.push(build::PrimRef::new(&b, self.refs.len() as u32, true));
-        self.quadrics.push((g, p, q));
-    }
-
-    /// Builds the tree and fills its leaves; `corners` gives a
-    /// triangle primitive's three corners.
-    /// Fails only when memory cannot be had (every buffer is allocated fallibly).
-    fn finish(self, corners: impl Fn(&Prim) -> [Vec3; 3] + Sync) -> Result<Bvh, String> {
-        let Input { prims, refs, quadrics, shapes } = self;
-        let (nodes, leaves) =
-            if prims.is_empty() { (Vec::new(), Vec::new()) } else { Self::tree(&prims, refs, corners)? };
+    /// Builds the tree in `mode` and fills its leaves. Fails only when memory cannot be
+    /// had (every buffer is allocated fallibly).
+    fn finish(self, mode: BuildMode) -> Result<Bvh, String> {
+        let (nodes, leaves) = match (self.count(), mode.compact) {
+            (0, _) => (Vec::new(), Leaves::Corners(Vec::new())),
+            (_, false) => {
+                let (nodes, leaves) = self.tree(mode.quality)?;
+                (nodes, Leaves::Corners(leaves))
+            }
+            (_, true) => {
+                let (nodes, leaves) = self.tree(mode.quality)?;
+                (nodes, Leaves::Compact(leaves))
+            }
+        };
+        let Input { spans, quadrics, shapes, .. } = self;
         Ok(Bvh {
             nodes,
             leaves,
+            spans,
             quadrics,
             shapes,
             #[cfg(test)]
@@ -132,50 +243,46 @@ impl Input {
         })
     }
 
-    /// The nodes and triangle leaves over `prims` (at least one), `refs` their
-    /// references.
-    fn tree(
-        prims: &[Prim],
-        refs: Vec<build::PrimRef>,
-        corners: impl Fn(&Prim) -> [Vec3; 3] + Sync,
-    ) -> Result<(Vec<Node>, Vec<Leaf>), String> {
+    /// The nodes and triangle leaves (in layout `L`) over the primitives (at least one).
+    fn tree<L: Layout>(&self, quality: BuildQuality) -> Result<(Vec<Node>, Vec<L>), String> {
+        match quality {
+            BuildQuality::Fast => {
+                morton::build(self.count(), &Making::<L> { input: self, layout: std::marker::PhantomData })
+            }
+            BuildQuality::Full => self.sah(),
+        }
+    }
+
+    /// The binned SAH build: the binary tree, collapsed into wide nodes, then the leaves.
+    fn sah<L: Layout>(&self) -> Result<(Vec<Node>, Vec<L>), String> {
+        let mut refs = try_with_capacity(self.count() as usize, "the BVH's primitive references")?;
+        refs.par_extend(
+            (0..self.count())
+                .into_par_iter()
+                .map(|id| build::PrimRef::new(&self.bounds(id), id, id >= self.triangles)),
+        );
         let build::Tree { nodes: binary, order, leaves: leaf_count } = build::build(refs)?;
-        let quadric = |first: u32| {
-            let p = &prims[order[first as usize] as usize];
-            p.is_quadric().then(|| p.quadric() as u32)
-        };
+        let quadric = |first: u32| order[first as usize].checked_sub(self.triangles);
         let (nodes, ranges) = wide::collapse(&binary, leaf_count, quadric)?;
         // The binary tree is done with before the leaves take their memory.
         drop(binary);
-        // The triangle leaves, in parallel, written straight into their preallocated array.
-        let mut leaves: Vec<Leaf> = try_with_capacity(ranges.len(), "the BVH's leaves")?;
-        leaves.par_extend(ranges.par_iter().map(|&(first, count)| {
-            let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], geom: [0; 4], prim: [NO_PRIM; 4] };
-            for l in 0..count as usize {
-                let p = &prims[order[first as usize + l] as usize];
-                (leaf.geom[l], leaf.prim[l]) = (p.geom, p.prim);
-                for (c, corner) in corners(p).iter().enumerate() {
-                    for k in 0..3 {
-                        leaf.corners[c][k][l] = corner[k];
-                    }
-                }
-            }
-            leaf
-        }));
+        let mut leaves = try_with_capacity(ranges.len(), "the BVH's leaves")?;
+        leaves.par_extend(
+            ranges
+                .par_iter()
+                .map(|&(first, count)| L::make(self, &order[first as usize..(first + count) as usize]).0),
+        );
         Ok((nodes, leaves))
     }
 }
 
 impl Bvh {
     /// Builds the hierarchy over every primitive of `geometry` (at most
-    /// [`MAX_PRIMITIVES`]; `accel::build` checks). Each mesh shared by instances gets one
-    /// bottom-level BVH of its own (object space); every instance is one primitive of this
-    /// top level, with its world bounds. Fails only when memory cannot be had.
-    pub fn new(geometry: &Geometry) -> Result<Bvh, String> {
+    /// [`MAX_PRIMITIVES`]; `accel::build` checks) in `mode`. Each mesh shared by instances
+    /// gets one bottom-level BVH of its own (object space); every instance is one primitive
+    /// of this top level, with its world bounds. Fails only when memory cannot be had.
+    pub fn new(geometry: &Geometry, mode: BuildMode) -> Result<Bvh, String> {
         let mut input = Input::default();
-        input.reserve(
-            geometry.shapes.iter().map(|s| if let Shape::Instance(_) = s { 1 } else { s.len() }).sum(),
-        )?;
         let mut children: HashMap<*const Mesh, Arc<Bvh>> = HashMap::new();
         for (g, shape) in geometry.shapes.iter().enumerate() {
             let g = g as u32;
@@ -184,7 +291,7 @@ impl Bvh {
                 Shape::Spheres(_) | Shape::Cylinders(_) => {
                     let k = input.shapes.len();
                     for p in 0..shape.len() {
-                        input.add_quadric(g, p as u32, Quadric::Listed(k), shape.bounds(p));
+                        input.add_quadric(g, p as u32, Quadric::Listed(k), shape.bounds(p))?;
                     }
                     input.shapes.push(shape.clone());
                 }
@@ -192,27 +299,29 @@ impl Bvh {
                     let child = match children.get(&Arc::as_ptr(&i.mesh)) {
                         Some(child) => Arc::clone(child),
                         None => {
-                            let child = Arc::new(Bvh::over_mesh(&i.mesh)?);
+                            let child = Arc::new(Bvh::over_mesh(&i.mesh, mode)?);
                             children.insert(Arc::as_ptr(&i.mesh), Arc::clone(&child));
                             child
                         }
                     };
-                    input.add_quadric(g, 0, Quadric::Instance(child, i.transform), i.bounds());
+                    input.add_quadric(g, 0, Quadric::Instance(child, i.transform), i.bounds())?;
                 }
             }
         }
-        input.finish(|p| match &geometry.shapes[p.geom as usize] {
-            Shape::Mesh(m) => m.corners(p.prim as usize),
-            _ => unreachable!("only meshes hold triangles"),
-        })
+        input.finish(mode)
     }
 
     /// A bottom-level hierarchy over one object-space mesh (geometry id 0).
-    fn over_mesh(mesh: &Mesh) -> Result<Bvh, String> {
+    fn over_mesh(mesh: &Mesh, mode: BuildMode) -> Result<Bvh, String> {
         let mut input = Input::default();
-        input.reserve(mesh.triangles().len())?;
         input.add_mesh(0, mesh);
-        input.finish(|p| mesh.corners(p.prim as usize))
+        input.finish(mode)
+    }
+
+    /// The corners of triangle `id` and its geometry and primitive ids.
+    fn triangle(&self, id: u32) -> ([Vec3; 3], (u32, u32)) {
+        let s = span_of(&self.spans, id);
+        (s.corners(id), (s.geom, id - s.start))
     }
 }
 

@@ -1,8 +1,8 @@
 //! The BVH against the naive scan (the oracle) on random and degenerate inputs, with
 //! [`Bvh::validate`] after every build.
 
-use super::Bvh;
-use crate::accel::{Accel, Naive};
+use super::{Bvh, Leaves, NO_PRIM};
+use crate::accel::{Accel, BuildMode, BuildQuality, Naive};
 use crate::geometry::{Geometry, Instance, Mesh, MeshArrays, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
 use crate::ray::Ray;
@@ -40,24 +40,37 @@ fn rays(rng: &mut Pcg64Mcg, n: usize, scale: f32) -> Vec<Ray> {
 /// naive scan finds: the same closest `t` (the same primitive test runs in both, so
 /// exactly), the same primitive unless another one lies at that same `t`, and the same
 /// occlusion answer.
+/// Every build mode: both builders, both leaf layouts.
+pub const MODES: [BuildMode; 4] = [
+    BuildMode { quality: BuildQuality::Full, compact: false },
+    BuildMode { quality: BuildQuality::Full, compact: true },
+    BuildMode { quality: BuildQuality::Fast, compact: false },
+    BuildMode { quality: BuildQuality::Fast, compact: true },
+];
+
 fn agrees(geometry: &Geometry, rays: &[Ray]) {
-    let bvh = Bvh::new(geometry).unwrap();
-    bvh.validate(geometry).unwrap();
     let naive = Naive::new(geometry.clone());
-    for (k, ray) in rays.iter().enumerate() {
-        let (b, n) = (bvh.intersect(ray), naive.intersect(ray));
-        match (b, n) {
-            (Some(b), Some(n)) => {
-                assert_eq!(b.t, n.t, "ray {k}: {ray:?}");
-                if (b.geom, b.prim) != (n.geom, n.prim) {
-                    let at_t = Ray { t_min: n.t, t_max: n.t, ..*ray };
-                    let other = &geometry.shapes[b.geom as usize];
-                    assert!(other.intersect(b.prim as usize, &at_t).is_some(), "ray {k}: another primitive");
+    let expected: Vec<_> = rays.iter().map(|r| (naive.intersect(r), naive.occluded(r))).collect();
+    for mode in MODES {
+        let bvh = Bvh::new(geometry, mode).unwrap();
+        bvh.validate(geometry).unwrap_or_else(|e| panic!("{mode:?}: {e}"));
+        for (k, (ray, &(n, occluded))) in rays.iter().zip(&expected).enumerate() {
+            match (bvh.intersect(ray), n) {
+                (Some(b), Some(n)) => {
+                    assert_eq!(b.t, n.t, "{mode:?} ray {k}: {ray:?}");
+                    if (b.geom, b.prim) != (n.geom, n.prim) {
+                        let at_t = Ray { t_min: n.t, t_max: n.t, ..*ray };
+                        let other = &geometry.shapes[b.geom as usize];
+                        assert!(
+                            other.intersect(b.prim as usize, &at_t).is_some(),
+                            "{mode:?} ray {k}: another primitive"
+                        );
+                    }
                 }
+                (b, n) => assert_eq!(b.is_some(), n.is_some(), "{mode:?} ray {k}: {ray:?}"),
             }
-            (b, n) => assert_eq!(b.is_some(), n.is_some(), "ray {k}: {ray:?}"),
+            assert_eq!(bvh.occluded(ray), occluded, "{mode:?} ray {k}: occlusion");
         }
-        assert_eq!(bvh.occluded(ray), naive.occluded(ray), "ray {k}: occlusion");
     }
 }
 
@@ -148,9 +161,11 @@ fn quadrics_instances_and_meshes_together_agree() {
 
 #[test]
 fn an_empty_scene_and_a_single_triangle_are_valid() {
-    let empty = Bvh::new(&Geometry::default()).unwrap();
-    empty.validate(&Geometry::default()).unwrap();
-    assert!(empty.intersect(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
+    for mode in MODES {
+        let empty = Bvh::new(&Geometry::default(), mode).unwrap();
+        empty.validate(&Geometry::default()).unwrap();
+        assert!(empty.intersect(&Ray::new(Vec3::ZERO, Vec3::X)).is_none());
+    }
     let one = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
     let mut rng = Pcg64Mcg::seed_from_u64(10);
     agrees(&meshes(vec![soup(&[one])]), &rays(&mut rng, 500, 1.0));
@@ -161,20 +176,38 @@ fn validate_catches_corruption() {
     let mut rng = Pcg64Mcg::seed_from_u64(11);
     let tris: Vec<[Vec3; 3]> = (0..500).map(|_| [0, 1, 2].map(|_| point(&mut rng, 1.0))).collect();
     let geometry = meshes(vec![soup(&tris)]);
-    let corrupt = |f: &dyn Fn(&mut Bvh)| {
-        let mut bvh = Bvh::new(&geometry).unwrap();
+    let corrupt = |mode: BuildMode, f: &dyn Fn(&mut Bvh)| {
+        let mut bvh = Bvh::new(&geometry, mode).unwrap();
         f(&mut bvh);
-        bvh.validate(&geometry).unwrap_err()
+        bvh.validate(&geometry).expect_err(&format!("{mode:?}: corruption not caught"))
     };
-    let shrink = corrupt(&|b| b.nodes[0].planes[1][0] -= 0.5);
-    assert!(shrink.contains("sticks out"), "{shrink}");
-    let twice =
-        corrupt(&|b| (b.leaves[1].geom[0], b.leaves[1].prim[0]) = (b.leaves[0].geom[0], b.leaves[0].prim[0]));
-    assert!(twice.contains("two leaves"), "{twice}");
-    let lost = corrupt(&|b| b.leaves[0].prim[3] = super::NO_PRIM);
-    assert!(lost.contains("padding lanes that could hit"), "{lost}");
-    let order = corrupt(&|b| b.nodes[0].order[3] = 0);
-    assert!(order.contains("permutation"), "{order}");
+    for mode in MODES {
+        let shrink = corrupt(mode, &|b| b.nodes[0].planes[1][0] -= 0.5);
+        assert!(shrink.contains("sticks out"), "{shrink}");
+        let order = corrupt(mode, &|b| b.nodes[0].order[3] = 0);
+        assert!(order.contains("permutation"), "{order}");
+        let twice = corrupt(mode, &|b| match &mut b.leaves {
+            Leaves::Corners(l) => (l[1].geom[0], l[1].prim[0]) = (l[0].geom[0], l[0].prim[0]),
+            Leaves::Compact(l) => l[1][0] = l[0][0],
+        });
+        assert!(twice.contains("two leaves"), "{twice}");
+        // The last triangle of a leaf of several dropped: its corners still hit (a copy),
+        // or it is in no leaf (compact).
+        let lost = corrupt(mode, &|b| match &mut b.leaves {
+            Leaves::Corners(l) => {
+                let leaf = l.iter_mut().find(|l| l.prim[1] != NO_PRIM).unwrap();
+                let last = leaf.prim.iter().rposition(|&p| p != NO_PRIM).unwrap();
+                leaf.prim[last] = NO_PRIM;
+            }
+            Leaves::Compact(l) => {
+                let leaf = l.iter_mut().find(|l| l[1] != NO_PRIM).unwrap();
+                let last = leaf.iter().rposition(|&p| p != NO_PRIM).unwrap();
+                leaf[last] = NO_PRIM;
+            }
+        });
+        let expected = if mode.compact { "is in no leaf" } else { "padding lanes that could hit" };
+        assert!(lost.contains(expected), "{mode:?}: {lost}");
+    }
 }
 
 /// A deliberate bug in the traversal, switched on per BVH by the mutation test.
@@ -247,9 +280,17 @@ fn globe(rings: u32, segments: u32) -> Mesh {
 #[test]
 fn crossval_catches_each_small_break_of_the_bvh() {
     use crate::crossval::{compare, random_ray, RayKind};
-    let geometry = meshes(vec![globe(40, 80)]);
-    let naive = Naive::new(geometry.clone());
     let mut rng = Pcg64Mcg::seed_from_u64(12);
+    // Behind the globe's front, small triangles at every depth: the children a ray skips
+    // by their entry distance matter.
+    let inside: Vec<[Vec3; 3]> = (0..2000)
+        .map(|_| {
+            let c = point(&mut rng, 0.6);
+            [c + point(&mut rng, 0.05), c + point(&mut rng, 0.05), c + point(&mut rng, 0.05)]
+        })
+        .collect();
+    let geometry = meshes(vec![globe(40, 80), soup(&inside)]);
+    let naive = Naive::new(geometry.clone());
     let mut rays: Vec<(RayKind, Ray)> = (0..3000)
         .map(|_| (RayKind::Random, random_ray(&mut rng, Vec3::splat(-1.5), Vec3::splat(1.5))))
         .collect();
@@ -257,14 +298,19 @@ fn crossval_catches_each_small_break_of_the_bvh() {
         let (eye, target) = (point(&mut rng, 1.0).normalize() * 4.0, point(&mut rng, 0.9));
         (RayKind::Camera, Ray::new(eye, target - eye))
     }));
-    let mut bvh = Bvh::new(&geometry).unwrap();
-    assert_eq!(compare(&geometry, &naive, &bvh, &rays).mismatches(), 0);
-    for mutation in
-        [Mutation::TriangleFar, Mutation::TriangleShrunk, Mutation::SlabNarrow, Mutation::OrderSlot]
-    {
-        bvh.mutation = mutation;
-        let found = compare(&geometry, &naive, &bvh, &rays).mismatches();
-        assert!(found > 0, "{mutation:?} went unnoticed");
-        eprintln!("{mutation:?}: {found} mismatches in {} rays", rays.len());
+    // Checked against the oracle, the first mode's BVH is the (much faster) reference.
+    let reference = Bvh::new(&geometry, MODES[0]).unwrap();
+    assert_eq!(compare(&geometry, &naive, &reference, &rays).mismatches(), 0);
+    for mode in MODES {
+        let mut bvh = Bvh::new(&geometry, mode).unwrap();
+        assert_eq!(compare(&geometry, &reference, &bvh, &rays).mismatches(), 0, "{mode:?}");
+        for mutation in
+            [Mutation::TriangleFar, Mutation::TriangleShrunk, Mutation::SlabNarrow, Mutation::OrderSlot]
+        {
+            bvh.mutation = mutation;
+            let found = compare(&geometry, &reference, &bvh, &rays).mismatches();
+            assert!(found > 0, "{mode:?}: {mutation:?} went unnoticed");
+            eprintln!("{mode:?}: {mutation:?}: {found} mismatches in {} rays", rays.len());
+        }
     }
 }

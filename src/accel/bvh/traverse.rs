@@ -9,8 +9,8 @@
 //! `-C target-cpu=native` is needed or used.
 
 use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
-use super::{Bvh, Quadric};
-use crate::geometry::TriangleRay;
+use super::{Bvh, Leaves, Quadric, NO_PRIM};
+use crate::geometry::{TriangleRay, Triangles4};
 use crate::math::Vec4;
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
@@ -155,13 +155,17 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
                     best = Some(hit);
                 }
             } else {
-                let leaf = &bvh.leaves[(current & INDEX) as usize];
-                let hits = tri.intersect4(&leaf.corners);
+                let k = (current & INDEX) as usize;
+                let hits = match &bvh.leaves {
+                    Leaves::Corners(leaves) => tri.intersect4(&leaves[k].corners),
+                    Leaves::Compact(leaves) => tri.intersect4(&bvh.gather(&leaves[k])),
+                };
                 #[cfg(test)]
                 let hits = bvh.mutation.triangles(hits);
                 let named = |l: usize| {
                     let (t, uv, ng) = hits.lane(l);
-                    Hit { t, geom: leaf.geom[l], prim: leaf.prim[l], uv, ng }
+                    let (geom, prim) = bvh.name(k, l);
+                    Hit { t, geom, prim, uv, ng }
                 };
                 if ANY && hits.mask != 0 {
                     return Some(named(hits.mask.trailing_zeros() as usize));
@@ -183,6 +187,31 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
                 }
                 Some(_) => {}
             }
+        }
+    }
+}
+
+impl Bvh {
+    /// The corners of compact leaf `ids` in SoA lanes, read from the meshes (NaN in the
+    /// padding lanes, which never hit).
+    #[inline(always)]
+    fn gather(&self, ids: &[u32; 4]) -> Triangles4 {
+        let mut lanes = [[Vec4::NAN; 3]; 3];
+        for (l, &id) in ids.iter().enumerate().take_while(|(_, &id)| id != NO_PRIM) {
+            for (c, corner) in self.triangle(id).0.iter().enumerate() {
+                for k in 0..3 {
+                    lanes[c][k][l] = corner[k];
+                }
+            }
+        }
+        lanes
+    }
+
+    /// The geometry and primitive ids of lane `l` of triangle leaf `k`.
+    fn name(&self, k: usize, l: usize) -> (u32, u32) {
+        match &self.leaves {
+            Leaves::Corners(leaves) => (leaves[k].geom[l], leaves[k].prim[l]),
+            Leaves::Compact(leaves) => self.triangle(leaves[k][l]).1,
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::build::MAX_SAH_DEPTH;
 use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
-use super::{Bvh, Quadric, NO_PRIM};
+use super::{Bvh, Leaves, Quadric, NO_PRIM};
 use crate::geometry::{Aabb, Geometry, Shape};
 use crate::math::Vec3;
 
@@ -132,17 +132,44 @@ impl Bvh {
         geometry: &Geometry,
         seen: &mut [Vec<bool>],
     ) -> Result<(), String> {
-        let leaf =
-            self.leaves.get((r & INDEX) as usize).ok_or(format!("leaf {r:#x} points past the leaves"))?;
-        let count = leaf.prim.iter().take_while(|&&i| i != NO_PRIM).count();
-        if count == 0 || leaf.prim[count..].iter().any(|&i| i != NO_PRIM) {
-            return Err(format!("leaf {r:#x} holds no primitive or has a gap"));
-        }
-        for l in 0..count {
-            let (g, p) = (leaf.geom[l], leaf.prim[l]);
+        let k = (r & INDEX) as usize;
+        let past = || format!("leaf {r:#x} points past the leaves");
+        // Each lane's ids and corners as the leaf holds them.
+        let lanes: Vec<((u32, u32), [Vec3; 3])> = match &self.leaves {
+            Leaves::Corners(leaves) => {
+                let leaf = leaves.get(k).ok_or_else(past)?;
+                let count = leaf.prim.iter().take_while(|&&i| i != NO_PRIM).count();
+                if count == 0 || leaf.prim[count..].iter().any(|&i| i != NO_PRIM) {
+                    return Err(format!("leaf {r:#x} holds no primitive or has a gap"));
+                }
+                if leaf.corners.iter().flatten().any(|v| (count..4).any(|l| !v[l].is_nan())) {
+                    return Err(format!("leaf {r:#x} has padding lanes that could hit"));
+                }
+                let corner = |c: usize, l: usize| Vec3::from_array([0, 1, 2].map(|k| leaf.corners[c][k][l]));
+                (0..count).map(|l| ((leaf.geom[l], leaf.prim[l]), [0, 1, 2].map(|c| corner(c, l)))).collect()
+            }
+            Leaves::Compact(leaves) => {
+                let ids = leaves.get(k).ok_or_else(past)?;
+                let count = ids.iter().take_while(|&&i| i != NO_PRIM).count();
+                if count == 0 || ids[count..].iter().any(|&i| i != NO_PRIM) {
+                    return Err(format!("leaf {r:#x} holds no primitive or has a gap"));
+                }
+                if let Some(&id) = ids[..count].iter().find(|&&id| {
+                    id >= self.spans.iter().map(|s| s.start + s.triangles.len() as u32).max().unwrap_or(0)
+                }) {
+                    return Err(format!("leaf {r:#x} names triangle {id}, which does not exist"));
+                }
+                ids[..count]
+                    .iter()
+                    .map(|&id| {
+                        let (c, name) = self.triangle(id);
+                        (name, c)
+                    })
+                    .collect()
+            }
+        };
+        for (l, ((g, p), corners)) in lanes.into_iter().enumerate() {
             Self::see(seen, g, p)?;
-            let corner = |c: usize| Vec3::from_array([0, 1, 2].map(|k| leaf.corners[c][k][l]));
-            let corners = [0, 1, 2].map(corner);
             let Shape::Mesh(m) = &geometry.shapes[g as usize] else {
                 return Err(format!("leaf {r:#x} holds a triangle of shape {g}, which is no mesh"));
             };
@@ -152,9 +179,6 @@ impl Bvh {
             if !inside(&corners.iter().fold(Aabb::EMPTY, |a, &c| a.grow(c)), b) {
                 return Err(format!("primitive {p} of shape {g} sticks out of its leaf's box"));
             }
-        }
-        if leaf.corners.iter().flatten().any(|v| (count..4).any(|l| !v[l].is_nan())) {
-            return Err(format!("leaf {r:#x} has padding lanes that could hit"));
         }
         Ok(())
     }

@@ -28,7 +28,7 @@ pub type LeafRange = (u32, u32);
 const UNUSED: u32 = u32::MAX;
 
 /// Eight child boxes (lanes), their references and their per-octant order.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Zeroable)]
 #[repr(C, align(64))]
 pub struct Node {
     /// The child boxes' planes: `planes[2k]` the lower and `planes[2k + 1]` the upper
@@ -44,7 +44,7 @@ pub struct Node {
 const _: () = assert!(std::mem::size_of::<Node>() == 256);
 
 impl Node {
-    const EMPTY: Node = Node {
+    pub const EMPTY: Node = Node {
         planes: [
             [f32::INFINITY; WIDTH],
             [f32::NEG_INFINITY; WIDTH],
@@ -57,7 +57,7 @@ impl Node {
         order: [0; 8],
     };
 
-    fn set(&mut self, lane: usize, b: &Aabb, child: u32) {
+    pub fn set(&mut self, lane: usize, b: &Aabb, child: u32) {
         for k in 0..3 {
             self.planes[2 * k][lane] = b.min[k];
             self.planes[2 * k + 1][lane] = b.max[k];
@@ -81,7 +81,7 @@ impl Node {
     /// along the octant's diagonal `s` (`sₖ = −1` where the octant's bit `k` is set),
     /// `s·(min + max)`, smallest first; unused lanes last. The opposite octant (`7 − o`,
     /// the diagonal negated) takes the same used lanes in reverse.
-    fn sort_octants(&mut self) {
+    pub fn sort_octants(&mut self) {
         let used = self.lanes();
         let centre: [Vec3; WIDTH] = std::array::from_fn(|l| {
             let b = self.bounds(l);
