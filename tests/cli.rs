@@ -78,12 +78,13 @@ fn bench_reports_both_accelerators_side_by_side() {
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{stdout}{}", String::from_utf8_lossy(&out.stderr));
     for kind in crate::support::built_in() {
-        let row = format!("| {kind:?} |");
-        assert!(stdout.contains(&row), "{row} missing: {stdout}");
+        for row in [format!("| {kind:?} |"), format!("| {kind:?} (fast build) |")] {
+            assert!(stdout.contains(&row), "{row} missing: {stdout}");
+        }
     }
-    // The ratio row compares the two, when both are built in; Embree's fast build follows.
+    // The ratio rows compare the two, when both are built in: full builds, then fast.
     assert_eq!(stdout.contains("| Bvh / Embree |"), cfg!(feature = "embree"), "{stdout}");
-    assert_eq!(stdout.contains("| Embree (fast build) |"), cfg!(feature = "embree"), "{stdout}");
+    assert_eq!(stdout.contains("| Bvh / Embree (fast builds) |"), cfg!(feature = "embree"), "{stdout}");
     assert!(!stdout.contains("hit counts differ"), "{stdout}");
 }
 

@@ -110,7 +110,8 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
     println!();
     println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays |");
     println!("|---|---|---|---|---|---|---|---|");
-    // Each accelerator at its full build quality, their ratio, then Embree's fast build.
+    // Each accelerator at its full build quality, their ratio, then the same for the fast
+    // builds.
     let measured = |kind: AccelKind, quality: BuildQuality| -> Result<Figures, Failure> {
         let f = measure(kind, quality, &scene, &rays, args.repeats as usize).map_err(internal)?;
         let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
@@ -127,18 +128,20 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
         );
         Ok(f)
     };
-    let mut all = kinds.iter().map(|&k| measured(k, BuildQuality::Full)).collect::<Result<Vec<_>, _>>()?;
-    if let [e, b] = all.as_slice() {
-        let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
-        println!(
-            "| Bvh / Embree | {:.2} (time) | {} | {:.2} (time) | |",
-            b.build.as_secs_f64() / e.build.as_secs_f64(),
-            (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
-            b.render.as_secs_f64() / e.render.as_secs_f64()
-        );
-    }
-    if kinds.contains(&AccelKind::Embree) {
-        all.push(measured(AccelKind::Embree, BuildQuality::Fast)?);
+    let mut all = Vec::new();
+    for quality in [BuildQuality::Full, BuildQuality::Fast] {
+        let these = kinds.iter().map(|&k| measured(k, quality)).collect::<Result<Vec<_>, _>>()?;
+        if let [e, b] = these.as_slice() {
+            let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
+            println!(
+                "| Bvh / Embree{} | {:.2} (time) | {} | {:.2} (time) | |",
+                if quality == BuildQuality::Fast { " (fast builds)" } else { "" },
+                b.build.as_secs_f64() / e.build.as_secs_f64(),
+                (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
+                b.render.as_secs_f64() / e.render.as_secs_f64()
+            );
+        }
+        all.extend(these);
     }
     let hits = |f: &Figures| f.throughput.map(|(_, h)| h);
     if all.iter().any(|f| hits(f) != hits(&all[0])) {

@@ -107,13 +107,21 @@ impl PrimRef {
         self.min.w.to_bits()
     }
 
+    /// `min` with the index bits in `w` cleared: read as a float they are a denormal
+    /// (for indices below 2²³), and arithmetic on a denormal costs a microcode assist of
+    /// some hundred cycles on Intel CPUs (the binning then ran 3–4× slower). Clearing is a
+    /// bitwise select, no arithmetic.
+    fn min(&self) -> Vec4 {
+        Vec4::select(glam::BVec4A::new(true, true, true, false), self.min, Vec4::ZERO)
+    }
+
     /// Twice the centroid (the factor cancels in the binning).
     fn centre2(&self) -> Vec4 {
-        self.min + self.max
+        self.min() + self.max
     }
 
     fn bounds(&self) -> Box4 {
-        Box4 { min: self.min, max: self.max }
+        Box4 { min: self.min(), max: self.max }
     }
 }
 

@@ -25,7 +25,7 @@ mod wide;
 
 use super::{Accel, BuildMode, BuildQuality};
 use crate::geometry::{Aabb, Geometry, Mesh, Shape, Transform, Triangles4};
-use crate::math::{Vec3, Vec4};
+use crate::math::Vec3;
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
 use rayon::prelude::*;
@@ -115,15 +115,24 @@ impl Default for Input {
 
 /// A leaf layout: how a leaf is made from its triangles' ids.
 trait Layout: Sized + Send + Sync + bytemuck::Zeroable {
-    /// The leaf of triangles `ids` (1 to 4) and its bounds.
-    fn make(input: &Input, ids: &[u32]) -> (Self, Aabb);
+    /// Writes the leaf of triangles `ids` (1 to 4) into `leaf` (in place: a leaf is
+    /// written once, into the final array); returns its bounds.
+    fn make(input: &Input, ids: &[u32], leaf: &mut Self) -> Aabb;
 }
 
 impl Layout for Leaf {
-    fn make(input: &Input, ids: &[u32]) -> (Leaf, Aabb) {
-        let mut leaf = Leaf { corners: [[Vec4::NAN; 3]; 3], geom: [0; 4], prim: [NO_PRIM; 4] };
+    fn make(input: &Input, ids: &[u32], leaf: &mut Leaf) -> Aabb {
         let mut bounds = Aabb::EMPTY;
-        for (l, &id) in ids.iter().enumerate() {
+        for l in 0..4 {
+            let Some(&id) = ids.get(l) else {
+                (leaf.geom[l], leaf.prim[l]) = (0, NO_PRIM);
+                for corner in &mut leaf.corners {
+                    for axis in corner {
+                        axis[l] = f32::NAN;
+                    }
+                }
+                continue;
+            };
             let s = span_of(&input.spans, id);
             (leaf.geom[l], leaf.prim[l]) = (s.geom, id - s.start);
             for (c, corner) in s.corners(id).into_iter().enumerate() {
@@ -133,16 +142,15 @@ impl Layout for Leaf {
                 }
             }
         }
-        (leaf, bounds)
+        bounds
     }
 }
 
 impl Layout for [u32; 4] {
-    fn make(input: &Input, ids: &[u32]) -> ([u32; 4], Aabb) {
-        let mut leaf = [NO_PRIM; 4];
+    fn make(input: &Input, ids: &[u32], leaf: &mut [u32; 4]) -> Aabb {
+        *leaf = [NO_PRIM; 4];
         leaf[..ids.len()].copy_from_slice(ids);
-        let bounds = ids.iter().fold(Aabb::EMPTY, |b, &id| b.union(input.bounds(id)));
-        (leaf, bounds)
+        ids.iter().fold(Aabb::EMPTY, |b, &id| b.union(input.bounds(id)))
     }
 }
 
@@ -167,8 +175,8 @@ impl<L: Layout> morton::Prims for Making<'_, L> {
         id.checked_sub(self.input.triangles)
     }
 
-    fn leaf(&self, ids: &[u32]) -> (L, Aabb) {
-        L::make(self.input, ids)
+    fn leaf(&self, ids: &[u32], leaf: &mut L) -> Aabb {
+        L::make(self.input, ids, leaf)
     }
 }
 
@@ -266,12 +274,10 @@ impl Input {
         let (nodes, ranges) = wide::collapse(&binary, leaf_count, quadric)?;
         // The binary tree is done with before the leaves take their memory.
         drop(binary);
-        let mut leaves = try_with_capacity(ranges.len(), "the BVH's leaves")?;
-        leaves.par_extend(
-            ranges
-                .par_iter()
-                .map(|&(first, count)| L::make(self, &order[first as usize..(first + count) as usize]).0),
-        );
+        let mut leaves = crate::memory::try_zeroed(ranges.len(), "the BVH's leaves")?;
+        leaves.par_iter_mut().zip(&ranges).for_each(|(leaf, &(first, count))| {
+            L::make(self, &order[first as usize..(first + count) as usize], leaf);
+        });
         Ok((nodes, leaves))
     }
 }

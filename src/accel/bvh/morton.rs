@@ -38,9 +38,10 @@ pub trait Prims: Sync {
     fn bounds(&self, id: u32) -> Aabb;
     /// For a primitive that needs a leaf of its own, its quadric index.
     fn quadric(&self, id: u32) -> Option<u32>;
-    /// The leaf of triangles `ids` (1 to [`MAX_LEAF`]) and its bounds, from one read of
-    /// each triangle (they are read in Morton order, not the mesh's: once is what pays).
-    fn leaf(&self, ids: &[u32]) -> (Self::Leaf, Aabb);
+    /// Writes the leaf of triangles `ids` (1 to [`MAX_LEAF`]) into `leaf`; returns its
+    /// bounds, from the same read of each triangle (they are read in Morton order, not
+    /// the mesh's: once is what pays).
+    fn leaf(&self, ids: &[u32], leaf: &mut Self::Leaf) -> Aabb;
 }
 
 /// Builds the tree over primitives `0..n` (at least one): its 8-wide nodes, root first,
@@ -278,9 +279,8 @@ impl<P: Prims> Builder<'_, P> {
         for (k, i) in (first..end).enumerate() {
             ids[k] = self.id(i);
         }
-        let (leaf, bounds) = self.prims.leaf(&ids[..end - first]);
         let (slot, rest) = std::mem::take(leaves).split_first_mut().expect("a slot per planned leaf");
-        *slot = leaf;
+        let bounds = self.prims.leaf(&ids[..end - first], slot);
         *leaves = rest;
         *at += 1;
         (LEAF | (*at - 1), bounds)

@@ -87,19 +87,29 @@ impl Node {
             let b = self.bounds(l);
             b.min + b.max
         });
-        let pack =
-            |lanes: &[usize; WIDTH]| lanes.iter().enumerate().fold(0, |o, (j, &l)| o | (l as u32) << (3 * j));
         for octant in 0..4 {
             let s = Vec3::new(
                 if octant & 1 != 0 { -1.0 } else { 1.0 },
                 if octant & 2 != 0 { -1.0 } else { 1.0 },
                 -1.0,
             );
-            let mut lanes: [usize; WIDTH] = std::array::from_fn(|l| l);
-            lanes[..used].sort_by(|&a, &b| s.dot(centre[a]).total_cmp(&s.dot(centre[b])));
-            self.order[octant | 4] = pack(&lanes);
-            lanes[..used].reverse();
-            self.order[3 - octant] = pack(&lanes);
+            // Each used lane's place in the stable sort by `s·c` (in `f32::total_cmp`'s
+            // order): the lanes before it by key, or by lane among equal keys. Counting is
+            // branch-free, where a sort of eight mispredicts.
+            let key: [i32; WIDTH] = std::array::from_fn(|l| {
+                let k = s.dot(centre[l]).to_bits() as i32;
+                k ^ (((k >> 31) as u32) >> 1) as i32
+            });
+            let (mut ascending, mut descending) = (0u32, 0u32);
+            for a in 0..used {
+                let place = (0..used).filter(|&b| key[b] < key[a] || key[b] == key[a] && b < a).count();
+                ascending |= (a as u32) << (3 * place);
+                descending |= (a as u32) << (3 * (used - 1 - place));
+            }
+            // Unused lanes keep their own slots, after the used ones.
+            let unused = (used..WIDTH).fold(0, |o, l| o | (l as u32) << (3 * l));
+            self.order[octant | 4] = ascending | unused;
+            self.order[3 - octant] = descending | unused;
         }
     }
 }
