@@ -11,8 +11,8 @@
 //! place, so every pass over a node reads memory in order: one pass bins all three axes,
 //! one pass partitions and gathers the children's centroid bounds; the children's boxes
 //! come from the bins. The two halves of a large node are built in parallel
-//! (rayon::join) into disjoint parts of one preallocated node array; [`super::wide`]
-//! then collapses the binary tree into 8-wide nodes.
+//! (rayon::join) into disjoint parts of one preallocated node array; [`super::emit`]
+//! then collapses the binary tree into 8-wide nodes ([`super::wide::open`]).
 
 use crate::geometry::Aabb;
 use crate::math::{Vec3, Vec4};
@@ -158,8 +158,6 @@ pub struct Tree {
     pub nodes: Vec<BuildNode>,
     /// The primitive order: leaf `first..first + count` indexes into it.
     pub order: Vec<u32>,
-    /// How many leaves the tree has.
-    pub leaves: usize,
 }
 
 /// Builds the binary tree over `refs` (at least one). Fails only when memory cannot be
@@ -171,15 +169,15 @@ pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     // over the whole array, so nearly all of its pages are touched all the same.
     let mut nodes = crate::memory::try_zeroed((2 * n).max(2) - 1, "the BVH's build nodes")?;
     let extent = Extent::of(&refs);
-    let leaves = subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
+    subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
     let mut order = crate::memory::try_with_capacity(n, "the BVH's order")?;
     order.extend(refs.iter().map(PrimRef::index));
-    Ok(Tree { nodes, order, leaves })
+    Ok(Tree { nodes, order })
 }
 
 /// Builds the subtree over `refs` (whose first element is primitive position `offset`)
 /// into `nodes[0]` and the following slots; `base` is `nodes[0]`'s index in the whole
-/// build array. Returns how many leaves it made.
+/// build array.
 fn subtree(
     refs: &mut [PrimRef],
     extent: Extent,
@@ -187,7 +185,7 @@ fn subtree(
     nodes: &mut [BuildNode],
     base: u32,
     depth: usize,
-) -> usize {
+) {
     let bounds = extent.bounds.aabb();
     let leaf = BuildNode::leaf(bounds, offset, refs.len() as u32);
     let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
@@ -200,7 +198,7 @@ fn subtree(
     });
     let Some((mid, left_extent, right_extent)) = split else {
         nodes[0] = leaf;
-        return 1;
+        return;
     };
     let (left, right) = refs.split_at_mut(mid);
     let left_slots = 2 * left.len() - 1;
@@ -214,10 +212,10 @@ fn subtree(
     let mut build_right =
         move || subtree(right, right_extent, right_offset, right_nodes, right_base, depth + 1);
     if parallel {
-        let (l, r) = rayon::join(build_left, build_right);
-        l + r
+        rayon::join(build_left, build_right);
     } else {
-        build_left() + build_right()
+        build_left();
+        build_right();
     }
 }
 
@@ -230,10 +228,21 @@ fn is_leaf(refs: &[PrimRef]) -> bool {
 /// The best binned-SAH split of `refs`, applied: returns where the right half starts and
 /// both halves' extents; `None` for a leaf ([`is_leaf`]) or when the centroids coincide.
 fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
-    let n = refs.len();
     if is_leaf(refs) {
         return None;
     }
+    // Small nodes use few bins: arrays sized for them (their setup and sweeps cost more
+    // than binning a handful of references).
+    match refs.len() {
+        ..=8 => sah_split_in::<8>(refs, extent),
+        ..=16 => sah_split_in::<16>(refs, extent),
+        _ => sah_split_in::<BINS>(refs, extent),
+    }
+}
+
+/// [`sah_split`] with arrays of `B ≥ min(n, BINS)` bins.
+fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
+    let n = refs.len();
     let bins = n.clamp(4, BINS);
     let lo = extent.centres.min;
     let size = extent.centres.max - lo;
@@ -247,8 +256,8 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
         let x = (r.centre2() - lo) * scale - Vec4::splat(0.5) + round;
         x.to_array().map(|x| ((x.to_bits() & 0x3f_ffff) as usize).min(bins - 1))
     };
-    let mut counts = [[0u32; BINS]; 3];
-    let mut boxes = [[Box4::EMPTY; BINS]; 3];
+    let mut counts = [[0u32; B]; 3];
+    let mut boxes = [[Box4::EMPTY; B]; 3];
     for r in refs.iter() {
         let b = bin(r);
         let rb = r.bounds();
@@ -264,7 +273,7 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
             continue;
         }
         let (counts, boxes) = (&counts[axis], &boxes[axis]);
-        let mut right = [(Box4::EMPTY, 0u32); BINS];
+        let mut right = [(Box4::EMPTY, 0u32); B];
         let mut acc = (Box4::EMPTY, 0);
         for b in (1..bins).rev() {
             acc = (acc.0.union(boxes[b]), acc.1 + counts[b]);

@@ -15,6 +15,7 @@
 //! mesh ([`Span`]), then the quadrics.
 
 mod build;
+mod emit;
 mod morton;
 #[cfg(test)]
 mod tests;
@@ -28,8 +29,10 @@ use crate::geometry::{Aabb, Geometry, Mesh, Shape, Transform, Triangles4};
 use crate::math::Vec3;
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
+use arrayvec::ArrayVec;
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::marker::PhantomData;
 use std::sync::Arc;
 use wide::Node;
 
@@ -157,7 +160,7 @@ impl Layout for [u32; 4] {
 /// The input as the Morton build sees it, making leaves in layout `L`.
 struct Making<'a, L> {
     input: &'a Input,
-    layout: std::marker::PhantomData<L>,
+    layout: PhantomData<L>,
 }
 
 impl<L: Layout> morton::Prims for Making<'_, L> {
@@ -255,13 +258,13 @@ impl Input {
     fn tree<L: Layout>(&self, quality: BuildQuality) -> Result<(Vec<Node>, Vec<L>), String> {
         match quality {
             BuildQuality::Fast => {
-                morton::build(self.count(), &Making::<L> { input: self, layout: std::marker::PhantomData })
+                morton::build(self.count(), &Making::<L> { input: self, layout: PhantomData })
             }
             BuildQuality::Full => self.sah(),
         }
     }
 
-    /// The binned SAH build: the binary tree, collapsed into wide nodes, then the leaves.
+    /// The binned SAH build: the binary tree, collapsed into wide nodes.
     fn sah<L: Layout>(&self) -> Result<(Vec<Node>, Vec<L>), String> {
         let mut refs = try_with_capacity(self.count() as usize, "the BVH's primitive references")?;
         refs.par_extend(
@@ -269,16 +272,55 @@ impl Input {
                 .into_par_iter()
                 .map(|id| build::PrimRef::new(&self.bounds(id), id, id >= self.triangles)),
         );
-        let build::Tree { nodes: binary, order, leaves: leaf_count } = build::build(refs)?;
-        let quadric = |first: u32| order[first as usize].checked_sub(self.triangles);
-        let (nodes, ranges) = wide::collapse(&binary, leaf_count, quadric)?;
-        // The binary tree is done with before the leaves take their memory.
-        drop(binary);
-        let mut leaves = crate::memory::try_zeroed(ranges.len(), "the BVH's leaves")?;
-        leaves.par_iter_mut().zip(&ranges).for_each(|(leaf, &(first, count))| {
-            L::make(self, &order[first as usize..(first + count) as usize], leaf);
-        });
-        Ok((nodes, leaves))
+        let build::Tree { nodes: binary, order } = build::build(refs)?;
+        let collapse = Collapse::<L> { binary: &binary, order: &order, input: self, layout: PhantomData };
+        emit::emit(&collapse, (0, 0))
+    }
+}
+
+/// The binary SAH tree as the emitter sees it: a part is a binary node and its depth.
+struct Collapse<'a, L> {
+    binary: &'a [build::BuildNode],
+    order: &'a [u32],
+    input: &'a Input,
+    layout: PhantomData<L>,
+}
+
+/// Binary levels from the root whose wide nodes build their children in parallel: about
+/// 2⁶ subtrees per level below, plenty for load balance.
+const PARALLEL_DEPTH: u32 = 6;
+
+impl<L: Layout> emit::Source for Collapse<'_, L> {
+    type Part = (u32, u32);
+    type Leaf = L;
+
+    fn is_leaf(&self, (b, _): (u32, u32)) -> bool {
+        self.binary[b as usize].leaf_range().is_some()
+    }
+
+    fn kids(&self, (b, depth): (u32, u32)) -> ArrayVec<(u32, u32), { wide::WIDTH }> {
+        if self.is_leaf((b, depth)) {
+            return [(b, depth)].into_iter().collect();
+        }
+        wide::open(self.binary, b as usize)
+            .into_iter()
+            .map(|(k, levels)| (k as u32, depth + levels))
+            .collect()
+    }
+
+    fn quadric(&self, (b, _): (u32, u32)) -> Option<(u32, Aabb)> {
+        let node = &self.binary[b as usize];
+        let (first, _) = node.leaf_range()?;
+        self.order[first as usize].checked_sub(self.input.triangles).map(|q| (q, node.bounds))
+    }
+
+    fn leaf(&self, (b, _): (u32, u32), leaf: &mut L) -> Aabb {
+        let (first, count) = self.binary[b as usize].leaf_range().expect("a leaf");
+        L::make(self.input, &self.order[first as usize..(first + count) as usize], leaf)
+    }
+
+    fn parallel(&self, (_, depth): (u32, u32)) -> bool {
+        depth < PARALLEL_DEPTH
     }
 }
 

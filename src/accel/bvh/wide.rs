@@ -10,7 +10,6 @@
 use super::build::{area, BuildNode};
 use crate::geometry::Aabb;
 use crate::math::Vec3;
-use crate::memory::try_with_capacity;
 use arrayvec::ArrayVec;
 
 /// Children per node.
@@ -21,8 +20,6 @@ pub const WIDTH: usize = 8;
 pub const LEAF: u32 = 1 << 31;
 pub const QUADRICS: u32 = 1 << 30;
 pub const INDEX: u32 = QUADRICS - 1;
-/// A leaf's primitives: `(first, count)` in the build's primitive order.
-pub type LeafRange = (u32, u32);
 
 /// What an unused lane refers to (its box is empty, so no ray reaches it).
 const UNUSED: u32 = u32::MAX;
@@ -114,69 +111,22 @@ impl Node {
     }
 }
 
-/// The binary nodes that become the children of binary interior node `b`'s wide node:
-/// its two children, then repeatedly the interior one with the largest surface area
-/// replaced by its two, until there are eight or only leaves.
-fn open(build: &[BuildNode], b: usize) -> ArrayVec<usize, WIDTH> {
-    let mut kids: ArrayVec<usize, WIDTH> = build[b].children().iter().map(|&k| k as usize).collect();
+/// The binary nodes that become the children of binary interior node `b`'s wide node,
+/// each with how many levels below `b` it lies: its two children, then repeatedly the
+/// interior one with the largest surface area replaced by its two, until there are eight
+/// or only leaves.
+pub fn open(build: &[BuildNode], b: usize) -> ArrayVec<(usize, u32), WIDTH> {
+    let mut kids: ArrayVec<(usize, u32), WIDTH> =
+        build[b].children().iter().map(|&k| (k as usize, 1)).collect();
     while !kids.is_full() {
         let open = (0..kids.len())
-            .filter(|&i| build[kids[i]].leaf_range().is_none())
-            .max_by(|&x, &y| area(&build[kids[x]].bounds).total_cmp(&area(&build[kids[y]].bounds)));
+            .filter(|&i| build[kids[i].0].leaf_range().is_none())
+            .max_by(|&x, &y| area(&build[kids[x].0].bounds).total_cmp(&area(&build[kids[y].0].bounds)));
         let Some(i) = open else { break };
-        let [l, r] = build[kids[i]].children();
-        kids[i] = l as usize;
-        kids.push(r as usize);
+        let (k, levels) = kids[i];
+        let [l, r] = build[k].children();
+        kids[i] = (l as usize, levels + 1);
+        kids.push((r as usize, levels + 1));
     }
     kids
-}
-
-/// Collapses the binary tree (root at `build[0]`, `leaves` leaves) into 8-wide nodes,
-/// root first; returns them and the triangle leaves' primitive ranges `(first, count)`:
-/// leaf reference `LEAF | k` names range `k`, and `LEAF | QUADRICS | q` the quadric `q`
-/// that `quadric(first)` finds for a leaf of one.
-/// The root is always an interior node (a tree of one leaf gets a root with one lane).
-/// Fails only when memory cannot be had.
-pub fn collapse(
-    build: &[BuildNode],
-    leaves: usize,
-    quadric: impl Fn(u32) -> Option<u32>,
-) -> Result<(Vec<Node>, Vec<LeafRange>), String> {
-    let mut ranges = try_with_capacity(leaves, "the BVH's leaf ranges")?;
-    let mut leaf = |first: u32, count: u32| match quadric(first) {
-        Some(q) => LEAF | QUADRICS | q,
-        None => {
-            ranges.push((first, count));
-            LEAF | (ranges.len() - 1) as u32
-        }
-    };
-    // Each wide node stands for at least one interior binary node, and a full binary tree
-    // has one interior node fewer than it has leaves.
-    let mut nodes = try_with_capacity(leaves, "the BVH's nodes")?;
-    nodes.push(Node::EMPTY);
-    if let Some((first, count)) = build[0].leaf_range() {
-        nodes[0].set(0, &build[0].bounds, leaf(first, count));
-        nodes[0].sort_octants();
-        return Ok((nodes, ranges));
-    }
-    // (binary interior node, the wide node it becomes)
-    let mut stack = vec![(0, 0usize)];
-    while let Some((b, o)) = stack.pop() {
-        // Siblings are consecutive in memory; the first interior child is collapsed next.
-        let first_new = stack.len();
-        for (lane, k) in open(build, b).into_iter().enumerate() {
-            let r = match build[k].leaf_range() {
-                Some((first, count)) => leaf(first, count),
-                None => {
-                    nodes.push(Node::EMPTY);
-                    stack.push((k, nodes.len() - 1));
-                    (nodes.len() - 1) as u32
-                }
-            };
-            nodes[o].set(lane, &build[k].bounds, r);
-        }
-        stack[first_new..].reverse();
-        nodes[o].sort_octants();
-    }
-    Ok((nodes, ranges))
 }

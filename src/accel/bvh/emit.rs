@@ -1,0 +1,180 @@
+//! Writing the 8-wide nodes and the leaves of a tree that a builder describes top down
+//! ([`Source`]: a part's children, which parts are leaves), in two parallel passes: a
+//! plan counts every subtree's nodes and triangle leaves, then the arrays are allocated
+//! once at exactly that size (zeroed: pages are touched once, when written) and filled,
+//! large subtrees in parallel, each into its own part of them. Nothing is copied or grown,
+//! and each leaf is written once, in place.
+//!
+//! Layout: a planned (large) node first, then its own triangle leaves, then each interior
+//! child's subtree in lane order; below that, depth first. Node references are indices
+//! into the node array; a triangle leaf's is `LEAF | k`, a quadric's `LEAF | QUADRICS | q`.
+
+use super::wide::{Node, LEAF, QUADRICS, WIDTH};
+use crate::geometry::Aabb;
+use crate::memory::try_zeroed;
+use arrayvec::ArrayVec;
+use rayon::prelude::*;
+
+/// A tree as a builder describes it.
+pub trait Source: Sync {
+    /// A subtree not yet written: a range of sorted primitives, a binary node.
+    type Part: Copy + Send + Sync;
+    /// A leaf of triangles, as stored.
+    type Leaf: Send + bytemuck::Zeroable;
+    /// Whether `part` is one leaf.
+    fn is_leaf(&self, part: Self::Part) -> bool;
+    /// The children of `part` (a leaf's: itself alone, which happens only at the root).
+    fn kids(&self, part: Self::Part) -> ArrayVec<Self::Part, WIDTH>;
+    /// For leaf `part` holding one quadric: its index and bounds (`None`: triangles).
+    fn quadric(&self, part: Self::Part) -> Option<(u32, Aabb)>;
+    /// Writes triangle leaf `part` into `leaf`; returns its bounds.
+    fn leaf(&self, part: Self::Part, leaf: &mut Self::Leaf) -> Aabb;
+    /// Whether `part`'s children are worth building in parallel.
+    fn parallel(&self, part: Self::Part) -> bool;
+}
+
+/// The nodes (root first) and triangle leaves of the tree from `root`. Fails only when
+/// memory cannot be had.
+pub fn emit<S: Source>(source: &S, root: S::Part) -> Result<(Vec<Node>, Vec<S::Leaf>), String> {
+    let emitter = Emitter { source };
+    let plan = emitter.plan(root);
+    let mut nodes = try_zeroed(plan.nodes as usize, "the BVH's nodes")?;
+    let mut leaves = try_zeroed(plan.leaves as usize, "the BVH's leaves")?;
+    emitter.fill(root, &plan, Out { nodes: &mut nodes, leaves: &mut leaves, base: (0, 0) });
+    Ok((nodes, leaves))
+}
+
+/// How many nodes and triangle leaves a subtree has, and, for a part built in parallel,
+/// the same of each of its interior children (lane order).
+struct Plan {
+    nodes: u32,
+    leaves: u32,
+    kids: Vec<Plan>,
+}
+
+/// The part of the node and leaf arrays a subtree fills; `base` is where both start in the
+/// whole arrays.
+struct Out<'a, L> {
+    nodes: &'a mut [Node],
+    leaves: &'a mut [L],
+    base: (u32, u32),
+}
+
+struct Emitter<'a, S> {
+    source: &'a S,
+}
+
+impl<S: Source> Emitter<'_, S> {
+    fn is_triangle_leaf(&self, part: S::Part) -> bool {
+        self.source.is_leaf(part) && self.source.quadric(part).is_none()
+    }
+
+    /// The plan of the subtree from `part` (counted in parallel where large).
+    fn plan(&self, part: S::Part) -> Plan {
+        let kids = self.source.kids(part);
+        let direct = kids.iter().filter(|&&k| self.is_triangle_leaf(k)).count() as u32;
+        let interior = kids.iter().copied().filter(|&k| !self.source.is_leaf(k));
+        if !self.source.parallel(part) {
+            let (nodes, leaves) = interior.fold((1, direct), |(n, l), k| {
+                let p = self.plan(k);
+                (n + p.nodes, l + p.leaves)
+            });
+            return Plan { nodes, leaves, kids: Vec::new() };
+        }
+        let kids: Vec<Plan> = interior.collect::<Vec<_>>().into_par_iter().map(|k| self.plan(k)).collect();
+        let nodes = 1 + kids.iter().map(|p| p.nodes).sum::<u32>();
+        let leaves = direct + kids.iter().map(|p| p.leaves).sum::<u32>();
+        Plan { nodes, leaves, kids }
+    }
+
+    /// Writes the subtree from `part`, planned by `plan`, into `out` (exactly its size);
+    /// returns its bounds.
+    fn fill(&self, part: S::Part, plan: &Plan, out: Out<S::Leaf>) -> Aabb {
+        if plan.kids.is_empty() {
+            return self.depth_first(part, out.nodes, out.leaves, &mut (0, 0), out.base);
+        }
+        let kids = self.source.kids(part);
+        let (node, mut nodes) = out.nodes.split_first_mut().expect("a subtree has a node");
+        let (mut node_at, mut leaf_at) = (out.base.0 + 1, out.base.1);
+        let mut refs = [0u32; WIDTH];
+        let mut boxes = [Aabb::EMPTY; WIDTH];
+        let mut leaves = out.leaves;
+        for (lane, &k) in kids.iter().enumerate() {
+            if self.source.is_leaf(k) {
+                (refs[lane], boxes[lane]) = self.leaf(k, &mut leaves, &mut leaf_at);
+            }
+        }
+        let mut parts = Vec::with_capacity(plan.kids.len());
+        let mut planned = plan.kids.iter();
+        for (lane, &k) in kids.iter().enumerate() {
+            if !self.source.is_leaf(k) {
+                let p = planned.next().expect("a plan per interior child");
+                let (n, rest) = std::mem::take(&mut nodes).split_at_mut(p.nodes as usize);
+                let (l, rest_leaves) = std::mem::take(&mut leaves).split_at_mut(p.leaves as usize);
+                (nodes, leaves) = (rest, rest_leaves);
+                refs[lane] = node_at;
+                parts.push((lane, k, p, Out { nodes: n, leaves: l, base: (node_at, leaf_at) }));
+                (node_at, leaf_at) = (node_at + p.nodes, leaf_at + p.leaves);
+            }
+        }
+        let built: Vec<(usize, Aabb)> =
+            parts.into_par_iter().map(|(lane, k, p, out)| (lane, self.fill(k, p, out))).collect();
+        for (lane, b) in built {
+            boxes[lane] = b;
+        }
+        write(node, kids.len(), &refs, &boxes)
+    }
+
+    /// Writes the subtree from `part` depth first: its node at `nodes[at.0]`, its leaves
+    /// from `leaves[at.1]` on, advancing `at`; `base` is where `nodes` and `leaves` start
+    /// in the whole arrays. Returns its bounds.
+    fn depth_first(
+        &self,
+        part: S::Part,
+        nodes: &mut [Node],
+        leaves: &mut [S::Leaf],
+        at: &mut (usize, usize),
+        base: (u32, u32),
+    ) -> Aabb {
+        let kids = self.source.kids(part);
+        let here = at.0;
+        at.0 += 1;
+        let mut refs = [0u32; WIDTH];
+        let mut boxes = [Aabb::EMPTY; WIDTH];
+        for (lane, &k) in kids.iter().enumerate() {
+            if self.source.is_leaf(k) {
+                let mut leaf_at = base.1 + at.1 as u32;
+                (refs[lane], boxes[lane]) = self.leaf(k, &mut &mut leaves[at.1..], &mut leaf_at);
+                at.1 = (leaf_at - base.1) as usize;
+            } else {
+                refs[lane] = base.0 + at.0 as u32;
+                boxes[lane] = self.depth_first(k, nodes, leaves, at, base);
+            }
+        }
+        write(&mut nodes[here], kids.len(), &refs, &boxes)
+    }
+
+    /// Leaf `part`: its reference and bounds. A triangle leaf is written to the front of
+    /// `leaves` (which then starts after it) as leaf number `*at` (then advanced).
+    fn leaf(&self, part: S::Part, leaves: &mut &mut [S::Leaf], at: &mut u32) -> (u32, Aabb) {
+        if let Some((q, bounds)) = self.source.quadric(part) {
+            return (LEAF | QUADRICS | q, bounds);
+        }
+        let (slot, rest) = std::mem::take(leaves).split_first_mut().expect("a slot per planned leaf");
+        let bounds = self.source.leaf(part, slot);
+        *leaves = rest;
+        *at += 1;
+        (LEAF | (*at - 1), bounds)
+    }
+}
+
+/// Writes the node of `lanes` children with references `refs` and boxes `boxes` into
+/// `node`, ordered per octant; returns its bounds.
+fn write(node: &mut Node, lanes: usize, refs: &[u32; WIDTH], boxes: &[Aabb; WIDTH]) -> Aabb {
+    *node = Node::EMPTY;
+    for lane in 0..lanes {
+        node.set(lane, &boxes[lane], refs[lane]);
+    }
+    node.sort_octants();
+    boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b))
+}
