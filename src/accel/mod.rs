@@ -3,7 +3,8 @@
 //! ```xml
 //! <accelStruct type="Bvh"/>   <!-- or NaiveAccelStruct, Embree -->
 //! ```
-//! `Bvh` is ray2's own binned-SAH hierarchy, `NaiveAccelStruct` the linear scan that
+//! `Bvh` is ray2's own 8-wide hierarchy (binned SAH or Morton codes, by the build
+//! quality), `NaiveAccelStruct` the linear scan that
 //! serves as the test oracle, `Embree` Intel Embree 3 (with the default `embree` cargo
 //! feature). A scene that names none renders with [`AccelKind::DEFAULT`]. Accelerators
 //! know geometry only, never shaders.

@@ -8,9 +8,10 @@ use std::collections::HashSet;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuildQuality {
     /// Embree's low quality: a two-level build with a Morton-code BVH per mesh, about a
-    /// third of the SAH build's time on a large mesh, rays 5–25 % slower.
+    /// third of the SAH build's time on a large mesh, rays 5–25 % slower. The in-house
+    /// BVH's linear (Morton-code) build.
     Fast,
-    /// Embree's medium quality (binned SAH), its default.
+    /// Embree's medium quality (binned SAH), its default; the in-house BVH's binned SAH.
     Full,
 }
 
@@ -18,9 +19,9 @@ pub enum BuildQuality {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BuildMode {
     pub quality: BuildQuality,
-    /// Embree's compact layout (`RTC_SCENE_FLAG_COMPACT`: leaves index the mesh's vertex
-    /// array, smaller nodes): about half the memory, rays somewhat slower. The in-house BVH
-    /// has one layout.
+    /// The compact layout: Embree's `RTC_SCENE_FLAG_COMPACT` (leaves index the mesh's
+    /// vertex array, smaller nodes), the in-house BVH's leaves of triangle ids (corners read
+    /// from the mesh): about half the memory, rays slower.
     pub compact: bool,
 }
 
@@ -45,7 +46,7 @@ impl BuildQuality {
     /// [`BuildQuality::Fast`] when `camera_rays` (the whole image's, whatever part of it is
     /// rendered, so that every tile of an image gets the same structure and the same
     /// answers) are fewer than [`FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE`] per primitive built;
-    /// [`BuildQuality::Full`] otherwise. The in-house BVH has one builder and ignores this.
+    /// [`BuildQuality::Full`] otherwise.
     pub fn for_render(camera_rays: u64, geometry: &Geometry) -> BuildQuality {
         if camera_rays < FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE.saturating_mul(built_primitives(geometry)) {
             BuildQuality::Fast

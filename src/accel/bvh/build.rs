@@ -234,8 +234,8 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
     // Small nodes use few bins: arrays sized for them (their setup and sweeps cost more
     // than binning a handful of references).
     match refs.len() {
-        ..=8 => sah_split_in::<8>(refs, extent),
-        ..=16 => sah_split_in::<16>(refs, extent),
+        0..=8 => sah_split_in::<8>(refs, extent),
+        9..=16 => sah_split_in::<16>(refs, extent),
         _ => sah_split_in::<BINS>(refs, extent),
     }
 }
