@@ -198,12 +198,13 @@ fn rays_answered_together_get_the_answers_they_get_one_at_a_time() {
     }
 }
 
-/// Embree's fast build (a Morton BVH per mesh, chosen for renders with few rays per
-/// triangle) answers as its full build does: no mismatch against the oracle on meshes,
-/// quadrics and instances, with every ray kind.
-#[cfg(feature = "embree")]
+/// The fast builds (Morton-code BVHs, chosen for renders with few rays per triangle) and
+/// the compact layouts (chosen when memory is short) of both accelerators answer as their
+/// full builds do: no mismatch against the oracle on meshes, quadrics and instances, with
+/// every ray kind.
 #[test]
-fn embree_fast_build_agrees_with_the_oracle() {
+fn fast_builds_and_compact_layouts_agree_with_the_oracle() {
+    use accel::{BuildMode, BuildQuality};
     let dir = crate::support::scratch("crossval-fast-build");
     std::fs::write(dir.join("shared.xml"), bunnies(&conformance_dir().join("meshes/bunnyNV.obj"))).unwrap();
     let scenes = [
@@ -212,20 +213,27 @@ fn embree_fast_build_agrees_with_the_oracle() {
         conformance_dir().join("scenes/ray2/glass-ball.xml"),
         dir.join("shared.xml"),
     ];
+    let modes = [
+        BuildMode { quality: BuildQuality::Fast, compact: false },
+        BuildMode { quality: BuildQuality::Fast, compact: true },
+        BuildMode { quality: BuildQuality::Full, compact: true },
+    ];
     for path in &scenes {
         let scene = ray2::scene::Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
         let naive = accel::build(AccelKind::Naive, &scene.geometry, None).unwrap();
-        let fast = accel::build_with_mode(
-            AccelKind::Embree,
-            &scene.geometry,
-            None,
-            accel::BuildQuality::Fast.into(),
-        )
-        .unwrap();
         let rays = ray2::crossval::ray_sets(&scene, &naive, 5000, 11).unwrap();
-        let report = compare(&scene.geometry, &naive, &fast, &rays);
-        assert_eq!(report.mismatches(), 0, "{}: {report:?}", path.display());
-        let hits = rays.iter().filter(|(_, r)| fast.intersect(r).is_some()).count();
-        assert!(hits * 4 > rays.len(), "{}: only {hits} hits", path.display());
+        for kind in built_in() {
+            // The fast build against the oracle, the compact layouts against the fast build
+            // (the oracle is slow; ties between triangles are allowed either way).
+            let fast = accel::build_with_mode(kind, &scene.geometry, None, modes[0]).unwrap();
+            for mode in modes {
+                let accel = accel::build_with_mode(kind, &scene.geometry, None, mode).unwrap();
+                let reference: &dyn Accel = if mode == modes[0] { &naive } else { &fast };
+                let report = compare(&scene.geometry, reference, &accel, &rays);
+                assert_eq!(report.mismatches(), 0, "{} {kind:?} {mode:?}: {report:?}", path.display());
+                let hits = rays.iter().filter(|(_, r)| accel.intersect(r).is_some()).count();
+                assert!(hits * 4 > rays.len(), "{}: only {hits} hits", path.display());
+            }
+        }
     }
 }
