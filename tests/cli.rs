@@ -125,7 +125,7 @@ fn build_quality_is_chosen_or_overridden_and_not_for_parts() {
     let run =
         |extra: &[&str]| ray2_bin().args(["render", "b.xml"]).args(extra).current_dir(&dir).output().unwrap();
     // Embree's or the BVH's (without the embree feature).
-    let fast = if cfg!(feature = "embree") { ", Embree fast build," } else { ", fast build," };
+    let fast = if cfg!(feature = "embree") { ", Embree fast build," } else { ", fast build |" };
     for (extra, expect_fast) in [
         (&["-o", "auto.png"][..], true),
         (&["-o", "full.png", "--build-quality", "full"][..], false),

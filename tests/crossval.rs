@@ -222,17 +222,19 @@ fn fast_builds_and_compact_layouts_agree_with_the_oracle() {
         let scene = ray2::scene::Scene::load(path).unwrap_or_else(|e| panic!("{e}"));
         let naive = accel::build(AccelKind::Naive, &scene.geometry, None).unwrap();
         let rays = ray2::crossval::ray_sets(&scene, &naive, 5000, 11).unwrap();
-        for kind in built_in() {
-            // The fast build against the oracle, the compact layouts against the fast build
-            // (the oracle is slow; ties between triangles are allowed either way).
-            let fast = accel::build_with_mode(kind, &scene.geometry, None, modes[0]).unwrap();
+        // The first accelerator's fast build against the oracle, every other build against
+        // that one (the oracle is slow; ties between triangles are allowed either way).
+        let kinds = built_in();
+        let first = accel::build_with_mode(kinds[0], &scene.geometry, None, modes[0]).unwrap();
+        let report = compare(&scene.geometry, &naive, &first, &rays);
+        assert_eq!(report.mismatches(), 0, "{} {:?} {:?}: {report:?}", path.display(), kinds[0], modes[0]);
+        let hits = rays.iter().filter(|(_, r)| first.intersect(r).is_some()).count();
+        assert!(hits * 4 > rays.len(), "{}: only {hits} hits", path.display());
+        for kind in kinds {
             for mode in modes {
                 let accel = accel::build_with_mode(kind, &scene.geometry, None, mode).unwrap();
-                let reference: &dyn Accel = if mode == modes[0] { &naive } else { &fast };
-                let report = compare(&scene.geometry, reference, &accel, &rays);
+                let report = compare(&scene.geometry, &first, &accel, &rays);
                 assert_eq!(report.mismatches(), 0, "{} {kind:?} {mode:?}: {report:?}", path.display());
-                let hits = rays.iter().filter(|(_, r)| accel.intersect(r).is_some()).count();
-                assert!(hits * 4 > rays.len(), "{}: only {hits} hits", path.display());
             }
         }
     }
