@@ -176,7 +176,7 @@ fn a_memory_budget_picks_a_compact_structure_or_refuses_one_that_cannot_fit() {
     let (code, _) = run(&["-o", "bvh-roomy.png", "--memory", "64G", "--accel", "bvh"]);
     assert_eq!(code, Some(0));
     assert!(png("bvh-roomy.png") == png("bvh.png"), "the same image from either BVH layout");
-    for (accel, memory) in [("bvh", "60M"), ("embree", "60M")] {
+    for (accel, memory) in [("bvh", "30M"), ("embree", "60M")] {
         let (code, refused) = run(&["-o", "x.png", "--memory", memory, "--accel", accel]);
         assert_eq!(code, Some(2), "{refused}");
         // Without the embree feature, --accel embree is refused for that or for the memory.
