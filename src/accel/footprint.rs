@@ -48,9 +48,10 @@ pub fn estimate(kind: AccelKind, mode: BuildMode, geometry: &Geometry) -> u64 {
 
 /// The build mode for `kind` over `geometry` with `budget` bytes of memory to spare:
 /// `preferred` when its estimate fits comfortably (within 2/3 of the budget, leaving a third
-/// for the render, other processes and the estimate's error), else Embree's compact layout
-/// at the same quality, else Embree's leanest (compact, full build: the medium build's
-/// temporary memory is far below the Morton build's), when that fits the budget at all. A
+/// for the render, other processes and the estimate's error), else the compact layout at
+/// the same quality, else the leanest build, when that fits the budget at all: Embree's
+/// compact full build (the medium build's temporary memory is far below the Morton
+/// build's), the BVH's compact fast build (no primitive references, no binary tree). A
 /// structure that cannot fit is refused before anything is built, naming its estimate and
 /// the budget.
 pub fn fit(

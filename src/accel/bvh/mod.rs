@@ -58,8 +58,8 @@ const NO_PRIM: u32 = u32::MAX;
 enum Leaves {
     /// Corners copied: fastest to test.
     Corners(Vec<Leaf>),
-    /// The triangles' ids (`NO_PRIM` for padding), whose corners [`Bvh::corners`] reads
-    /// from the meshes.
+    /// The triangles' ids (`NO_PRIM` for padding), whose corners the traversal reads from
+    /// the meshes (`Bvh::gather`).
     Compact(Vec<[u32; 4]>),
 }
 
@@ -175,7 +175,7 @@ impl<L: Layout> morton::Prims for Making<'_, L> {
     }
 
     fn quadric(&self, id: u32) -> Option<u32> {
-        id.checked_sub(self.input.triangles)
+        self.input.quadric(id)
     }
 
     fn leaf(&self, ids: &[u32], leaf: &mut L) -> Aabb {
@@ -220,9 +220,14 @@ impl Input {
         self.triangles + self.quadrics.len() as u32
     }
 
+    /// For a primitive that is no triangle (ids from `triangles` on), its quadric index.
+    fn quadric(&self, id: u32) -> Option<u32> {
+        id.checked_sub(self.triangles)
+    }
+
     /// Primitive `id`'s bounds.
     fn bounds(&self, id: u32) -> Aabb {
-        match id.checked_sub(self.triangles) {
+        match self.quadric(id) {
             Some(q) => self.quadric_bounds[q as usize],
             None => span_of(&self.spans, id).corners(id).iter().fold(Aabb::EMPTY, |b, &p| b.grow(p)),
         }
@@ -270,7 +275,7 @@ impl Input {
         refs.par_extend(
             (0..self.count())
                 .into_par_iter()
-                .map(|id| build::PrimRef::new(&self.bounds(id), id, id >= self.triangles)),
+                .map(|id| build::PrimRef::new(&self.bounds(id), id, self.quadric(id).is_some())),
         );
         let build::Tree { nodes: binary, order } = build::build(refs)?;
         let collapse = Collapse::<L> { binary: &binary, order: &order, input: self, layout: PhantomData };
@@ -311,7 +316,7 @@ impl<L: Layout> emit::Source for Collapse<'_, L> {
     fn quadric(&self, (b, _): (u32, u32)) -> Option<(u32, Aabb)> {
         let node = &self.binary[b as usize];
         let (first, _) = node.leaf_range()?;
-        self.order[first as usize].checked_sub(self.input.triangles).map(|q| (q, node.bounds))
+        self.input.quadric(self.order[first as usize]).map(|q| (q, node.bounds))
     }
 
     fn leaf(&self, (b, _): (u32, u32), leaf: &mut L) -> Aabb {

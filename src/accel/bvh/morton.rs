@@ -1,5 +1,5 @@
 //! The fast build (linear BVH, Lauterbach et al. 2009; Karras 2012): every primitive's
-//! centroid quantized to 10 bits per axis relative to the centroids' bounds and its bits
+//! centroid quantized to 10 bits per axis relative to the bounds of everything, its bits
 //! interleaved into a 30-bit Morton code; the codes, each paired with its primitive in one
 //! 64-bit key, sorted in parallel; then the hierarchy read off the sorted codes, top down:
 //! a range splits where its highest differing code bit turns from 0 to 1 (a binary search),

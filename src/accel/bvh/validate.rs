@@ -154,9 +154,8 @@ impl Bvh {
                 if count == 0 || ids[count..].iter().any(|&i| i != NO_PRIM) {
                     return Err(format!("leaf {r:#x} holds no primitive or has a gap"));
                 }
-                if let Some(&id) = ids[..count].iter().find(|&&id| {
-                    id >= self.spans.iter().map(|s| s.start + s.triangles.len() as u32).max().unwrap_or(0)
-                }) {
+                let triangles = self.spans.last().map_or(0, |s| s.start + s.triangles.len() as u32);
+                if let Some(&id) = ids[..count].iter().find(|&&id| id >= triangles) {
                     return Err(format!("leaf {r:#x} names triangle {id}, which does not exist"));
                 }
                 ids[..count]

@@ -1,7 +1,7 @@
-//! 8-wide nodes: the binary SAH tree collapsed so that each node holds up to eight
-//! children, their boxes in structure-of-arrays form for one 8-lane slab test (the layout
-//! of Embree's BVH8, one AVX register per plane). Collapsing repeatedly opens the child
-//! with the largest surface area until a node has eight children or only leaves.
+//! 8-wide nodes: each holds up to eight children, their boxes in structure-of-arrays form
+//! for one 8-lane slab test (the layout of Embree's BVH8, one AVX register per plane). The
+//! binary SAH tree is collapsed into them by [`open`]: repeatedly the child with the
+//! largest surface area, until a node has eight children or only leaves.
 //!
 //! Each node also stores, for each of the eight ray octants (the signs of the direction's
 //! components), its children sorted front to back along that octant's diagonal: the
