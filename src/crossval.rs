@@ -96,9 +96,15 @@ pub fn ray_sets(
         rays.push((RayKind::Random, random_ray(&mut rng, lo, hi)));
     }
 
-    for ray in &camera {
+    let hits: Vec<Option<Hit>> = {
+        use rayon::prelude::*;
+        let mut hits = crate::memory::try_with_capacity(n, "the camera rays' hits")?;
+        camera.par_iter().map(|ray| guide.intersect(ray)).collect_into_vec(&mut hits);
+        hits
+    };
+    for (ray, hit) in camera.iter().zip(hits) {
         rays.push((RayKind::Camera, *ray));
-        let Some(hit) = guide.intersect(ray) else { continue };
+        let Some(hit) = hit else { continue };
         let sp = scene.surface_point(ray, &hit);
         let wo = -ray.dir.normalize();
         let mirror = crate::math::reflect(wo, sp.n);

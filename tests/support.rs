@@ -5,12 +5,13 @@ use ray2::image::{read_png_rgb8, write_atomically, write_png, Image};
 use ray2::scene::Scene;
 use std::path::{Path, PathBuf};
 
-/// The conformance suite: `RAY2_CONFORMANCE`, else `../shared/conformance` beside the
-/// project. Missing data fails the test loudly; it is never skipped.
+/// The conformance suite: `RAY2_CONFORMANCE`, else the copy vendored in
+/// `tests/conformance` (its README gives the provenance). Missing data fails the test
+/// loudly; it is never skipped.
 pub fn conformance_dir() -> PathBuf {
     let dir = std::env::var_os("RAY2_CONFORMANCE")
         .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/conformance"));
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/conformance"));
     assert!(
         dir.join("scenes").is_dir(),
         "conformance data not found at {} (set RAY2_CONFORMANCE to the folder holding scenes/ and meshes/)",

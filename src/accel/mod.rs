@@ -197,7 +197,9 @@ pub fn build_with_mode(
     mode: BuildMode,
 ) -> Result<AnyAccel, BuildError> {
     match kind {
-        AccelKind::Naive => Ok(AnyAccel::Naive(Naive::new(geometry.clone()))),
+        AccelKind::Naive => {
+            Ok(AnyAccel::Naive(Naive::new(geometry.clone()).map_err(BuildError::OutOfMemory)?))
+        }
         AccelKind::Bvh => match quality::built_primitives(geometry) {
             n if n > MAX_PRIMITIVES as u64 => Err(BuildError::TooLarge(format!(
                 "{n} primitives are more than the in-house BVH holds ({MAX_PRIMITIVES})"

@@ -4,7 +4,7 @@
 //! accelerator can read them in place (Embree's shared buffers) and hold them for as long
 //! as it lives: the arrays exist once in memory, however many structures use them.
 
-use super::{Aabb, Transform};
+use super::{Aabb, Transform, Triangles4};
 use crate::math::{Vec2, Vec3};
 use crate::memory::try_grow;
 use rayon::prelude::*;
@@ -84,6 +84,20 @@ impl Mesh {
     /// The three corners of triangle `i`.
     pub fn corners(&self, i: usize) -> [Vec3; 3] {
         self.triangles[i].map(|k| self.padded_positions[k as usize])
+    }
+
+    /// Triangles `first..first + 4` in SoA lanes for the four-wide test (NaN lanes past
+    /// the end, which never hit).
+    pub fn corners4(&self, first: usize) -> Triangles4 {
+        let mut lanes = [[[f32::NAN; 4]; 3]; 3];
+        let end = self.triangles.len().min(first + 4);
+        for (l, triangle) in self.triangles[first..end].iter().enumerate() {
+            for (c, &v) in triangle.iter().enumerate() {
+                let p = self.padded_positions[v as usize];
+                (lanes[c][0][l], lanes[c][1][l], lanes[c][2][l]) = (p.x, p.y, p.z);
+            }
+        }
+        bytemuck::cast(lanes)
     }
 
     /// The mesh moved to world space: points by `M`, normals by `(M⁻¹)ᵀ`. In place when

@@ -49,7 +49,7 @@ pub const MODES: [BuildMode; 4] = [
 ];
 
 fn agrees(geometry: &Geometry, rays: &[Ray]) {
-    let naive = Naive::new(geometry.clone());
+    let naive = Naive::new(geometry.clone()).unwrap();
     let expected: Vec<_> = rays.iter().map(|r| (naive.intersect(r), naive.occluded(r))).collect();
     for mode in MODES {
         let bvh = Bvh::new(geometry, mode).unwrap();
@@ -290,7 +290,7 @@ fn crossval_catches_each_small_break_of_the_bvh() {
         })
         .collect();
     let geometry = meshes(vec![globe(40, 80), soup(&inside)]);
-    let naive = Naive::new(geometry.clone());
+    let naive = Naive::new(geometry.clone()).unwrap();
     let mut rays: Vec<(RayKind, Ray)> = (0..3000)
         .map(|_| (RayKind::Random, random_ray(&mut rng, Vec3::splat(-1.5), Vec3::splat(1.5))))
         .collect();
