@@ -57,7 +57,7 @@ fn array_jobs_render_retry_and_merge_byte_identically() {
     let ray2 = PathBuf::from(env!("CARGO_BIN_EXE_ray2"));
     let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/bunny.xml");
     let scenes = [
-        conformance_dir().join("scenes/ray2/groups.xml"),
+        conformance_dir().join("scenes/ray2/glass-ball.xml"),
         conformance_dir().join("scenes/ray1/bunny-norms.xml"),
         demo,
     ];
