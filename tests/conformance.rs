@@ -2,7 +2,7 @@
 //! reference PNG ([`check_against_reference`]: at least 99.5 % of the pixels within one
 //! level).
 
-use crate::support::{check_against_reference, conformance_dir, render_file};
+use crate::support::{check_against_reference, check_rows_against_reference, conformance_dir, render_file};
 use ray2::accel::AccelKind;
 
 /// Renders `scenes/<set>/<name>.xml` with `kind` and checks it against its reference.
@@ -12,6 +12,27 @@ fn check(set: &str, name: &str, kind: AccelKind) {
     let reference = dir.join("reference").join(format!("{name}.xml.png"));
     let image = render_file(&scene, kind);
     check_against_reference(&image, &reference, &format!("conformance-{set}-{name}-{kind:?}"));
+}
+
+/// Renders the middle quarter of the rows of `scenes/<set>/<name>.xml` with `kind` and
+/// checks them against the same rows of its reference: the BVH on the supersampled
+/// scenes, whose whole images Embree renders, and whose unsampled versions the BVH renders
+/// whole (16 samples a pixel of a 1024² glass scene took minutes).
+fn check_band(set: &str, name: &str, kind: AccelKind) {
+    let dir = conformance_dir().join("scenes").join(set);
+    let scene = ray2::scene::Scene::load(&dir.join(format!("{name}.xml"))).unwrap_or_else(|e| panic!("{e}"));
+    let (w, h) = (scene.width, scene.height);
+    let band = ray2::region::Region { x0: 0, x1: w, y0: h * 3 / 8, y1: h * 5 / 8 };
+    let accel = ray2::accel::build(kind, &scene.geometry, None).unwrap_or_else(|e| panic!("{e}"));
+    let (image, stats) = ray2::render::render_region(&scene, &accel, band, &|_| {}).unwrap();
+    assert_eq!(stats.non_finite, 0);
+    let reference = dir.join("reference").join(format!("{name}.xml.png"));
+    check_rows_against_reference(
+        &image,
+        band.y0,
+        &reference,
+        &format!("conformance-{set}-{name}-{kind:?}-band"),
+    );
 }
 
 /// One test per scene and accelerator: `name: set / scene => [accelerators]`. The Embree
@@ -34,6 +55,13 @@ macro_rules! accel_test {
             check($set, $name, AccelKind::Embree);
         }
     };
+    (BvhBand, $set:literal, $name:literal) => {
+        #[test]
+        #[allow(non_snake_case)]
+        fn BvhBand() {
+            check_band($set, $name, AccelKind::Bvh);
+        }
+    };
     ($accel:ident, $set:literal, $name:literal) => {
         #[test]
         #[allow(non_snake_case)]
@@ -43,7 +71,8 @@ macro_rules! accel_test {
     };
 }
 
-// The naive oracle runs where it finishes in seconds (it tests every primitive per ray).
+// The naive oracle runs where it finishes in seconds (it tests every primitive per ray);
+// `BvhBand` is the BVH on the middle quarter of the rows (see `check_band`).
 conformance! {
     ray1_one_sphere: "ray1" / "one-sphere" => [Embree, Bvh, Naive],
     ray1_one_sphere_rgb_normals: "ray1" / "one-sphere-rgb-normals" => [Embree, Bvh, Naive],
@@ -55,11 +84,11 @@ conformance! {
     ray1_bunny_norms: "ray1" / "bunny-norms" => [Embree, Bvh],
     ray2_bunny_norms_aa: "ray2" / "bunny-norms-aa" => [Embree, Bvh],
     ray2_glass_ball: "ray2" / "glass-ball" => [Embree, Bvh, Naive],
-    ray2_glass_ball_aa: "ray2" / "glass-ball-aa" => [Embree, Bvh],
+    ray2_glass_ball_aa: "ray2" / "glass-ball-aa" => [Embree, BvhBand],
     ray2_groups: "ray2" / "groups" => [Embree, Bvh, Naive],
-    ray2_groups_aa: "ray2" / "groups-aa" => [Embree, Bvh],
+    ray2_groups_aa: "ray2" / "groups-aa" => [Embree, BvhBand],
     ray2_overlap: "ray2" / "overlap" => [Embree, Bvh, Naive],
-    ray2_overlap_aa: "ray2" / "overlap-aa" => [Embree, Bvh],
+    ray2_overlap_aa: "ray2" / "overlap-aa" => [Embree, BvhBand],
 }
 
 #[test]

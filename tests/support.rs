@@ -57,7 +57,13 @@ pub fn render_file(path: &Path, kind: AccelKind) -> Image {
 /// Renders `scene` with accelerator `kind`, checking that every pixel is finite.
 pub fn render_scene(scene: &Scene, kind: AccelKind) -> Image {
     let accel = accel::build(kind, &scene.geometry, None).unwrap_or_else(|e| panic!("{e}"));
-    let (image, stats) = ray2::render::render(scene, &accel, &|_| {}).unwrap();
+    render_with(scene, &accel)
+}
+
+/// Renders `scene` through `accel` (built over its geometry), checking that every pixel
+/// is finite and the structure healthy.
+pub fn render_with(scene: &Scene, accel: &accel::AnyAccel) -> Image {
+    let (image, stats) = ray2::render::render(scene, accel, &|_| {}).unwrap();
     accel.health().unwrap();
     assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", scene.path.display());
     image
@@ -121,8 +127,16 @@ fn compare(expected: &[u8], actual: &[u8], w: usize, h: usize) -> (f64, Vec<u8>)
 /// pixels have every channel within one level. On failure, expected | difference |
 /// actual is written side by side as `target/tmp/<name>.png` for inspection.
 pub fn check_against_reference(image: &Image, reference: &Path, name: &str) {
-    let (w, h, expected) = read_png_rgb8(reference).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!((image.width, image.height), (w, h), "{name}: size differs from the reference");
+    check_rows_against_reference(image, 0, reference, name);
+}
+
+/// [`check_against_reference`] for an image of the reference's rows from `first_row`
+/// (counted from the top) on, as [`ray2::render::render_region`] renders a band.
+pub fn check_rows_against_reference(image: &Image, first_row: u32, reference: &Path, name: &str) {
+    let (w, full_h, mut expected) = read_png_rgb8(reference).unwrap_or_else(|e| panic!("{e}"));
+    let h = image.height;
+    assert!(image.width == w && first_row + h <= full_h, "{name}: size differs from the reference");
+    expected = expected[(first_row * w * 3) as usize..((first_row + h) * w * 3) as usize].to_vec();
     let actual = image.to_rgb8().unwrap();
     let (share, side) = compare(&expected, &actual, w as usize, h as usize);
     if share < MIN_MATCHING {
