@@ -2,7 +2,9 @@
 //! reference PNG ([`check_against_reference`]: at least 99.5 % of the pixels within one
 //! level).
 
-use crate::support::{check_against_reference, check_rows_against_reference, conformance_dir, render_file};
+use crate::support::{
+    check_against_reference, check_rows_against_reference, conformance_dir, render_file, render_region_with,
+};
 use ray2::accel::AccelKind;
 
 /// Renders `scenes/<set>/<name>.xml` with `kind` and checks it against its reference.
@@ -24,8 +26,7 @@ fn check_band(set: &str, name: &str, kind: AccelKind) {
     let (w, h) = (scene.width, scene.height);
     let band = ray2::region::Region { x0: 0, x1: w, y0: h * 3 / 8, y1: h * 5 / 8 };
     let accel = ray2::accel::build(kind, &scene.geometry, None).unwrap_or_else(|e| panic!("{e}"));
-    let (image, stats) = ray2::render::render_region(&scene, &accel, band, &|_| {}).unwrap();
-    assert_eq!(stats.non_finite, 0);
+    let image = render_region_with(&scene, &accel, band);
     let reference = dir.join("reference").join(format!("{name}.xml.png"));
     check_rows_against_reference(
         &image,

@@ -2,6 +2,7 @@
 
 use ray2::accel::{self, Accel, AccelKind};
 use ray2::image::{read_png_rgb8, write_atomically, write_png, Image};
+use ray2::region::Region;
 use ray2::scene::Scene;
 use std::path::{Path, PathBuf};
 
@@ -63,7 +64,12 @@ pub fn render_scene(scene: &Scene, kind: AccelKind) -> Image {
 /// Renders `scene` through `accel` (built over its geometry), checking that every pixel
 /// is finite and the structure healthy.
 pub fn render_with(scene: &Scene, accel: &accel::AnyAccel) -> Image {
-    let (image, stats) = ray2::render::render(scene, accel, &|_| {}).unwrap();
+    render_region_with(scene, accel, Region::full(scene.width, scene.height))
+}
+
+/// [`render_with`] for the pixels of `region` only.
+pub fn render_region_with(scene: &Scene, accel: &accel::AnyAccel, region: Region) -> Image {
+    let (image, stats) = ray2::render::render_region(scene, accel, region, &|_| {}).unwrap();
     accel.health().unwrap();
     assert_eq!(stats.non_finite, 0, "{}: non-finite pixels", scene.path.display());
     image
@@ -127,16 +133,27 @@ fn compare(expected: &[u8], actual: &[u8], w: usize, h: usize) -> (f64, Vec<u8>)
 /// pixels have every channel within one level. On failure, expected | difference |
 /// actual is written side by side as `target/tmp/<name>.png` for inspection.
 pub fn check_against_reference(image: &Image, reference: &Path, name: &str) {
-    check_rows_against_reference(image, 0, reference, name);
+    check_part_against_reference(image, None, reference, name);
 }
 
 /// [`check_against_reference`] for an image of the reference's rows from `first_row`
 /// (counted from the top) on, as [`ray2::render::render_region`] renders a band.
 pub fn check_rows_against_reference(image: &Image, first_row: u32, reference: &Path, name: &str) {
+    check_part_against_reference(image, Some(first_row), reference, name);
+}
+
+/// The check of `image` against the whole reference (`first_row` none: the sizes must be
+/// equal) or against its rows from `first_row` on.
+fn check_part_against_reference(image: &Image, first_row: Option<u32>, reference: &Path, name: &str) {
     let (w, full_h, mut expected) = read_png_rgb8(reference).unwrap_or_else(|e| panic!("{e}"));
     let h = image.height;
-    assert!(image.width == w && first_row + h <= full_h, "{name}: size differs from the reference");
-    expected = expected[(first_row * w * 3) as usize..((first_row + h) * w * 3) as usize].to_vec();
+    match first_row {
+        None => assert_eq!((image.width, h), (w, full_h), "{name}: size differs from the reference"),
+        Some(y0) => {
+            assert!(image.width == w && y0 + h <= full_h, "{name}: the rows are not the reference's");
+            expected = expected[(y0 * w * 3) as usize..((y0 + h) * w * 3) as usize].to_vec();
+        }
+    }
     let actual = image.to_rgb8().unwrap();
     let (share, side) = compare(&expected, &actual, w as usize, h as usize);
     if share < MIN_MATCHING {

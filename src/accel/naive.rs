@@ -67,6 +67,8 @@ impl Accel for Naive {
             };
             for (k, four) in lanes.iter().enumerate() {
                 let hits = tri.intersect4(four);
+                // The last lane of the nearest `t` (not `Hits4::nearest`, the first): as
+                // when the triangles are tested one at a time, in index order.
                 let mut mask = hits.mask;
                 let mut nearest: Option<usize> = None;
                 while mask != 0 {
