@@ -16,6 +16,11 @@ impl Aabb {
         Aabb { min, max }
     }
 
+    /// The centre, `(min + max)/2`.
+    pub fn centre(self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
     /// The smallest box holding both.
     pub fn union(self, o: Aabb) -> Aabb {
         Aabb::new(self.min.min(o.min), self.max.max(o.max))

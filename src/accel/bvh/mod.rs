@@ -94,9 +94,11 @@ pub struct Bvh {
 
 /// The primitives of one level before building.
 struct Input {
-    /// The bounds of all primitives.
-    extent: Aabb,
     spans: Vec<Span>,
+    /// Each span's mesh bounds.
+    span_bounds: Vec<Aabb>,
+    /// The bounds of all quadrics.
+    quadric_extent: Aabb,
     triangles: u32,
     quadrics: Vec<(u32, u32, Quadric)>,
     quadric_bounds: Vec<Aabb>,
@@ -106,8 +108,9 @@ struct Input {
 impl Default for Input {
     fn default() -> Input {
         Input {
-            extent: Aabb::EMPTY,
             spans: Vec::new(),
+            span_bounds: Vec::new(),
+            quadric_extent: Aabb::EMPTY,
             triangles: 0,
             quadrics: Vec::new(),
             quadric_bounds: Vec::new(),
@@ -166,8 +169,20 @@ struct Making<'a, L> {
 impl<L: Layout> morton::Prims for Making<'_, L> {
     type Leaf = L;
 
-    fn extent(&self) -> Aabb {
-        self.input.extent
+    /// Each mesh's triangles, then all quadrics.
+    fn groups(&self) -> Result<Vec<morton::Group>, String> {
+        let input = self.input;
+        let mut groups = try_with_capacity(input.spans.len() + 1, "the BVH's groups")?;
+        let meshes = input.spans.iter().zip(&input.span_bounds);
+        groups.extend(
+            meshes.map(|(s, &bounds)| morton::Group {
+                ids: s.start..s.start + s.triangles.len() as u32,
+                bounds,
+            }),
+        );
+        groups.push(morton::Group { ids: input.triangles..input.count(), bounds: input.quadric_extent });
+        groups.retain(|g| !g.ids.is_empty());
+        Ok(groups)
     }
 
     fn bounds(&self, id: u32) -> Aabb {
@@ -204,7 +219,7 @@ impl Input {
         self.triangles += m.triangles().len() as u32;
         let (positions, triangles) = (Arc::clone(m.padded_positions()), Arc::clone(m.shared_triangles()));
         self.spans.push(Span { start, geom: g, positions, triangles });
-        self.extent = self.extent.union(m.bounds());
+        self.span_bounds.push(m.bounds());
     }
 
     fn add_quadric(&mut self, g: u32, p: u32, q: Quadric, b: Aabb) -> Result<(), String> {
@@ -212,7 +227,7 @@ impl Input {
         try_grow(&mut self.quadric_bounds, 1, "the BVH's primitives")?;
         self.quadrics.push((g, p, q));
         self.quadric_bounds.push(b);
-        self.extent = self.extent.union(b);
+        self.quadric_extent = self.quadric_extent.union(b);
         Ok(())
     }
 
@@ -262,9 +277,7 @@ impl Input {
     /// The nodes and triangle leaves (in layout `L`) over the primitives (at least one).
     fn tree<L: Layout>(&self, quality: BuildQuality) -> Result<(Vec<Node>, Vec<L>), String> {
         match quality {
-            BuildQuality::Fast => {
-                morton::build(self.count(), &Making::<L> { input: self, layout: PhantomData })
-            }
+            BuildQuality::Fast => morton::build(&Making::<L> { input: self, layout: PhantomData }),
             BuildQuality::Full => self.sah(),
         }
     }

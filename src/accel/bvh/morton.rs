@@ -1,9 +1,18 @@
-//! The fast build (linear BVH, Lauterbach et al. 2009; Karras 2012): every primitive's
-//! centroid quantized to 10 bits per axis relative to the bounds of everything, its bits
-//! interleaved into a 30-bit Morton code; the codes, each paired with its primitive in one
-//! 64-bit key, sorted in parallel; then the hierarchy read off the sorted codes, top down:
-//! a range splits where its highest differing code bit turns from 0 to 1 (a binary search),
-//! or in the middle when all its codes are equal.
+//! The fast build (linear BVH, Lauterbach et al. 2009; Karras 2012), per group of
+//! primitives (each mesh's triangles, all quadrics), as Embree's fast build is per
+//! geometry: every primitive's centroid quantized to 10 bits per axis relative to its
+//! group's bounds, its bits interleaved into a 30-bit Morton code; the codes, each paired
+//! with its primitive in one 64-bit key, sorted in parallel, group by group; then the
+//! hierarchy read off the sorted codes, top down: a range of several groups splits between
+//! two of them (the groups ordered along a Morton curve of their centres, the split that
+//! minimizes the surface area heuristic `A(left)·N(left) + A(right)·N(right)`); a range
+//! within one group where its highest differing code bit turns from 0 to 1 (a binary
+//! search), or in the middle when all its codes are equal.
+//!
+//! Groups matter because one lattice over everything fails a detailed model on a large
+//! floor: the floor's few big triangles fall among the model's and widen its subtrees'
+//! boxes to the floor's size (the dragon over its floor box: a tree of SAH cost 10.4
+//! against 5.9 for the SAH build; per group, 6.3).
 //!
 //! The 8-wide nodes are written directly ([`super::emit`]), without a binary tree in
 //! between: a node's range is split, and its largest child split again, until it has
@@ -11,28 +20,43 @@
 //! needs a leaf of its own); boxes come bottom up from the primitives. Ranges of at least
 //! [`PARALLEL_MIN`] primitives build their children's subtrees in parallel.
 //!
-//! Each split clears one code bit or halves a range of equal codes, so no path is deeper
-//! than `30 + 32` binary levels, within the traversal stack's bound.
+//! Each split within a group clears one code bit or halves a range of equal codes, so no
+//! path is deeper than `30 + 32` binary levels below its group; above the groups, ranges of
+//! more than [`SAH_GROUPS`] groups split the same way over the groups' codes (`30 + 32`
+//! levels at most), smaller ones by SAH (at most `SAH_GROUPS − 1` levels): within
+//! [`super::wide::MAX_DEPTH`].
 
-use super::build::MAX_LEAF;
+use super::build::{area, MAX_LEAF};
 use super::emit::Source;
 use super::wide::{Node, WIDTH};
 use crate::geometry::Aabb;
 use crate::math::Vec3;
-use crate::memory::try_with_capacity;
+use crate::memory::{try_with_capacity, try_zeroed};
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 use rdst::{RadixKey, RadixSort};
+use std::ops::Range;
 
 /// Ranges with at least this many primitives build their children in parallel.
 const PARALLEL_MIN: usize = 1 << 15;
 
-/// What the build needs to know of the primitives `0..n`, and how it makes a leaf.
+/// A range of at most this many groups splits by the surface area heuristic; a larger one
+/// at the highest differing bit of the groups' codes (a sweep over its groups would cost
+/// time quadratic in their number).
+pub const SAH_GROUPS: usize = 32;
+
+/// Primitives that the build orders on their own lattice: ids `ids`, within `bounds`.
+pub struct Group {
+    pub ids: Range<u32>,
+    pub bounds: Aabb,
+}
+
+/// What the build needs to know of the primitives, and how it makes a leaf.
 pub trait Prims: Sync {
     /// A leaf of up to [`MAX_LEAF`] triangles.
     type Leaf: Send + bytemuck::Zeroable;
-    /// The bounds of all primitives.
-    fn extent(&self) -> Aabb;
+    /// The groups, none empty, together the ids `0..n` (at least one).
+    fn groups(&self) -> Result<Vec<Group>, String>;
     /// Primitive `id`'s bounds.
     fn bounds(&self, id: u32) -> Aabb;
     /// For a primitive that needs a leaf of its own, its quadric index.
@@ -43,30 +67,91 @@ pub trait Prims: Sync {
     fn leaf(&self, ids: &[u32], leaf: &mut Self::Leaf) -> Aabb;
 }
 
-/// Builds the tree over primitives `0..n` (at least one): its 8-wide nodes, root first,
-/// and its triangle leaves. Fails only when memory cannot be had.
-pub fn build<P: Prims>(n: u32, prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
-    // Centroids quantized within the bounds of everything (which hold them all).
-    let extent = prims.extent();
-    let size = extent.max - extent.min;
-    let scale = Vec3::select(size.cmpgt(Vec3::ZERO), Vec3::splat(1023.999) / size, Vec3::ZERO);
-    let mut keys: Vec<Key> = try_with_capacity(n as usize, "the BVH's Morton codes")?;
-    keys.par_extend((0..n).into_par_iter().map(|id| {
-        let b = prims.bounds(id);
-        let centre = (b.min + b.max) * 0.5;
-        let q = ((centre - extent.min) * scale).clamp(Vec3::ZERO, Vec3::splat(1023.0)).as_uvec3();
-        let code = spread(q.x) << 2 | spread(q.y) << 1 | spread(q.z);
-        Key((code as u64) << 32 | id as u64)
+/// Builds the tree over the primitives: its 8-wide nodes, root first, and its triangle
+/// leaves. Fails only when memory cannot be had.
+pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
+    // The groups along a Morton curve of their centres (then by first id: the same order
+    // on every run).
+    let mut groups = prims.groups()?;
+    let lattice = Lattice::new(groups.iter().fold(Aabb::EMPTY, |b, g| b.union(g.bounds)));
+    let mut order = try_with_capacity(groups.len(), "the BVH's groups")?;
+    order.extend(groups.iter().map(|g| (lattice.code(g.bounds.centre()), g.ids.start)));
+    order.sort_unstable();
+    groups.sort_unstable_by_key(|g| order.binary_search(&(lattice.code(g.bounds.centre()), g.ids.start)));
+    let mut starts = try_with_capacity(groups.len() + 1, "the BVH's groups")?;
+    starts.push(0);
+    starts.extend(groups.iter().scan(0, |end, g| {
+        *end += g.ids.len();
+        Some(*end)
     }));
-    // By code (a parallel radix sort over its four bytes), then equal codes by id: the
-    // same order on every run and with any number of threads.
+    let codes: Vec<u32> = order.into_iter().map(|(code, _)| code).collect();
+    // Each group's keys in its own part of the array, sorted there.
+    let mut keys: Vec<Key> = try_zeroed(starts[groups.len()], "the BVH's Morton codes")?;
+    let mut parts = Vec::new();
+    let mut rest = &mut keys[..];
+    for g in &groups {
+        let (part, tail) = std::mem::take(&mut rest).split_at_mut(g.ids.len());
+        parts.push((g, part));
+        rest = tail;
+    }
+    parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
+    let builder =
+        Builder { keys: &keys, prims, boxes: groups.iter().map(|g| g.bounds).collect(), starts, codes };
+    super::emit::emit(&builder, (0, keys.len()))
+}
+
+/// Fills `keys` with group `g`'s primitives, sorted: by code (a parallel radix sort over
+/// its four bytes), then each run of equal codes by its own codes (see [`refine`]).
+fn sort_group<P: Prims>(g: &Group, keys: &mut [Key], prims: &P) {
+    let lattice = Lattice::new(g.bounds);
+    keys.par_iter_mut().zip(g.ids.clone().into_par_iter()).for_each(|(k, id)| {
+        *k = Key((lattice.code(centre(prims, id)) as u64) << 32 | id as u64);
+    });
     keys.radix_sort_unstable();
-    keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| run.sort_unstable_by_key(|k| k.0));
-    super::emit::emit(&Builder { keys: &keys, prims }, (0, keys.len()))
+    keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| refine(run, prims));
+}
+
+/// Primitive `id`'s centroid.
+fn centre<P: Prims>(prims: &P, id: u32) -> Vec3 {
+    prims.bounds(id).centre()
+}
+
+/// Orders `run`, primitives whose centroids share one lattice cell (and so one code), along
+/// the Morton curve of a lattice over their own centroids' bounds, then by id (Embree's
+/// `recreateMortonCodes`): a run's middle, where an equal-code range splits, then divides
+/// space instead of the mesh's numbering. Sorting by a computed key reads each primitive
+/// O(log run) times and allocates nothing.
+fn refine<P: Prims>(run: &mut [Key], prims: &P) {
+    if run.len() <= 2 {
+        return run.sort_unstable_by_key(|k| k.0);
+    }
+    let bounds = run.iter().fold(Aabb::EMPTY, |b, k| b.grow(centre(prims, k.id())));
+    let lattice = Lattice::new(bounds);
+    run.sort_unstable_by_key(|k| (lattice.code(centre(prims, k.id())), k.id()));
+}
+
+/// A lattice of 2¹⁰ cells per axis over a box, and the 30-bit Morton code of the cell a
+/// point of the box falls in.
+struct Lattice {
+    min: Vec3,
+    scale: Vec3,
+}
+
+impl Lattice {
+    fn new(bounds: Aabb) -> Lattice {
+        let size = bounds.max - bounds.min;
+        let scale = Vec3::select(size.cmpgt(Vec3::ZERO), Vec3::splat(1023.999) / size, Vec3::ZERO);
+        Lattice { min: bounds.min, scale }
+    }
+
+    fn code(&self, p: Vec3) -> u32 {
+        let q = ((p - self.min) * self.scale).clamp(Vec3::ZERO, Vec3::splat(1023.0)).as_uvec3();
+        spread(q.x) << 2 | spread(q.y) << 1 | spread(q.z)
+    }
 }
 
 /// A primitive's Morton code (high half) and id (low half).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Zeroable)]
 #[repr(transparent)]
 struct Key(u64);
 
@@ -102,6 +187,11 @@ fn spread(x: u32) -> u32 {
 struct Builder<'a, P> {
     keys: &'a [Key],
     prims: &'a P,
+    /// The groups in key order: their bounds, where their keys start (and, last, the end
+    /// of all), and the codes of their centres.
+    boxes: Vec<Aabb>,
+    starts: Vec<usize>,
+    codes: Vec<u32>,
 }
 
 impl<P: Prims> Builder<'_, P> {
@@ -113,9 +203,21 @@ impl<P: Prims> Builder<'_, P> {
         self.keys[i].id()
     }
 
-    /// Where `first..end` (not a leaf) splits: at the first code with the highest
-    /// differing bit set, or in the middle of equal codes.
+    /// Where `first..end` (not a leaf) splits.
     fn split(&self, first: usize, end: usize) -> usize {
+        // The groups the range touches: all of each when it touches several.
+        let a = self.starts.partition_point(|&s| s <= first) - 1;
+        let b = self.starts.partition_point(|&s| s < end);
+        match b - a {
+            1 => self.split_group(first, end),
+            n if n <= SAH_GROUPS => self.split_by_sah(a, b),
+            _ => self.starts[split_codes(&self.codes[a..b]) + a],
+        }
+    }
+
+    /// Within one group: at the first code with the highest differing bit set, or in the
+    /// middle of equal codes.
+    fn split_group(&self, first: usize, end: usize) -> usize {
         let (a, b) = (self.code(first), self.code(end - 1));
         if a == b {
             return (first + end) / 2;
@@ -123,6 +225,38 @@ impl<P: Prims> Builder<'_, P> {
         let bit = 1u32 << (31 - (a ^ b).leading_zeros());
         first + self.keys[first..end].partition_point(|k| k.code() & bit == 0)
     }
+
+    /// Between groups `a..b` (2 to [`SAH_GROUPS`] of them): after the group `k` that
+    /// minimizes `A(a..k)·N(a..k) + A(k..b)·N(k..b)`.
+    fn split_by_sah(&self, a: usize, b: usize) -> usize {
+        let mut right = [0.0f32; SAH_GROUPS];
+        let mut bounds = Aabb::EMPTY;
+        for k in (a + 1..b).rev() {
+            bounds = bounds.union(self.boxes[k]);
+            right[k - a] = area(&bounds) * (self.starts[b] - self.starts[k]) as f32;
+        }
+        let mut left = Aabb::EMPTY;
+        let mut best = (f32::INFINITY, a + 1);
+        for k in a + 1..b {
+            left = left.union(self.boxes[k - 1]);
+            let cost = area(&left) * (self.starts[k] - self.starts[a]) as f32 + right[k - a];
+            if cost < best.0 {
+                best = (cost, k);
+            }
+        }
+        self.starts[best.1]
+    }
+}
+
+/// Where sorted `codes` (at least two) split: before the first with their highest
+/// differing bit set, or in the middle when they are equal.
+fn split_codes(codes: &[u32]) -> usize {
+    let (a, b) = (codes[0], codes[codes.len() - 1]);
+    if a == b {
+        return codes.len() / 2;
+    }
+    let bit = 1u32 << (31 - (a ^ b).leading_zeros());
+    codes.partition_point(|c| c & bit == 0)
 }
 
 impl<P: Prims> Source for Builder<'_, P> {

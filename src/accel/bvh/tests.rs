@@ -129,6 +129,42 @@ fn coinciding_centroids_duplicates_and_mixed_sizes_agree() {
     agrees(&meshes(vec![soup(&flat)]), &rays(&mut rng, 1000, 1.0));
 }
 
+/// Two triangles, the square `[-h, h]²` at height `y` (a floor).
+fn floor(h: f32, y: f32) -> Mesh {
+    let c = |x: f32, z: f32| Vec3::new(x, y, z);
+    soup(&[[c(-h, -h), c(h, -h), c(h, h)], [c(-h, -h), c(h, h), c(-h, h)]])
+}
+
+#[test]
+fn many_meshes_agree_with_the_oracle() {
+    let mut rng = Pcg64Mcg::seed_from_u64(13);
+    // More meshes than the fast build splits by SAH (one-triangle ones among them), then
+    // fewer, each time with a floor around them.
+    for count in [2 * super::morton::SAH_GROUPS, 5] {
+        let mut parts: Vec<Mesh> = (0..count)
+            .map(|k| {
+                let c = point(&mut rng, 1.0);
+                let tris: Vec<[Vec3; 3]> =
+                    (0..1 + k % 7 * 9).map(|_| [0, 1, 2].map(|_| c + point(&mut rng, 0.1))).collect();
+                soup(&tris)
+            })
+            .collect();
+        parts.push(floor(10.0, -1.0));
+        agrees(&meshes(parts), &rays(&mut rng, 2000, 1.0));
+    }
+}
+
+#[test]
+fn the_fast_build_keeps_a_detailed_model_apart_from_its_floor() {
+    // A finely tessellated globe on a floor ten times its size (a mesh of its own): on one
+    // lattice over both, the floor's triangles fall among the globe's and widen its
+    // subtrees' boxes to the floor's size.
+    let geometry = meshes(vec![globe(100, 200), floor(10.0, -1.0)]);
+    let cost = |quality| Bvh::new(&geometry, BuildMode { quality, compact: false }).unwrap().sah_cost();
+    let (fast, full) = (cost(BuildQuality::Fast), cost(BuildQuality::Full));
+    assert!(fast < 1.3 * full, "the fast build's SAH cost is {fast:.2}, the full build's {full:.2}");
+}
+
 #[test]
 fn quadrics_instances_and_meshes_together_agree() {
     let mut rng = Pcg64Mcg::seed_from_u64(9);

@@ -8,7 +8,7 @@
 //! CPU reports (the `multiversion` crate), as Embree picks its ISA. No build flag such as
 //! `-C target-cpu=native` is needed or used.
 
-use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
+use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
 use super::{Bvh, Leaves, Quadric, NO_PRIM};
 use crate::geometry::{TriangleRay, Triangles4};
 use crate::math::Vec4;
@@ -17,8 +17,8 @@ use arrayvec::ArrayVec;
 use multiversion::multiversion;
 
 /// Traversal stack size: a node pushes at most `WIDTH − 1` entries more than it pops,
-/// and the tree is at most `MAX_SAH_DEPTH + 32` levels deep.
-pub const STACK: usize = (WIDTH - 1) * (super::build::MAX_SAH_DEPTH + 32) + WIDTH;
+/// and no path is longer than [`MAX_DEPTH`] nodes.
+pub const STACK: usize = (WIDTH - 1) * MAX_DEPTH + WIDTH;
 
 /// `1 + 2γ₃` (γₙ = nε/(1 − nε), ε = 2⁻²⁴): widening a slab's exit distance by it
 /// keeps the box test conservative under the rounding of `(bound − o)·(1/d)` (Ize 2013).

@@ -1,8 +1,7 @@
 //! [`Bvh::validate`]: the structural invariants of a built hierarchy, checked by the tests
 //! after every build they make.
 
-use super::build::MAX_SAH_DEPTH;
-use super::wide::{Node, INDEX, LEAF, QUADRICS, WIDTH};
+use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
 use super::{Bvh, Leaves, Quadric, NO_PRIM};
 use crate::geometry::{Aabb, Geometry, Shape};
 use crate::math::Vec3;
@@ -33,7 +32,7 @@ impl Bvh {
         let mut visited = vec![false; self.nodes.len()];
         let mut stack = vec![(0usize, 1usize)];
         while let Some((n, depth)) = stack.pop() {
-            if depth > MAX_SAH_DEPTH + 32 {
+            if depth > MAX_DEPTH {
                 return Err(format!("node {n} is at depth {depth}, deeper than the stack bound"));
             }
             if std::mem::replace(&mut visited[n], true) {
@@ -65,6 +64,36 @@ impl Bvh {
             }
         }
         Ok(())
+    }
+
+    /// The tree's cost by the surface area heuristic, relative to its root's box: the
+    /// summed surface areas of its nodes plus, per triangle leaf, its area times its
+    /// triangles, each over the root's (`Σ A(node)/A(root) + Σ A(leaf)·N(leaf)/A(root)`,
+    /// a traversal step and a triangle test costing alike).
+    pub fn sah_cost(&self) -> f64 {
+        let area = |b: &Aabb| super::build::area(b) as f64;
+        let root = (0..self.nodes[0].lanes()).fold(Aabb::EMPTY, |a, l| a.union(self.nodes[0].bounds(l)));
+        let (mut cost, mut stack) = (1.0, vec![0usize]);
+        while let Some(n) = stack.pop() {
+            let node = &self.nodes[n];
+            for lane in 0..node.lanes() {
+                let r = node.child[lane];
+                let triangles = match (&self.leaves, r & LEAF != 0 && r & QUADRICS == 0) {
+                    (_, false) => 1,
+                    (Leaves::Corners(l), true) => {
+                        l[(r & INDEX) as usize].prim.iter().filter(|&&p| p != NO_PRIM).count()
+                    }
+                    (Leaves::Compact(l), true) => {
+                        l[(r & INDEX) as usize].iter().filter(|&&p| p != NO_PRIM).count()
+                    }
+                };
+                cost += area(&node.bounds(lane)) * triangles as f64 / area(&root);
+                if r & LEAF == 0 {
+                    stack.push(r as usize);
+                }
+            }
+        }
+        cost
     }
 
     fn check_lanes(&self, n: usize, node: &Node) -> Result<(), String> {
