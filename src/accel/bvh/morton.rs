@@ -101,33 +101,22 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
 }
 
 /// Fills `keys` with group `g`'s primitives, sorted: by code (a parallel radix sort over
-/// its four bytes), then each run of equal codes by its own codes (see [`refine`]).
+/// its four bytes), then equal codes by id: the same order on every run and with any
+/// number of threads. (Ordering a run of equal codes along a lattice of its own, as
+/// Embree's `recreateMortonCodes` does, changed the SAH cost of the dragon's tree and of 16
+/// merged dragons' by 0.1 % and cost 0.4 s of the latter's 3 s build: not done.)
 fn sort_group<P: Prims>(g: &Group, keys: &mut [Key], prims: &P) {
     let lattice = Lattice::new(g.bounds);
     keys.par_iter_mut().zip(g.ids.clone().into_par_iter()).for_each(|(k, id)| {
         *k = Key((lattice.code(centre(prims, id)) as u64) << 32 | id as u64);
     });
     keys.radix_sort_unstable();
-    keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| refine(run, prims));
+    keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| run.sort_unstable_by_key(|k| k.0));
 }
 
 /// Primitive `id`'s centroid.
 fn centre<P: Prims>(prims: &P, id: u32) -> Vec3 {
     prims.bounds(id).centre()
-}
-
-/// Orders `run`, primitives whose centroids share one lattice cell (and so one code), along
-/// the Morton curve of a lattice over their own centroids' bounds, then by id (Embree's
-/// `recreateMortonCodes`): a run's middle, where an equal-code range splits, then divides
-/// space instead of the mesh's numbering. Sorting by a computed key reads each primitive
-/// O(log run) times and allocates nothing.
-fn refine<P: Prims>(run: &mut [Key], prims: &P) {
-    if run.len() <= 2 {
-        return run.sort_unstable_by_key(|k| k.0);
-    }
-    let bounds = run.iter().fold(Aabb::EMPTY, |b, k| b.grow(centre(prims, k.id())));
-    let lattice = Lattice::new(bounds);
-    run.sort_unstable_by_key(|k| (lattice.code(centre(prims, k.id())), k.id()));
 }
 
 /// A lattice of 2¹⁰ cells per axis over a box, and the 30-bit Morton code of the cell a
@@ -273,18 +262,22 @@ impl<P: Prims> Source for Builder<'_, P> {
     /// The range split, then its largest child that is no leaf, until there are eight or
     /// only leaves.
     fn kids(&self, range: (usize, usize)) -> ArrayVec<(usize, usize), WIDTH> {
-        let mut kids: ArrayVec<(usize, usize), WIDTH> = ArrayVec::new();
-        kids.push(range);
+        // Each child with its size, 0 for a leaf (known once it is made).
+        let open = |(a, b): (usize, usize)| if self.is_leaf((a, b)) { 0 } else { b - a };
+        let mut kids: ArrayVec<((usize, usize), usize), WIDTH> = ArrayVec::new();
+        kids.push((range, open(range)));
         while !kids.is_full() {
-            let open =
-                (0..kids.len()).filter(|&k| !self.is_leaf(kids[k])).max_by_key(|&k| kids[k].1 - kids[k].0);
-            let Some(k) = open else { break };
-            let (a, b) = kids[k];
+            let (k, &(_, size)) =
+                kids.iter().enumerate().max_by_key(|(_, &(_, size))| size).expect("a child");
+            if size == 0 {
+                break;
+            }
+            let (a, b) = kids[k].0;
             let mid = self.split(a, b);
-            kids[k] = (a, mid);
-            kids.insert(k + 1, (mid, b));
+            kids[k] = ((a, mid), open((a, mid)));
+            kids.insert(k + 1, ((mid, b), open((mid, b))));
         }
-        kids
+        kids.into_iter().map(|(range, _)| range).collect()
     }
 
     fn quadric(&self, (first, _): (usize, usize)) -> Option<(u32, Aabb)> {
