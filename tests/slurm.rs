@@ -52,6 +52,15 @@ fn ok(out: Output) -> Output {
 
 #[test]
 fn array_jobs_render_retry_and_merge_byte_identically() {
+    if std::env::var_os("RAY2_SKIP_SLURM").is_some() {
+        eprintln!("SKIPPED: the Slurm test (RAY2_SKIP_SLURM is set)");
+        return;
+    }
+    assert!(
+        nix::unistd::Uid::effective().is_root(),
+        "the Slurm test needs root (scripts/slurm-local runs munged, slurmctld and slurmd as root); \
+         RAY2_SKIP_SLURM=1 skips it"
+    );
     let dir = scratch("slurm");
     let cluster = Cluster::up(dir.join("cluster"));
     let ray2 = PathBuf::from(env!("CARGO_BIN_EXE_ray2"));

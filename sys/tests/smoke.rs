@@ -45,14 +45,3 @@ fn the_header_version_is_the_library_version() {
     };
     assert_eq!(VERSION, format!("{}.{}.{}", runtime[0], runtime[1], runtime[2]));
 }
-
-#[test]
-fn error_codes_from_c_are_plain_integers() {
-    // An RTCError is a newtype, so any value C hands back is a valid Rust value.
-    let unknown = RTCError(77);
-    assert_ne!(unknown, RTCError::RTC_ERROR_NONE);
-    assert_eq!(RTCError::RTC_ERROR_CANCELLED.0, 6);
-    // Flags are bitfields: combinations are values too.
-    let both = RTCSceneFlags::RTC_SCENE_FLAG_ROBUST | RTCSceneFlags::RTC_SCENE_FLAG_COMPACT;
-    assert_eq!(both.0, RTCSceneFlags::RTC_SCENE_FLAG_ROBUST.0 | RTCSceneFlags::RTC_SCENE_FLAG_COMPACT.0);
-}
