@@ -7,7 +7,7 @@
 //! </camera>
 //! ```
 //! `ParallelCamera` (Ray 1: `OrthographicCamera`) takes the same fields but
-//! `projDistance`, plus `projNormal` for an oblique projection (spec §3).
+//! `projDistance`, plus `projNormal` for an oblique projection (docs/scene-format.md §3).
 //!
 //! Depth of field (ray2's extension, perspective only): a thin lens of diameter
 //! `<aperture>` at `viewPoint`, focused on the plane `<focusDistance>` ahead along
@@ -18,7 +18,7 @@ use crate::math::{Vec2, Vec3};
 use crate::ray::Ray;
 use crate::sampler::concentric_disk;
 
-/// The fields common to both cameras, as written in the scene (spec §3 defaults).
+/// The fields common to both cameras, as written in the scene (defaults: docs/scene-format.md §3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
     pub view_point: Vec3,

@@ -1,10 +1,12 @@
 //! ray2: a Whitted-style CPU ray tracer for the Ray2 scene format of a university graphics
 //! course, backed by Intel Embree 3.
 //!
-//! The pipeline: [`scene::Scene::load`] reads the XML (meshes through tobj) into plain
-//! data; [`accel::build`] puts its geometry into Embree (or the naive oracle);
-//! [`render::render`] traces every pixel in parallel tiles and shades with the shaders
-//! of [`shader`]; [`image::Image::save`] writes PNG, OpenEXR or PFM.
+//! The pipeline: [`scene::Scene::load`] reads the XML and its mesh, texture and
+//! environment files into plain data; [`accel::build`] builds an accelerator over its
+//! geometry (Embree, the in-house BVH or the naive oracle, in a build mode that fits the
+//! memory budget); [`render::render`] traces every pixel in parallel and shades with the
+//! shaders of [`shader`]; [`image::Image::save`] writes PNG, OpenEXR or PFM, and
+//! [`merge`] assembles the parts of a tiled render.
 //!
 //! Two rules keep the modules apart: accelerators know geometry only, and shaders never
 //! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate) and in

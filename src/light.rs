@@ -1,5 +1,5 @@
-//! Lights (spec §4, §10). Every light has an `intensity` colour (default 1 1 1); there
-//! is no ambient term.
+//! Lights (docs/scene-format.md §4; ray2's area and spot lights: README, Extensions).
+//! Every light has an `intensity` colour (default 1 1 1); there is no ambient term.
 //!
 //! ```xml
 //! <light type="PointLight"><position>3 10 5</position><intensity>9 9 9</intensity></light>

@@ -46,10 +46,10 @@ fn one_line(message: &str) -> String {
 ///
 /// Embree asks for huge pages on every block it allocates (`madvise(MADV_HUGEPAGE)`); with
 /// the kernel's default `defrag=madvise` each first touch of such a block may stall in
-/// direct compaction and zeroes a whole 2 MiB page. On the dragon (871k triangles) that
-/// made Embree's build take 0.09–0.30 s instead of 0.09–0.13 s (fast build) and 0.34–0.43
-/// s instead of 0.25–0.29 s (full build), with no measurable gain in the render (see
-/// BENCHMARKS.md). A kernel without the flag refuses it; ray2 then runs as before.
+/// direct compaction and zeroes a whole 2 MiB page. On the dragon that made Embree's builds
+/// slower and their times erratic, with no measurable gain in the render (BENCHMARKS.md,
+/// "End to end against Embree's viewer"). A kernel without the flag refuses it; ray2 then
+/// runs as before.
 fn without_transparent_huge_pages() {
     let _ = nix::sys::prctl::set_thp_disable(true);
 }

@@ -2,7 +2,8 @@
 
 use crate::math::Vec3;
 
-/// The smallest parameter at which any ray may hit (spec §7: every ray starts at 1e-6).
+/// The smallest parameter at which any ray may hit (docs/scene-format.md §7: every ray
+/// starts at 1e-6).
 pub const T_MIN: f32 = 1e-6;
 
 /// A ray `origin + t·dir` for `t` in `[t_min, t_max]`. `dir` need not be normalized.

@@ -2,8 +2,8 @@
 //!
 //! For an s×s grid, sample (i, j) of pixel (x, y) — y = 0 the bottom row — is at
 //! `U = (x + (i + ½)/s)/W`, `V = (y + (j + ½)/s)/H`; the pixel is the samples' mean times
-//! the exposure (spec §7). A hit gathers, for every light with `n·l > 0` that a shadow
-//! ray finds unoccluded, the shader's response to the light's irradiance, plus the
+//! the exposure (docs/scene-format.md §7). A hit gathers, for every light with `n·l > 0`
+//! that a shadow ray finds unoccluded, the shader's response to the light's irradiance, plus the
 //! weighted radiance of the shader's continuation rays (mirror, refraction), traced one
 //! level deeper.
 //!

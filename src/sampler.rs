@@ -1,9 +1,11 @@
-//! Reproducible random numbers for the stochastic extensions: area lights and the lens.
+//! Reproducible random numbers for the stochastic parts of a render: the lens, area
+//! lights, rough reflections and the environment samples of glossy hits (which dimension
+//! each uses: [`crate::render`]).
 //!
 //! Eye sample `k` of pixel `(x, y)` draws from its own generator (PCG), seeded by a hash of
 //! `(x, y, k)`, so a render is the same whatever the thread count or tile order.
 //! Two-dimensional samples are stratified over the `s×s` eye samples of a pixel: in
-//! dimension `d` (the lens is 0, light `i` is `1 + i`) eye sample `k` gets cell `π_d(k)`
+//! dimension `d` eye sample `k` gets cell `π_d(k)`
 //! of an `s×s` grid over `[0, 1)²`, jittered uniformly inside it, where `π_d` is a
 //! pseudo-random permutation of `0..s²` per pixel and dimension (Kensler, "Correlated
 //! Multi-Jittered Sampling", 2013). Each point is uniform on `[0, 1)²` (estimates stay

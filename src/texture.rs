@@ -1,4 +1,4 @@
-//! Image textures: they replace a shader's diffuse colour (spec §10).
+//! Image textures: they replace a shader's diffuse colour (docs/scene-format.md §9).
 //!
 //! ```xml
 //! <texture type="RepeatTexture"><image>bricks.png</image></texture>   <!-- or ClampTexture -->
@@ -6,7 +6,7 @@
 //! ```
 //! 8-bit values / 255 are used as linear colour, as the original framework did. Texel
 //! `(i, j)` sits at `x = u·W = i`, `y = (1 − v)·H = j`. The default lookup is nearest,
-//! `(floor(x + ½), floor(y + ½))` (spec §10); `<filter>bilinear</filter>` (ray2's
+//! `(floor(x + ½), floor(y + ½))` (docs/scene-format.md §9); `<filter>bilinear</filter>` (ray2's
 //! extension) blends the four texels around `(x, y)` instead (see [`bilinear`]). Indices
 //! wrap (Repeat) or clamp (Clamp) to the image.
 

@@ -102,8 +102,8 @@ pub enum BuildError {
 }
 
 /// One of the built-in accelerators. Dispatched by `match`, so a renderer generic over
-/// [`Accel`] inlines the query wrappers (a `dyn Accel` call per ray cost about 3 % of the
-/// dragon's render time, see BENCHMARKS.md).
+/// [`Accel`] inlines the query wrappers (a `dyn Accel` call per ray showed in the dragon's
+/// render time, see BENCHMARKS.md).
 pub enum AnyAccel {
     Bvh(Bvh),
     Naive(Naive),

@@ -33,13 +33,12 @@ impl From<BuildQuality> for BuildMode {
 
 /// Camera rays per built primitive below which [`BuildQuality::Fast`] is chosen.
 ///
-/// Measured on the 871k-triangle dragon (`ray2 bench scenes/dragon.xml`, one run, Intel
-/// Xeon, 2 cores): the fast build takes 0.08 s against 0.23 s and the render of one sample
-/// per pixel (2.65 M rays) 0.226 s against 0.204 s (+11 %; primary rays −8 %, shadow −13 %,
-/// diffuse −23 % in throughput). So the fast build pays while the full build's render would
-/// take under some 1.4 s: about 7 samples per pixel there, i.e. 7 camera rays per triangle.
-/// The threshold sits well below that break-even, so that scenes with many secondary rays
-/// per camera ray (glass, reflections, soft shadows) keep the full build.
+/// The fast build saves build time and costs render time (its tree traces somewhat
+/// slower), so it pays while the image has few rays per primitive: on the 871k-triangle
+/// dragon (`ray2 bench scenes/dragon.xml`, figures in BENCHMARKS.md) the break-even is at
+/// several camera rays per triangle. The threshold sits well below it, so that scenes with
+/// many secondary rays per camera ray (glass, reflections, soft shadows) keep the full
+/// build.
 pub const FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE: u64 = 2;
 
 impl BuildQuality {

@@ -74,8 +74,8 @@ pub struct SceneBuilder {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quality {
     /// `RTC_BUILD_QUALITY_LOW` on the scene and on each geometry: a two-level build with a
-    /// Morton-code (linear) BVH per mesh. About a third of the medium build's time on a
-    /// large mesh; rays trace some 5–25 % slower.
+    /// Morton-code (linear) BVH per mesh: much quicker to build than the medium build on a
+    /// large mesh, its rays trace somewhat slower (BENCHMARKS.md).
     Low,
     /// `RTC_BUILD_QUALITY_MEDIUM`: Embree's binned SAH build, its default.
     Medium,

@@ -1,4 +1,4 @@
-//! The environment: the colour of rays that miss everything (spec §8).
+//! The environment: the colour of rays that miss everything (docs/scene-format.md §8).
 //!
 //! ```xml
 //! <cubemap><filename>kitchen.pfm</filename><scaleFactor>2</scaleFactor></cubemap>
@@ -74,7 +74,7 @@ impl Cubemap {
     }
 
     /// The face `d` looks at (its index in [`FACES`]) and the face coordinates `u`, `v`
-    /// in [−1, 1] it projects to: the dominant axis picks the face (spec §8).
+    /// in [−1, 1] it projects to: the dominant axis picks the face (docs/scene-format.md §8).
     pub fn face_coords(d: Vec3) -> (usize, f32, f32) {
         let a = d.abs();
         if a.x > a.y && a.x > a.z {
@@ -86,7 +86,7 @@ impl Cubemap {
         }
     }
 
-    /// The lookup in direction `d` (spec §8): project to its face
+    /// The lookup in direction `d` (docs/scene-format.md §8): project to its face
     /// ([`Cubemap::face_coords`]); nearest is texel `iu = floor(bs(u + 1)/2)`,
     /// `iv = floor(bs(v + 1)/2)`, bilinear blends around `bs(u + 1)/2 − ½`; indices are
     /// clamped to the face (the original bled into neighbouring faces at the edges).
@@ -139,8 +139,8 @@ impl Equirect {
         ((d.x.atan2(-d.z) + PI) / (2.0 * PI), d.y.clamp(-1.0, 1.0).acos() / PI)
     }
 
-    /// The 3×4 cross (spec §8) with faces of `face` pixels, each pixel the map seen
-    /// through its centre. The unused cells of the cross stay black. Fails when the cross
+    /// The 3×4 cross (docs/scene-format.md §8) with faces of `face` pixels, each pixel the
+    /// map seen through its centre. The unused cells of the cross stay black. Fails when the cross
     /// would be larger than [`crate::image::MAX_PIXELS`] or its memory cannot be had.
     pub fn to_cross(&self, face: usize) -> Result<Pfm, String> {
         let (w, h) = (3 * face, 4 * face);

@@ -1,5 +1,5 @@
-//! OpenEXR files: output in linear 32-bit float RGB, exposure applied, no gamma (spec §7);
-//! input of the first RGB(A) layer (environment maps).
+//! OpenEXR files: output in linear 32-bit float RGB, exposure applied, no gamma
+//! (docs/scene-format.md §7); input of the first RGB(A) layer (environment maps).
 
 use super::Image;
 use exr::prelude::*;

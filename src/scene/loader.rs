@@ -1,4 +1,4 @@
-//! Turns the XML element tree into a [`Scene`] (spec §1–§7, §9).
+//! Turns the XML element tree into a [`Scene`] (docs/scene-format.md §1–§9).
 //!
 //! Element names are case-insensitive. `name="n"` on any element registers it once it is
 //! parsed; `ref="n"` stands for that element (the same shader object; a copy of a value or

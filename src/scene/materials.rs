@@ -1,4 +1,4 @@
-//! The loader's shader, texture and cubemap parts (spec §5, §8, §10).
+//! The loader's shader, texture and cubemap parts (docs/scene-format.md §5, §8, §9).
 
 use super::loader::{Loader, Named, Result};
 use super::xml::Element;

@@ -1,4 +1,5 @@
-//! The loader's surface part: spheres, boxes, cylinders, meshes and groups (spec §6, §9).
+//! The loader's surface part: spheres, boxes, cylinders, meshes and groups
+//! (docs/scene-format.md §6, §9).
 
 use super::loader::{Loader, Result, MAX_COORDINATE};
 use super::mesh_file::load_mesh;

@@ -20,7 +20,7 @@ pub struct CookTorrance {
 }
 
 impl CookTorrance {
-    /// With `h = normalize(l + v)`, `m` the roughness (spec §5):
+    /// With `h = normalize(l + v)`, `m` the roughness (docs/scene-format.md §5):
     /// `F = fresnel(n, v, η)` (uses n·v), `D = exp((nh² − 1)/(m²nh²)) / (m²nh⁴)` (no π),
     /// `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`, `spec = F·D·G / (π·nv·nl)` — the same as
     /// `F·`[`beckmann`]`·G/(nv·nl)` —, 0 where `nv`, `nh` or `vh` is not positive;

@@ -1,11 +1,11 @@
 //! The Fresnel reflectance of a dielectric interface: the full unpolarized formula, not
-//! Schlick's approximation (spec §5).
+//! Schlick's approximation (docs/scene-format.md §5).
 
 use crate::math::Vec3;
 
 /// Reflectance seen along `v` (pointing away from the surface) at an interface with
 /// normal `n` and relative index `eta` (the side `n` points into over the other). Like
-/// the original, it uses `c = n·v` as given: callers pass unit vectors (the spec's test
+/// the original, it uses `c = n·v` as given: callers pass unit vectors (the test
 /// values with unnormalized vectors check exactly this).
 ///
 /// ```text

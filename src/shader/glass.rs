@@ -14,7 +14,7 @@ pub struct Glass {
 }
 
 impl Glass {
-    /// The reflected and refracted rays (spec §5). The normal points outside:
+    /// The reflected and refracted rays (docs/scene-format.md §5). The normal points outside:
     /// from outside (`v·n > 0`) `N = n, n1 = 1, n2 = ior`, else `N = −n, n1 = ior, n2 = 1`.
     /// `R = fresnel(N, v, n2/n1)`, `refl = 2(v·N)N − v`; with `η = n1/n2` and
     /// `k = 1 − η²(1 − (v·N)²)`: `k < 0` is total internal reflection (only `refl`,

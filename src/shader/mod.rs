@@ -6,7 +6,7 @@
 //! weights; a light-independent colour comes from [`Shader::emitted`].
 //!
 //! Formulas use `n` the unit shading normal, `v = wo = −normalize(ray.dir)` towards the
-//! viewer and `l = wi` the unit direction towards the light (spec §5). There is no
+//! viewer and `l = wi` the unit direction towards the light (docs/scene-format.md §5). There is no
 //! ambient term and no 1/π. Any shader may carry a `<texture>`, which replaces its
 //! diffuse colour where the surface has texture coordinates.
 

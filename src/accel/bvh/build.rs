@@ -23,8 +23,9 @@ const BINS: usize = 32;
 pub const MAX_LEAF: usize = 4;
 /// Nodes with fewer primitives than this are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
-/// Below this depth, nodes are split in half instead of by SAH, so the tree is never
-/// deeper than `MAX_SAH_DEPTH + 32`.
+/// Nodes at this depth or deeper are split in half instead of by SAH (as are nodes without
+/// a useful SAH split), so the binary tree is never deeper than `MAX_SAH_DEPTH + 32`
+/// (halving at most 2³² primitives takes 32 levels).
 pub const MAX_SAH_DEPTH: usize = 64;
 
 /// A binary node in 32 bytes: its box and either its two children's indices in the build
@@ -109,8 +110,8 @@ impl PrimRef {
 
     /// `min` with the index bits in `w` cleared: read as a float they are a denormal
     /// (for indices below 2²³), and arithmetic on a denormal costs a microcode assist of
-    /// some hundred cycles on Intel CPUs (the binning then ran 3–4× slower). Clearing is a
-    /// bitwise select, no arithmetic.
+    /// some hundred cycles on Intel CPUs (the binning then ran several times slower).
+    /// Clearing is a bitwise select, no arithmetic.
     fn min(&self) -> Vec4 {
         Vec4::select(glam::BVec4A::new(true, true, true, false), self.min, Vec4::ZERO)
     }

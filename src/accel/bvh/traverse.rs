@@ -104,7 +104,7 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     let mut t_max = ray.t_max;
     let mut best = None;
     // (child reference, entry distance); an ArrayVec, so the stack is not zeroed per ray
-    // (that memset cost up to a fifth of the throughput).
+    // (a memset of the whole stack per ray showed in the throughput).
     let mut stack: ArrayVec<(u32, f32), STACK> = ArrayVec::new();
     let mut current = 0u32;
     loop {
