@@ -219,7 +219,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// (its sampler seeded per pixel).
     fn pixel(&mut self, x: u32, y: u32) -> Rgb {
         let s = self.scene.samples;
-        self.sampler = Sampler::new(x, y, s);
+        self.sampler = Sampler::new(self.scene.seed, x, y, s);
         let mut sum = Rgb::BLACK;
         for k in 0..s * s {
             self.sampler.start(k);
@@ -375,7 +375,7 @@ pub fn render_region<A: Accel + ?Sized>(
                 traced: 0,
                 row: Row::default(),
                 random,
-                sampler: Sampler::new(0, 0, 1),
+                sampler: Sampler::new(0, 0, 0, 1),
             };
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;

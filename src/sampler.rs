@@ -3,7 +3,8 @@
 //! each uses: [`crate::render`]).
 //!
 //! Eye sample `k` of pixel `(x, y)` draws from its own generator (PCG), seeded by a hash of
-//! `(x, y, k)`, so a render is the same whatever the thread count or tile order.
+//! `(seed, x, y, k)` (the scene's `seed`), so a render is the same whatever the thread
+//! count or tile order.
 //! Two-dimensional samples are stratified over the `s×s` eye samples of a pixel: in
 //! dimension `d` eye sample `k` gets cell `π_d(k)`
 //! of an `s×s` grid over `[0, 1)²`, jittered uniformly inside it, where `π_d` is a
@@ -68,9 +69,10 @@ fn permute(mut i: u32, l: u32, p: u32) -> u32 {
 }
 
 impl Sampler {
-    /// The sampler of pixel `(x, y)` with an `side×side` grid of eye samples.
-    pub fn new(x: u32, y: u32, side: u32) -> Sampler {
-        let pixel = mix(mix(u64::from(x)) ^ u64::from(y));
+    /// The sampler of pixel `(x, y)` with an `side×side` grid of eye samples, drawing the
+    /// render's random numbers number `seed`.
+    pub fn new(seed: u64, x: u32, y: u32, side: u32) -> Sampler {
+        let pixel = mix(mix(u64::from(x)) ^ u64::from(y) ^ seed.rotate_left(32));
         Sampler { pixel, side: side.max(1), k: 0, rng: Pcg64Mcg::seed_from_u64(pixel) }
     }
 
@@ -154,7 +156,7 @@ mod tests {
     fn each_eye_sample_gets_its_own_stratum_reproducibly() {
         let side = 4;
         let points = |x, y, d| {
-            let mut s = Sampler::new(x, y, side);
+            let mut s = Sampler::new(0, x, y, side);
             (0..side * side)
                 .map(|k| {
                     s.start(k);
@@ -174,7 +176,7 @@ mod tests {
     #[test]
     fn several_points_per_eye_sample_share_one_finer_grid() {
         let (side, r) = (3, 2);
-        let mut s = Sampler::new(5, 1, side);
+        let mut s = Sampler::new(0, 5, 1, side);
         let mut cells = Vec::new();
         for k in 0..side * side {
             s.start(k);
@@ -193,5 +195,18 @@ mod tests {
             assert!((concentric_disk(u).length() - r).abs() < 1e-6, "{u}");
         }
         assert_eq!(concentric_disk(Vec2::splat(0.5)), Vec2::ZERO);
+    }
+
+    #[test]
+    fn seeds_draw_different_numbers_and_each_the_same_every_time() {
+        let draw = |seed| {
+            let mut s = Sampler::new(seed, 3, 4, 2);
+            s.start(1);
+            (s.stratified(0), s.stratified(1))
+        };
+        assert_eq!(draw(0), draw(0));
+        assert_eq!(draw(7), draw(7));
+        assert_ne!(draw(0), draw(1));
+        assert_ne!(draw(1), draw(7));
     }
 }

@@ -1,8 +1,10 @@
 //! Glossy reflections of environments: multiple importance sampling changes the noise,
 //! never the answer. A rough metal in a constant environment gives the same image with
 //! and without environment sampling (a furnace test), the MIS estimator agrees with BRDF
-//! sampling alone at many samples in the real studio map, and 16 samples per pixel of
-//! glossy metals in that map are within the relative RMSE #15 asks for.
+//! sampling alone at many samples in the real studio map, region by region, and 16 samples
+//! per pixel of glossy metals in that map are within half the mean (relative RMSE 0.5)
+//! of a reference. Every reference is rendered with another seed: it shares no random
+//! numbers with the render it judges.
 
 use crate::support::render_scene;
 use ray2::accel::AccelKind;
@@ -13,10 +15,12 @@ use ray2::scene::Scene;
 use ray2::texture::Filter;
 use std::path::Path;
 
-/// Renders `scene` with `side²` samples, environment sampling on or off.
-fn render(scene: &Scene, side: u32, env_sampling: bool) -> Image {
+/// Renders `scene` with `side²` samples, environment sampling on or off, drawing random
+/// numbers `seed`.
+fn render(scene: &Scene, side: u32, env_sampling: bool, seed: u64) -> Image {
     let mut s = scene.clone();
     s.samples = side;
+    s.seed = seed;
     if !env_sampling {
         s.env_sampling = None;
     }
@@ -70,8 +74,9 @@ fn furnace_rough_metal_is_the_same_with_and_without_environment_sampling() {
         <roughness>0.15</roughness></substrate></shader>"#;
     for shader in [ROUGH_COPPER, glazed] {
         let scene = furnace(shader);
-        let (mis, brdf) = (render(&scene, 6, true), render(&scene, 6, false));
-        // The same camera rays: the background is the same in both and left out.
+        let (mis, brdf) = (render(&scene, 6, true, 0), render(&scene, 6, false, 1));
+        // The background is the same in both (camera rays do not depend on the seed
+        // without a lens) and left out.
         let (mean, se) = mean_difference(&mis, &brdf, |k| mis.pixels[k] != brdf.pixels[k]);
         assert!(mean.abs() < 4.0 * se + 1e-4, "{shader}: MIS − BRDF = {mean:.5} ± {se:.5}");
         // In a white furnace a convex metal shows its directional albedo: below 1, most
@@ -90,10 +95,23 @@ fn glossy_studio(shrink: u32) -> Scene {
     scene
 }
 
+/// Which of a 4 × 4 grid of regions of `image` pixel `k` lies in.
+fn region(image: &Image, k: usize) -> usize {
+    let (w, h) = (image.width as usize, image.height as usize);
+    (k / w * 4 / h) * 4 + k % w * 4 / w
+}
+
 #[test]
 fn mis_agrees_with_brdf_sampling_alone_in_the_studio_map() {
     let scene = glossy_studio(5);
-    let (mis, brdf) = (render(&scene, 8, true), render(&scene, 32, false));
+    let (mis, brdf) = (render(&scene, 8, true, 0), render(&scene, 32, false, 1));
+    // Region by region: a bias of one sign in one part of the image and of the other
+    // elsewhere would cancel in one global mean. (16 regions at 4.5 standard errors: a
+    // fair estimator fails one with a probability of about 10⁻⁴.)
+    for r in 0..16 {
+        let (mean, se) = mean_difference(&mis, &brdf, |k| region(&mis, k) == r);
+        assert!(mean.abs() < 4.5 * se + 1e-6, "region {r}: MIS 64 spp − BRDF 1024 spp = {mean:.4} ± {se:.4}");
+    }
     let (mean, se) = mean_difference(&mis, &brdf, |_| true);
     assert!(mean.abs() < 4.0 * se, "MIS 64 spp − BRDF 1024 spp = {mean:.4} ± {se:.4}");
 }
@@ -101,9 +119,9 @@ fn mis_agrees_with_brdf_sampling_alone_in_the_studio_map() {
 #[test]
 fn sixteen_samples_of_glossy_metals_are_within_half_the_mean() {
     let scene = glossy_studio(4);
-    let reference = render(&scene, 32, true);
-    let mis = render(&scene, 4, true).relative_rmse(&reference);
-    let brdf = render(&scene, 4, false).relative_rmse(&reference);
+    let reference = render(&scene, 32, true, 1);
+    let mis = render(&scene, 4, true, 0).relative_rmse(&reference);
+    let brdf = render(&scene, 4, false, 0).relative_rmse(&reference);
     assert!(mis < 0.5, "16 spp with MIS: relative RMSE {mis:.3} against 1024 spp");
     assert!(brdf > 4.0 * mis, "BRDF sampling alone should be far noisier: {brdf:.3} vs {mis:.3}");
 }

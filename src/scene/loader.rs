@@ -351,6 +351,7 @@ impl<'a> Loader<'a> {
             background,
             environment: self.environment,
             env_sampling,
+            seed: 0,
             lights: self.lights,
             shaders: self.shaders,
             textures: self.textures,

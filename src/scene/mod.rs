@@ -66,6 +66,10 @@ pub struct Scene {
     /// directions (rough Metal). `None` turns the importance sampling off (BRDF sampling
     /// alone, as `ray2 render --no-env-sampling`).
     pub env_sampling: Option<EnvSampling>,
+    /// Which random numbers the render draws (0 as loaded): renders of one scene with
+    /// different seeds have independent noise (a reference for a noise measurement must
+    /// not share the measured render's random numbers).
+    pub seed: u64,
     pub lights: Vec<Light>,
     pub shaders: Vec<Shader>,
     pub textures: Vec<Texture>,
