@@ -3,9 +3,11 @@
 //! level).
 
 use crate::support::{
-    check_against_reference, check_rows_against_reference, conformance_dir, render_file, render_region_with,
+    built_in, check_against_reference, check_rows_against_reference, conformance_dir, render_file,
+    render_region_with,
 };
 use ray2::accel::AccelKind;
+use std::path::Path;
 
 /// Renders `scenes/<set>/<name>.xml` with `kind` and checks it against its reference.
 fn check(set: &str, name: &str, kind: AccelKind) {
@@ -101,9 +103,22 @@ fn every_reference_has_a_test() {
     }
 }
 
+/// The one course scene without a staff image, `ray1/bunny-shadow-scene.xml`, against
+/// ray2's own render of it (`tests/refs/conformance/bunny-shadow-scene.png`, looked at
+/// when it was made: the orange bunny on the white plane and the green box above it,
+/// each casting its shadow on the plane), through every accelerator by the same rule; `RAY2_BLESS=1` rewrites it
+/// from the default accelerator and then fails, as for the demo references.
 #[test]
-fn bunny_shadow_scene_renders() {
+fn bunny_shadow_scene_matches_its_ray2_reference() {
     let path = conformance_dir().join("scenes/ray1/bunny-shadow-scene.xml");
-    let image = render_file(&path, AccelKind::DEFAULT);
-    assert!(image.pixels.iter().any(|p| !p.is_black()), "the render is all black");
+    let reference =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/refs/conformance/bunny-shadow-scene.png");
+    if std::env::var_os("RAY2_BLESS").is_some() {
+        render_file(&path, AccelKind::DEFAULT).save(&reference).unwrap_or_else(|e| panic!("{e}"));
+        panic!("blessed {}; look at it, then rerun without RAY2_BLESS", reference.display());
+    }
+    for kind in built_in() {
+        let image = render_file(&path, kind);
+        check_against_reference(&image, &reference, &format!("conformance-ray1-bunny-shadow-scene-{kind:?}"));
+    }
 }
