@@ -6,12 +6,10 @@
 
 use super::{Accel, BuildMode, BuildQuality};
 use crate::embree::{self, CommittedScene, Device, Quality, Query, SceneBuilder, UserGeometry};
-use crate::geometry::{Geometry, Mesh, Shape};
+use crate::geometry::{Geometry, PerMesh, Shape};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
-use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Arc;
 
 pub struct EmbreeAccel {
     scene: CommittedScene,
@@ -93,8 +91,8 @@ impl EmbreeAccel {
         let device = Device::with_config(&config)?;
         device.set_memory_limit(crate::memory::budget());
         let mut builder = SceneBuilder::new(device, quality, mode.compact)?;
-        // One child scene per shared mesh, keyed by the mesh's address.
-        let mut children: HashMap<*const Mesh, Arc<CommittedScene>> = HashMap::new();
+        // One child scene per shared mesh.
+        let mut children = PerMesh::default();
         for (id, shape) in geometry.shapes.iter().enumerate() {
             if shape.is_empty() {
                 continue;
@@ -108,22 +106,11 @@ impl EmbreeAccel {
                     builder.add_user(id, Box::new(Quadrics(shape.clone())))?
                 }
                 Shape::Instance(i) => {
-                    let key = Arc::as_ptr(&i.mesh);
-                    let child = match children.get(&key) {
-                        Some(c) => Arc::clone(c),
-                        None => {
-                            let mut child = builder.child()?;
-                            let m = &i.mesh;
-                            child.add_triangles(
-                                0,
-                                m.padded_positions().clone(),
-                                m.shared_triangles().clone(),
-                            )?;
-                            let child = Arc::new(child.commit()?);
-                            children.insert(key, Arc::clone(&child));
-                            child
-                        }
-                    };
+                    let child = children.get_or_make(&i.mesh, |m| {
+                        let mut child = builder.child()?;
+                        child.add_triangles(0, m.padded_positions().clone(), m.shared_triangles().clone())?;
+                        child.commit()
+                    })?;
                     let m = i.transform.world_from_object;
                     let columns = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis, m.translation];
                     let mut xfm = [0.0; 12];

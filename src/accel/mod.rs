@@ -123,61 +123,43 @@ impl AnyAccel {
     }
 }
 
+/// `$call` on the accelerator inside `$any`, bound to `$a`, whichever kind it is.
+macro_rules! dispatch {
+    ($any:expr, $a:ident => $call:expr) => {
+        match $any {
+            AnyAccel::Bvh($a) => $call,
+            AnyAccel::Naive($a) => $call,
+            #[cfg(feature = "embree")]
+            AnyAccel::Embree($a) => $call,
+        }
+    };
+}
+
 impl Accel for AnyAccel {
     #[inline]
     fn intersect(&self, ray: &Ray) -> Option<Hit> {
-        match self {
-            AnyAccel::Bvh(a) => a.intersect(ray),
-            AnyAccel::Naive(a) => a.intersect(ray),
-            #[cfg(feature = "embree")]
-            AnyAccel::Embree(a) => a.intersect(ray),
-        }
+        dispatch!(self, a => a.intersect(ray))
     }
 
     #[inline]
     fn occluded(&self, ray: &Ray) -> bool {
-        match self {
-            AnyAccel::Bvh(a) => a.occluded(ray),
-            AnyAccel::Naive(a) => a.occluded(ray),
-            #[cfg(feature = "embree")]
-            AnyAccel::Embree(a) => a.occluded(ray),
-        }
+        dispatch!(self, a => a.occluded(ray))
     }
 
     fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
-        match self {
-            AnyAccel::Bvh(a) => a.intersect_all(rays, hits),
-            AnyAccel::Naive(a) => a.intersect_all(rays, hits),
-            #[cfg(feature = "embree")]
-            AnyAccel::Embree(a) => a.intersect_all(rays, hits),
-        }
+        dispatch!(self, a => a.intersect_all(rays, hits))
     }
 
     fn occluded_all(&self, rays: &[Ray], blocked: &mut [bool]) {
-        match self {
-            AnyAccel::Bvh(a) => a.occluded_all(rays, blocked),
-            AnyAccel::Naive(a) => a.occluded_all(rays, blocked),
-            #[cfg(feature = "embree")]
-            AnyAccel::Embree(a) => a.occluded_all(rays, blocked),
-        }
+        dispatch!(self, a => a.occluded_all(rays, blocked))
     }
 
     fn health(&self) -> Result<(), String> {
-        match self {
-            AnyAccel::Bvh(a) => a.health(),
-            AnyAccel::Naive(a) => a.health(),
-            #[cfg(feature = "embree")]
-            AnyAccel::Embree(a) => a.health(),
-        }
+        dispatch!(self, a => a.health())
     }
 
     fn rejected_rays(&self) -> u64 {
-        match self {
-            AnyAccel::Bvh(a) => a.rejected_rays(),
-            AnyAccel::Naive(a) => a.rejected_rays(),
-            #[cfg(feature = "embree")]
-            AnyAccel::Embree(a) => a.rejected_rays(),
-        }
+        dispatch!(self, a => a.rejected_rays())
     }
 }
 

@@ -1,8 +1,8 @@
 //! How thoroughly the acceleration structure is built, chosen by how many rays will use it,
 //! and how compactly, chosen by the memory it may take.
 
-use crate::geometry::{Geometry, Mesh, Shape};
-use std::collections::HashSet;
+use crate::geometry::{Geometry, PerMesh, Shape};
+use std::convert::Infallible;
 
 /// How much the build may spend to make each ray cheaper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,21 +58,23 @@ impl BuildQuality {
 /// The primitives a build goes over: every shape's, with a mesh shared by instances
 /// counted once (its structure is built once).
 pub(super) fn built_primitives(geometry: &Geometry) -> u64 {
-    let mut shared: HashSet<*const Mesh> = HashSet::new();
+    let mut shared = PerMesh::default();
     let mut count = 0u64;
     for shape in &geometry.shapes {
-        count += match shape {
-            Shape::Instance(i) if !shared.insert(std::sync::Arc::as_ptr(&i.mesh)) => 0,
-            _ => shape.len() as u64,
-        };
+        match shape {
+            Shape::Instance(i) => {
+                let Ok(_) = shared.get_or_make(&i.mesh, |m| Ok::<_, Infallible>(m.triangles().len() as u64));
+            }
+            _ => count += shape.len() as u64,
+        }
     }
-    count
+    count + shared.made().sum::<u64>()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::{cuboid_mesh, Instance, Transform};
+    use crate::geometry::{cuboid_mesh, Instance, Mesh, Transform};
     use crate::math::Vec3;
     use std::sync::Arc;
 

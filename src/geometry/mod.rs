@@ -12,6 +12,7 @@ mod aabb;
 mod cuboid;
 mod cylinder;
 mod mesh;
+mod per_mesh;
 mod sphere;
 mod transform;
 mod triangle;
@@ -20,6 +21,7 @@ pub use aabb::Aabb;
 pub use cuboid::cuboid_mesh;
 pub use cylinder::Cylinder;
 pub use mesh::{Mesh, MeshArrays};
+pub use per_mesh::PerMesh;
 pub use sphere::Sphere;
 pub use transform::Transform;
 

@@ -25,13 +25,12 @@ mod validate;
 mod wide;
 
 use super::{Accel, BuildMode, BuildQuality};
-use crate::geometry::{Aabb, Geometry, Mesh, Shape, Transform, Triangles4};
+use crate::geometry::{Aabb, Geometry, Mesh, PerMesh, Shape, Transform, Triangles4};
 use crate::math::Vec3;
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
-use std::collections::HashMap;
 use std::marker::PhantomData;
 use std::sync::Arc;
 use wide::Node;
@@ -349,7 +348,7 @@ impl Bvh {
     /// of this top level, with its world bounds. Fails only when memory cannot be had.
     pub fn new(geometry: &Geometry, mode: BuildMode) -> Result<Bvh, String> {
         let mut input = Input::default();
-        let mut children: HashMap<*const Mesh, Arc<Bvh>> = HashMap::new();
+        let mut children = PerMesh::default();
         for (g, shape) in geometry.shapes.iter().enumerate() {
             let g = g as u32;
             match shape {
@@ -362,14 +361,7 @@ impl Bvh {
                     input.shapes.push(shape.clone());
                 }
                 Shape::Instance(i) => {
-                    let child = match children.get(&Arc::as_ptr(&i.mesh)) {
-                        Some(child) => Arc::clone(child),
-                        None => {
-                            let child = Arc::new(Bvh::over_mesh(&i.mesh, mode)?);
-                            children.insert(Arc::as_ptr(&i.mesh), Arc::clone(&child));
-                            child
-                        }
-                    };
+                    let child = children.get_or_make(&i.mesh, |m| Bvh::over_mesh(m, mode))?;
                     input.add_quadric(g, 0, Quadric::Instance(child, i.transform), i.bounds())?;
                 }
             }
