@@ -73,9 +73,6 @@ impl AccelKind {
     /// product is Embree-backed; the `embree` feature off swaps in the in-house BVH).
     pub const DEFAULT: AccelKind = if cfg!(feature = "embree") { AccelKind::Embree } else { AccelKind::Bvh };
 
-    /// The `type=` names of `<accelStruct>`.
-    pub const TYPES: &'static [&'static str] = &["Bvh", "NaiveAccelStruct", "Embree"];
-
     /// The kind named by a scene's `type=` (case-insensitive) or the CLI's
     /// `bvh|naive|embree`.
     pub fn from_name(name: &str) -> Option<AccelKind> {

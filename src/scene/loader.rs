@@ -6,6 +6,7 @@
 //! name is close, a suggestion.
 
 use super::error::{echo, suggest};
+use super::names::{names, Names};
 use super::xml::Element;
 use super::{LoadError, Scene, Shading};
 use crate::accel::AccelKind;
@@ -75,32 +76,77 @@ pub(super) struct Loader<'a> {
     lights: Vec<Light>,
 }
 
-const SCENE_FIELDS: &[&str] = &[
-    "camera",
-    "image",
-    "samples",
-    "exposure",
-    "backColor",
-    "light",
-    "surface",
-    "shader",
-    "texture",
-    "cubemap",
-    "accelStruct",
-];
-const VIEW_FIELDS: &[&str] = &[
-    "viewPoint",
-    "viewDir",
-    "viewUp",
-    "projNormal",
-    "viewWidth",
-    "viewHeight",
-    "projDistance",
-    "aperture",
-    "focusDistance",
-];
-const CAMERA_TYPES: &[&str] = &["PerspectiveCamera", "ParallelCamera", "OrthographicCamera"];
-const LIGHT_TYPES: &[&str] = &["PointLight", "DirectionalLight", "SpotLight", "RectangleLight"];
+names! {
+    /// The children of `<scene>`.
+    enum SceneField {
+        Camera = "camera",
+        Image = "image",
+        Samples = "samples",
+        Exposure = "exposure",
+        BackColor = "backColor",
+        Light = "light",
+        Surface = "surface",
+        Shader = "shader",
+        Texture = "texture",
+        Cubemap = "cubemap",
+        AccelStruct = "accelStruct",
+    }
+}
+
+names! {
+    /// The children of `<camera>`: a parallel camera takes the first six.
+    enum ViewField {
+        ViewPoint = "viewPoint",
+        ViewDir = "viewDir",
+        ViewUp = "viewUp",
+        ProjNormal = "projNormal",
+        ViewWidth = "viewWidth",
+        ViewHeight = "viewHeight",
+        ProjDistance = "projDistance",
+        Aperture = "aperture",
+        FocusDistance = "focusDistance",
+    }
+}
+
+names! {
+    enum CameraType {
+        Perspective = "PerspectiveCamera",
+        Parallel = "ParallelCamera",
+        Orthographic = "OrthographicCamera",
+    }
+}
+
+names! {
+    enum LightType {
+        Point = "PointLight",
+        Directional = "DirectionalLight",
+        Spot = "SpotLight",
+        Rectangle = "RectangleLight",
+    }
+}
+
+names! {
+    /// The children of `<light>` (each type takes some).
+    enum LightField {
+        Position = "position",
+        Direction = "direction",
+        NormalDir = "normalDir",
+        UpDir = "upDir",
+        Intensity = "intensity",
+        BeamAngle = "beamAngle",
+        FalloffAngle = "falloffAngle",
+        Width = "width",
+        Height = "height",
+    }
+}
+
+names! {
+    enum AccelType {
+        Bvh = "Bvh",
+        Naive = "NaiveAccelStruct",
+        Embree = "Embree",
+    }
+}
 
 /// Parses a number, rejecting NaN and infinities.
 fn finite(word: &str) -> Option<f32> {
@@ -138,17 +184,14 @@ impl<'a> Loader<'a> {
     }
 
     /// The children of `e` with their canonical field names; an unknown child is an error.
-    pub(super) fn fields(
-        &self,
-        e: &'a Element,
-        known: &[&'static str],
-    ) -> Result<Vec<(&'static str, &'a Element)>> {
+    pub(super) fn fields<F: Names>(&self, e: &'a Element, known: &[F]) -> Result<Vec<(F, &'a Element)>> {
         e.children
             .iter()
-            .map(|c| match known.iter().find(|k| k.eq_ignore_ascii_case(&c.name)) {
-                Some(k) => Ok((*k, c)),
+            .map(|c| match known.iter().find(|k| k.name().eq_ignore_ascii_case(&c.name)) {
+                Some(&k) => Ok((k, c)),
                 None => {
-                    let hint = suggest(&c.name, known)
+                    let names: Vec<&str> = known.iter().map(|k| k.name()).collect();
+                    let hint = suggest(&c.name, &names)
                         .map(|s| format!(" (did you mean <{s}>?)"))
                         .unwrap_or_default();
                     let message = format!("unknown element <{}> in <{}>{hint}", echo(&c.name), echo(&e.name));
@@ -158,14 +201,15 @@ impl<'a> Loader<'a> {
             .collect()
     }
 
-    /// The `type=` of `e`, matched case-insensitively against `types`.
-    pub(super) fn kind(&self, e: &Element, what: &str, types: &[&'static str]) -> Result<&'static str> {
+    /// The `type=` of `e`, one of `T`'s names (any case).
+    pub(super) fn kind<T: Names>(&self, e: &Element, what: &str) -> Result<T> {
+        let types: Vec<&str> = T::NAMES.iter().map(|(n, _)| *n).collect();
         let Some(t) = e.attr("type") else {
             let message = format!("<{}> needs a type= (one of {})", echo(&e.name), types.join(", "));
             return Err(self.error(e, message));
         };
-        types.iter().find(|k| k.eq_ignore_ascii_case(t)).copied().ok_or_else(|| {
-            let hint = suggest(t, types).map(|s| format!("did you mean \"{s}\"? ")).unwrap_or_default();
+        T::named(t).ok_or_else(|| {
+            let hint = suggest(t, &types).map(|s| format!("did you mean \"{s}\"? ")).unwrap_or_default();
             let t = echo(t);
             self.error(e, format!("unknown {what} type \"{t}\" ({hint}expected one of {})", types.join(", ")))
         })
@@ -176,14 +220,21 @@ impl<'a> Loader<'a> {
         let Some(name) = e.attr("ref") else {
             return Ok(e);
         };
-        match self.lookup(e, name, what)? {
-            Named::Element(target, _) => Ok(target),
-            _ => unreachable!("lookup checked the kind"),
-        }
+        self.lookup(e, name, what, |named| match named {
+            Named::Element(target, _) => Some(target),
+            _ => None,
+        })
     }
 
-    /// What `ref="name"` on `e` stands for; it must be a `what`.
-    pub(super) fn lookup(&self, e: &Element, name: &str, what: &str) -> Result<Named<'a>> {
+    /// What `ref="name"` on `e` stands for, which must be a `what`, as `pick` takes it
+    /// out of its entry (`None` for an entry of another form).
+    pub(super) fn lookup<T>(
+        &self,
+        e: &Element,
+        name: &str,
+        what: &str,
+        pick: impl FnOnce(Named<'a>) -> Option<T>,
+    ) -> Result<T> {
         let named = self.names.get(name).copied().ok_or_else(|| {
             let message =
                 format!("undefined reference \"{}\" (names must be defined before use)", echo(name));
@@ -194,10 +245,10 @@ impl<'a> Loader<'a> {
             Named::Texture(_) => "texture",
             Named::Element(_, kind) => kind,
         };
-        if kind != what {
-            return Err(self.error(e, format!("\"{}\" names a {kind}, not a {what}", echo(name))));
+        match pick(named) {
+            Some(value) if kind == what => Ok(value),
+            _ => Err(self.error(e, format!("\"{}\" names a {kind}, not a {what}", echo(name)))),
         }
-        Ok(named)
     }
 
     /// Registers `e` under its `name=` as a `what`, if it has one and is not itself a ref.
@@ -288,30 +339,29 @@ impl<'a> Loader<'a> {
         let mut exposure = 1.0;
         let mut background = Rgb::BLACK;
         let mut accel = None;
-        for (field, c) in self.fields(root, SCENE_FIELDS)? {
+        for (field, c) in self.fields(root, SceneField::ALL)? {
             match field {
-                "camera" => camera = Some(self.camera(c)?),
-                "image" => image = Some(self.image(c)?),
-                "samples" => {
+                SceneField::Camera => camera = Some(self.camera(c)?),
+                SceneField::Image => image = Some(self.image(c)?),
+                SceneField::Samples => {
                     let limit = format!("a whole number from 1 to {MAX_SAMPLES}");
                     samples = self.int(c, &limit, |n| (1..=MAX_SAMPLES).contains(&n))?;
                 }
-                "exposure" => exposure = Some(self.real(c)?).filter(|e| *e > 0.0).unwrap_or(1.0),
-                "backColor" => background = self.rgb(c)?,
-                "light" => {
+                SceneField::Exposure => exposure = Some(self.real(c)?).filter(|e| *e > 0.0).unwrap_or(1.0),
+                SceneField::BackColor => background = self.rgb(c)?,
+                SceneField::Light => {
                     let light = self.light(c)?;
                     self.lights.push(light);
                 }
-                "surface" => self.surface(c, &Affine3A::IDENTITY)?,
-                "shader" => {
+                SceneField::Surface => self.surface(c, &Affine3A::IDENTITY)?,
+                SceneField::Shader => {
                     self.shader(c)?;
                 }
-                "texture" => {
+                SceneField::Texture => {
                     self.texture(c)?;
                 }
-                "cubemap" => self.environment = Some(self.cubemap(c)?),
-                "accelStruct" => accel = Some(self.accel(c)?),
-                _ => unreachable!("all SCENE_FIELDS are handled"),
+                SceneField::Cubemap => self.environment = Some(self.cubemap(c)?),
+                SceneField::AccelStruct => accel = Some(self.accel(c)?),
             }
         }
         let camera = camera.ok_or_else(|| self.error(root, "the scene has no <camera>"))?;
@@ -380,33 +430,35 @@ impl<'a> Loader<'a> {
         if let Some(c) = e.children.first() {
             return Err(self.error(c, "<accelStruct> takes no children"));
         }
-        let kind = self.kind(e, "accelStruct", AccelKind::TYPES)?;
-        Ok(AccelKind::from_name(kind).expect("TYPES are all known names"))
+        Ok(match self.kind(e, "accelStruct")? {
+            AccelType::Bvh => AccelKind::Bvh,
+            AccelType::Naive => AccelKind::Naive,
+            AccelType::Embree => AccelKind::Embree,
+        })
     }
 
     fn camera(&mut self, e: &'a Element) -> Result<Camera> {
         let e = self.deref(e, "camera")?;
-        let projection = match self.kind(e, "camera", CAMERA_TYPES)? {
-            "PerspectiveCamera" => Projection::Perspective,
-            _ => Projection::Parallel,
+        let projection = match self.kind(e, "camera")? {
+            CameraType::Perspective => Projection::Perspective,
+            CameraType::Parallel | CameraType::Orthographic => Projection::Parallel,
         };
         let known = match projection {
-            Projection::Perspective => VIEW_FIELDS,
-            Projection::Parallel => &VIEW_FIELDS[..6],
+            Projection::Perspective => ViewField::ALL,
+            Projection::Parallel => &ViewField::ALL[..6],
         };
         let mut view = View::default();
         for (field, c) in self.fields(e, known)? {
             match field {
-                "viewPoint" => view.view_point = self.coordinates(c)?,
-                "viewDir" => view.view_dir = self.coordinates(c)?,
-                "viewUp" => view.view_up = self.coordinates(c)?,
-                "projNormal" => view.proj_normal = self.coordinates(c)?,
-                "viewWidth" => view.view_width = self.length(c)?,
-                "viewHeight" => view.view_height = self.length(c)?,
-                "projDistance" => view.proj_distance = self.length(c)?,
-                "aperture" => view.aperture = self.aperture(c)?,
-                "focusDistance" => view.focus_distance = Some(self.length(c)?),
-                _ => unreachable!("all VIEW_FIELDS are handled"),
+                ViewField::ViewPoint => view.view_point = self.coordinates(c)?,
+                ViewField::ViewDir => view.view_dir = self.coordinates(c)?,
+                ViewField::ViewUp => view.view_up = self.coordinates(c)?,
+                ViewField::ProjNormal => view.proj_normal = self.coordinates(c)?,
+                ViewField::ViewWidth => view.view_width = self.length(c)?,
+                ViewField::ViewHeight => view.view_height = self.length(c)?,
+                ViewField::ProjDistance => view.proj_distance = self.length(c)?,
+                ViewField::Aperture => view.aperture = self.aperture(c)?,
+                ViewField::FocusDistance => view.focus_distance = Some(self.length(c)?),
             }
         }
         let camera = Camera::new(projection, view).map_err(|m| self.error(e, m))?;
@@ -424,14 +476,15 @@ impl<'a> Loader<'a> {
         let e = self.deref(e, "light")?;
         // Ray 1 lights have no type: they are point lights.
         let kind = match e.attr("type") {
-            None => "PointLight",
-            Some(_) => self.kind(e, "light", LIGHT_TYPES)?,
+            None => LightType::Point,
+            Some(_) => self.kind(e, "light")?,
         };
-        let known: &[&str] = match kind {
-            "PointLight" => &["position", "intensity"],
-            "DirectionalLight" => &["direction", "intensity"],
-            "SpotLight" => &["position", "direction", "intensity", "beamAngle", "falloffAngle"],
-            _ => &["position", "normalDir", "upDir", "width", "height", "intensity"],
+        use LightField::*;
+        let known: &[LightField] = match kind {
+            LightType::Point => &[Position, Intensity],
+            LightType::Directional => &[Direction, Intensity],
+            LightType::Spot => &[Position, Direction, Intensity, BeamAngle, FalloffAngle],
+            LightType::Rectangle => &[Position, NormalDir, UpDir, Width, Height, Intensity],
         };
         let (mut position, mut direction, mut up) = (Vec3::ZERO, Vec3::ZERO, None);
         let mut intensity = Rgb::WHITE;
@@ -439,29 +492,28 @@ impl<'a> Loader<'a> {
         let (mut width, mut height) = (1.0, 1.0);
         for (field, c) in self.fields(e, known)? {
             match field {
-                "position" => position = self.coordinates(c)?,
-                "direction" | "normalDir" => direction = self.coordinates(c)?,
-                "upDir" => up = Some(self.coordinates(c)?),
-                "intensity" => intensity = self.rgb(c)?,
-                "beamAngle" => beam = self.non_negative(c)?,
-                "falloffAngle" => falloff = self.non_negative(c)?,
-                "width" => width = self.length(c)?,
-                "height" => height = self.length(c)?,
-                _ => unreachable!(),
+                Position => position = self.coordinates(c)?,
+                Direction | NormalDir => direction = self.coordinates(c)?,
+                UpDir => up = Some(self.coordinates(c)?),
+                Intensity => intensity = self.rgb(c)?,
+                BeamAngle => beam = self.non_negative(c)?,
+                FalloffAngle => falloff = self.non_negative(c)?,
+                Width => width = self.length(c)?,
+                Height => height = self.length(c)?,
             }
         }
         self.register(e, "light");
         let unit = direction.try_normalize();
-        if kind != "PointLight" && unit.is_none() {
-            let field = if kind == "RectangleLight" { "normalDir" } else { "direction" };
-            return Err(self.error(e, format!("a {kind} needs a non-zero <{field}>")));
+        if kind != LightType::Point && unit.is_none() {
+            let field = if kind == LightType::Rectangle { NormalDir } else { Direction };
+            return Err(self.error(e, format!("a {} needs a non-zero <{}>", kind.name(), field.name())));
         }
         let direction = unit.unwrap_or(Vec3::Z);
         Ok(match kind {
-            "PointLight" => Light::Point { position, intensity },
-            "DirectionalLight" => Light::Directional { direction, intensity },
-            "SpotLight" => Light::Spot { position, direction, intensity, beam, falloff },
-            _ => {
+            LightType::Point => Light::Point { position, intensity },
+            LightType::Directional => Light::Directional { direction, intensity },
+            LightType::Spot => Light::Spot { position, direction, intensity, beam, falloff },
+            LightType::Rectangle => {
                 let w = direction;
                 // Without upDir: +y, or +z for a light facing (nearly) up or down.
                 let up = up.unwrap_or(if w.y.abs() > 0.9 { Vec3::Z } else { Vec3::Y });

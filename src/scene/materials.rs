@@ -1,6 +1,7 @@
 //! The loader's shader, texture and cubemap parts (docs/scene-format.md §5, §8, §9).
 
 use super::loader::{Loader, Named, Result};
+use super::names::{names, Names};
 use super::xml::Element;
 use crate::environment::{Cubemap, Environment, Equirect};
 use crate::image::{read_float_image, read_pfm};
@@ -11,60 +12,107 @@ use crate::shader::{
 use crate::texture::{Filter, Texture, TextureId, Wrap};
 use std::path::PathBuf;
 
-const TEXTURE_TYPES: &[&str] = &["RepeatTexture", "ClampTexture"];
+names! {
+    enum ShaderType {
+        Lambertian = "Lambertian",
+        Phong = "Phong",
+        CookTorrance = "CookTorrance",
+        Glass = "Glass",
+        Glazed = "Glazed",
+        Metal = "Metal",
+        RgbNormals = "RGBNormals",
+    }
+}
+
+names! {
+    /// The children of `<shader>` (each type takes some).
+    enum ShaderField {
+        DiffuseColor = "diffuseColor",
+        SpecularColor = "specularColor",
+        Exponent = "exponent",
+        Roughness = "roughness",
+        RefractiveIndex = "refractiveIndex",
+        Eta = "eta",
+        K = "k",
+        Substrate = "substrate",
+        Texture = "texture",
+    }
+}
+
+names! {
+    enum TextureType {
+        Repeat = "RepeatTexture",
+        Clamp = "ClampTexture",
+    }
+}
+
+names! {
+    enum TextureField {
+        Image = "image",
+        Filter = "filter",
+    }
+}
+
+names! {
+    enum CubemapField {
+        Filename = "filename",
+        ScaleFactor = "scaleFactor",
+        Filter = "filter",
+    }
+}
 
 impl<'a> Loader<'a> {
     /// Parses a shader definition (or follows a ref to one) and returns its id. A nested
     /// `<substrate>` of a Glazed shader is itself a shader definition or ref.
     pub(super) fn shader(&mut self, e: &'a Element) -> Result<ShaderId> {
         if let Some(name) = e.attr("ref") {
-            return match self.lookup(e, name, "shader")? {
-                Named::Shader(id) => Ok(id),
-                _ => unreachable!("lookup checked the kind"),
-            };
+            return self.lookup(e, name, "shader", |named| match named {
+                Named::Shader(id) => Some(id),
+                _ => None,
+            });
         }
-        let kind = self.kind(e, "shader", Shader::TYPES)?;
-        let known: &[&str] = match kind {
-            "Lambertian" => &["diffuseColor", "texture"],
-            "Phong" => &["diffuseColor", "specularColor", "exponent", "texture"],
-            "CookTorrance" => &["diffuseColor", "specularColor", "roughness", "refractiveIndex", "texture"],
-            "Glass" => &["refractiveIndex"],
-            "Glazed" => &["refractiveIndex", "substrate"],
-            "Metal" => &["eta", "k", "roughness"],
-            _ => &[],
+        let kind = self.kind(e, "shader")?;
+        use ShaderField::*;
+        let known: &[ShaderField] = match kind {
+            ShaderType::Lambertian => &[DiffuseColor, Texture],
+            ShaderType::Phong => &[DiffuseColor, SpecularColor, Exponent, Texture],
+            ShaderType::CookTorrance => &[DiffuseColor, SpecularColor, Roughness, RefractiveIndex, Texture],
+            ShaderType::Glass => &[RefractiveIndex],
+            ShaderType::Glazed => &[RefractiveIndex, Substrate],
+            ShaderType::Metal => &[Eta, K, Roughness],
+            ShaderType::RgbNormals => &[],
         };
         let (mut diffuse, mut specular) = (Rgb::WHITE, Rgb::WHITE);
         let (mut exponent, mut roughness) = (1.0, None);
         let (mut eta, mut k) = (None, None);
         // Glass defaults to 1 (invisible), Glazed and CookTorrance to 0 (a mirror's F = 1).
-        let mut ior = if kind == "Glass" { 1.0 } else { 0.0 };
+        let mut ior = if kind == ShaderType::Glass { 1.0 } else { 0.0 };
         let mut substrate = None;
         let mut texture = None;
         for (field, c) in self.fields(e, known)? {
             match field {
-                "diffuseColor" => diffuse = self.rgb(c)?,
-                "specularColor" => specular = self.rgb(c)?,
-                "exponent" => exponent = self.non_negative(c)?,
-                "roughness" if kind == "Metal" => roughness = Some(self.non_negative(c)?),
-                "roughness" => roughness = Some(self.positive(c)?),
-                "eta" => eta = Some((c, self.rgb(c)?)),
-                "k" => k = Some((c, self.rgb(c)?)),
-                "refractiveIndex" => ior = self.non_negative(c)?,
-                "substrate" => substrate = Some(self.shader(c)?),
-                "texture" => texture = Some(self.texture(c)?),
-                _ => unreachable!(),
+                DiffuseColor => diffuse = self.rgb(c)?,
+                SpecularColor => specular = self.rgb(c)?,
+                Exponent => exponent = self.non_negative(c)?,
+                Roughness if kind == ShaderType::Metal => roughness = Some(self.non_negative(c)?),
+                Roughness => roughness = Some(self.positive(c)?),
+                Eta => eta = Some((c, self.rgb(c)?)),
+                K => k = Some((c, self.rgb(c)?)),
+                RefractiveIndex => ior = self.non_negative(c)?,
+                Substrate => substrate = Some(self.shader(c)?),
+                Texture => texture = Some(self.texture(c)?),
             }
         }
         let model = match kind {
-            "Lambertian" => Model::Lambertian(Lambertian { diffuse }),
-            "Phong" => Model::Phong(Phong { diffuse, specular, exponent }),
-            "CookTorrance" => Model::CookTorrance(CookTorrance {
+            ShaderType::Lambertian => Model::Lambertian(Lambertian { diffuse }),
+            ShaderType::Phong => Model::Phong(Phong { diffuse, specular, exponent }),
+            ShaderType::CookTorrance => Model::CookTorrance(CookTorrance {
                 diffuse,
                 specular,
                 roughness: roughness.unwrap_or(1.0),
                 ior,
             }),
-            "Metal" => {
+            ShaderType::Metal => {
                 let (Some((at_eta, eta)), Some((at_k, k))) = (eta, k) else {
                     return Err(self.error(e, "a Metal needs <eta> and <k> (its complex refractive index)"));
                 };
@@ -76,9 +124,11 @@ impl<'a> Loader<'a> {
                 }
                 Model::Metal(Metal { eta, k, roughness: roughness.unwrap_or(0.0) })
             }
-            "Glass" if ior == 0.0 => return Err(self.error(e, "a Glass needs a positive <refractiveIndex>")),
-            "Glass" => Model::Glass(Glass { ior }),
-            "Glazed" => {
+            ShaderType::Glass if ior == 0.0 => {
+                return Err(self.error(e, "a Glass needs a positive <refractiveIndex>"))
+            }
+            ShaderType::Glass => Model::Glass(Glass { ior }),
+            ShaderType::Glazed => {
                 let substrate =
                     substrate.ok_or_else(|| self.error(e, "a Glazed shader needs a <substrate>"))?;
                 let substrate = Box::new(self.shaders[substrate.0 as usize].clone());
@@ -87,7 +137,7 @@ impl<'a> Loader<'a> {
                 }
                 Model::Glazed(Glazed { ior, substrate })
             }
-            _ => Model::RgbNormals,
+            ShaderType::RgbNormals => Model::RgbNormals,
         };
         let id = ShaderId(self.shaders.len() as u32);
         self.shaders.push(Shader { model, texture });
@@ -109,20 +159,20 @@ impl<'a> Loader<'a> {
     /// (or follows a ref) and returns its id.
     pub(super) fn texture(&mut self, e: &'a Element) -> Result<TextureId> {
         if let Some(name) = e.attr("ref") {
-            return match self.lookup(e, name, "texture")? {
-                Named::Texture(id) => Ok(id),
-                _ => unreachable!("lookup checked the kind"),
-            };
+            return self.lookup(e, name, "texture", |named| match named {
+                Named::Texture(id) => Some(id),
+                _ => None,
+            });
         }
-        let wrap = match self.kind(e, "texture", TEXTURE_TYPES)? {
-            "RepeatTexture" => Wrap::Repeat,
-            _ => Wrap::Clamp,
+        let wrap = match self.kind(e, "texture")? {
+            TextureType::Repeat => Wrap::Repeat,
+            TextureType::Clamp => Wrap::Clamp,
         };
         let (mut file, mut filter) = (None, Filter::Nearest);
-        for (field, c) in self.fields(e, &["image", "filter"])? {
+        for (field, c) in self.fields(e, TextureField::ALL)? {
             match field {
-                "image" => file = Some((c, self.file(c)?)),
-                _ => filter = self.filter(c)?,
+                TextureField::Image => file = Some((c, self.file(c)?)),
+                TextureField::Filter => filter = self.filter(c)?,
             }
         }
         let (at, path) = file.ok_or_else(|| self.error(e, "a texture needs <image>file.png</image>"))?;
@@ -142,15 +192,14 @@ impl<'a> Loader<'a> {
     pub(super) fn cubemap(&mut self, e: &'a Element) -> Result<Environment> {
         let (mut file, mut filter) = (None, None);
         let mut scale = 1.0;
-        for (field, c) in self.fields(e, &["filename", "scaleFactor", "filter"])? {
+        for (field, c) in self.fields(e, CubemapField::ALL)? {
             match field {
-                "filter" => filter = Some(self.filter(c)?),
-                "filename" => {
+                CubemapField::Filter => filter = Some(self.filter(c)?),
+                CubemapField::Filename => {
                     let name = self.value(c, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
                     file = Some((c, name));
                 }
-                "scaleFactor" => scale = self.non_negative(c)?,
-                _ => unreachable!(),
+                CubemapField::ScaleFactor => scale = self.non_negative(c)?,
             }
         }
         let (at, name) =

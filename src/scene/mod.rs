@@ -14,6 +14,7 @@ mod error;
 mod loader;
 mod materials;
 mod mesh_file;
+mod names;
 mod obj;
 mod obj_fast;
 mod ply;

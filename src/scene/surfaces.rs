@@ -3,6 +3,7 @@
 
 use super::loader::{Loader, Result, MAX_COORDINATE};
 use super::mesh_file::load_mesh;
+use super::names::{names, Names};
 use super::xml::Element;
 use crate::accel::MIN_BYTES_PER_PRIMITIVE;
 use crate::geometry::{cuboid_mesh, Aabb, Cylinder, Instance, Shape, Sphere, Transform};
@@ -11,7 +12,37 @@ use crate::memory::size;
 use crate::shader::ShaderId;
 use std::sync::Arc;
 
-const SURFACE_TYPES: &[&str] = &["Sphere", "Box", "Cylinder", "Mesh", "Group"];
+names! {
+    enum SurfaceType {
+        Sphere = "Sphere",
+        Box = "Box",
+        Cylinder = "Cylinder",
+        Mesh = "Mesh",
+        Group = "Group",
+    }
+}
+
+names! {
+    /// The children of a `<surface>` that is not a group (each type takes some).
+    enum SurfaceField {
+        Shader = "shader",
+        Center = "center",
+        MinPt = "minPt",
+        MaxPt = "maxPt",
+        Radius = "radius",
+        Height = "height",
+        Data = "data",
+    }
+}
+
+names! {
+    enum GroupField {
+        Translate = "translate",
+        Rotate = "rotate",
+        Scale = "scale",
+        Surface = "surface",
+    }
+}
 
 /// The bytes a surface costs against the memory budget: its own data and the least an
 /// acceleration structure takes per primitive over it ([`MIN_BYTES_PER_PRIMITIVE`]). A
@@ -33,15 +64,14 @@ impl<'a> Loader<'a> {
     /// Adds the surface `e` placed by `world_from_parent`.
     pub(super) fn surface(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
         let e = self.deref(e, "surface")?;
-        let kind = self.kind(e, "surface", SURFACE_TYPES)?;
-        if kind == "Group" {
-            return self.group(e, world_from_parent);
-        }
-        let known: &[&str] = match kind {
-            "Sphere" => &["shader", "center", "radius"],
-            "Box" => &["shader", "minPt", "maxPt"],
-            "Cylinder" => &["shader", "center", "radius", "height"],
-            _ => &["shader", "data"],
+        let kind = self.kind(e, "surface")?;
+        use SurfaceField::*;
+        let known: &[SurfaceField] = match kind {
+            SurfaceType::Group => return self.group(e, world_from_parent),
+            SurfaceType::Sphere => &[Shader, Center, Radius],
+            SurfaceType::Box => &[Shader, MinPt, MaxPt],
+            SurfaceType::Cylinder => &[Shader, Center, Radius, Height],
+            SurfaceType::Mesh => &[Shader, Data],
         };
         let mut shader = None;
         let (mut a, mut b) = (Vec3::ZERO, Vec3::ZERO);
@@ -49,13 +79,12 @@ impl<'a> Loader<'a> {
         let mut data = None;
         for (field, c) in self.fields(e, known)? {
             match field {
-                "shader" => shader = Some(self.shader(c)?),
-                "center" | "minPt" => a = self.coordinates(c)?,
-                "maxPt" => b = self.coordinates(c)?,
-                "radius" => radius = self.length(c)?,
-                "height" => height = self.length(c)?,
-                "data" => data = Some((c, self.file(c)?)),
-                _ => unreachable!(),
+                Shader => shader = Some(self.shader(c)?),
+                Center | MinPt => a = self.coordinates(c)?,
+                MaxPt => b = self.coordinates(c)?,
+                Radius => radius = self.length(c)?,
+                Height => height = self.length(c)?,
+                Data => data = Some((c, self.file(c)?)),
             }
         }
         let shader = match shader {
@@ -64,19 +93,19 @@ impl<'a> Loader<'a> {
         };
         let transform = Transform::new(*world_from_parent);
         match kind {
-            "Sphere" => {
+            SurfaceType::Sphere => {
                 let sphere = Sphere { center: a, radius, transform };
                 self.admit(e, sphere.bounds(), surface_bytes::<(Sphere, ShaderId)>(1))?;
                 push(&mut self.spheres, sphere).map_err(|m| self.error(e, m))?;
                 push(&mut self.sphere_shaders, shader).map_err(|m| self.error(e, m))?;
             }
-            "Cylinder" => {
+            SurfaceType::Cylinder => {
                 let cylinder = Cylinder { center: a, radius, height, transform };
                 self.admit(e, cylinder.bounds(), surface_bytes::<(Cylinder, ShaderId)>(1))?;
                 push(&mut self.cylinders, cylinder).map_err(|m| self.error(e, m))?;
                 push(&mut self.cylinder_shaders, shader).map_err(|m| self.error(e, m))?;
             }
-            "Box" => {
+            SurfaceType::Box => {
                 if a.cmpgt(b).any() {
                     return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
                 }
@@ -84,7 +113,8 @@ impl<'a> Loader<'a> {
                 self.admit(e, mesh.bounds(), surface_bytes::<[u32; 4]>(mesh.triangles().len()))?;
                 push(&mut self.meshes, (Shape::Mesh(mesh), shader)).map_err(|m| self.error(e, m))?;
             }
-            _ => {
+            // (A group returned above.)
+            SurfaceType::Mesh | SurfaceType::Group => {
                 let (at, path) = data.ok_or_else(|| self.error(e, "a Mesh needs <data>file.obj</data>"))?;
                 let mesh = match self.mesh_files.get(&path) {
                     Some(m) => Arc::clone(m),
@@ -141,19 +171,19 @@ impl<'a> Loader<'a> {
     /// (degrees, `Rz·Ry·Rx`) or `scale` is left-multiplied in document order (`M ← X·M`);
     /// children are placed by `world_from_parent · M`.
     fn group(&mut self, e: &'a Element, world_from_parent: &Affine3A) -> Result<()> {
-        let fields = self.fields(e, &["translate", "rotate", "scale", "surface"])?;
+        let fields = self.fields(e, GroupField::ALL)?;
         let mut m = Affine3A::IDENTITY;
         for &(field, c) in &fields {
             let x = match field {
-                "translate" => Affine3A::from_translation(self.coordinates(c)?),
-                "rotate" => {
+                GroupField::Translate => Affine3A::from_translation(self.coordinates(c)?),
+                GroupField::Rotate => {
                     let [rx, ry, rz] = self.vec3(c)?.to_array().map(f32::to_radians);
                     Affine3A::from_rotation_z(rz)
                         * Affine3A::from_rotation_y(ry)
                         * Affine3A::from_rotation_x(rx)
                 }
-                "scale" => Affine3A::from_scale(self.coordinates(c)?),
-                _ => continue,
+                GroupField::Scale => Affine3A::from_scale(self.coordinates(c)?),
+                GroupField::Surface => continue,
             };
             m = x * m;
         }
@@ -162,7 +192,7 @@ impl<'a> Loader<'a> {
             return Err(self.error(e, "the group's transform is not invertible (a zero scale?)"));
         }
         for (field, c) in fields {
-            if field == "surface" {
+            if field == GroupField::Surface {
                 self.surface(c, &world)?;
             }
         }

@@ -91,10 +91,6 @@ pub struct Shader {
 }
 
 impl Shader {
-    /// The scene format's `type=` names, for error messages.
-    pub const TYPES: &'static [&'static str] =
-        &["Lambertian", "Phong", "CookTorrance", "Glass", "Glazed", "Metal", "RGBNormals"];
-
     /// How many Glazed coats are stacked (0 for a plain shader); shading recurses once
     /// per coat, so the loader bounds it by [`MAX_COATS`].
     pub fn coats(&self) -> usize {
