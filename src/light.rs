@@ -197,7 +197,7 @@ mod tests {
         let values: Vec<f64> = (0..n)
             .map(|k| {
                 s.start(k);
-                let l = light.sample(p, s.stratified(1));
+                let l = light.sample(p, s.next_2d());
                 f64::from(Vec3::Y.dot(l.wi) * l.irradiance.r)
             })
             .collect();

@@ -3,19 +3,20 @@
 //! For an s×s grid, sample (i, j) of pixel (x, y) — y = 0 the bottom row — is at
 //! `U = (x + (i + ½)/s)/W`, `V = (y + (j + ½)/s)/H`; the pixel is the samples' mean times
 //! the exposure (docs/scene-format.md §7). A hit gathers, for every light with `n·l > 0`
-//! that a shadow ray finds unoccluded, the shader's response to the light's irradiance, plus the
-//! weighted radiance of the shader's continuation rays (mirror, refraction), traced one
-//! level deeper.
+//! that a shadow ray finds unoccluded, the shader's response to the light's irradiance,
+//! plus the weighted radiance of the shader's continuation rays (mirror, refraction,
+//! glossy), traced one level deeper.
 //!
-//! A row of a tile (up to 32 pixels) traces its camera rays and their shadow rays as
-//! batches, which Embree answers as ray streams (a quarter less render time on the dragon).
+//! One path for every scene: a row of a tile (up to 32 pixels) traces all its eye samples'
+//! camera rays together, then each light's shadow rays together, which Embree answers as
+//! ray streams ([`Tracer::radiance`]); a hit's continuation rays are the next depth,
+//! traced the same way, depth first.
 //!
 //! Scenes with a lens, an area light or a rough Metal draw random numbers from a
-//! [`Sampler`] per pixel and eye sample: sample `k = i·s + j` takes its lens point from
-//! dimension 0, its point on light `l` from dimension `1 + l` (at every depth) and a
-//! rough reflection at depth `d` from dimension `1 + L + d` (`L` lights) and the
-//! environment samples of a rough reflection at depth `d` from dimension
-//! `1 + L + MAX_DEPTH + d`, each stratified over the pixel's `s²` samples.
+//! [`Sampler`] per eye sample, one dimension after the other in the order the path asks
+//! for them: the lens point, then at each hit its glossy direction, each area light's
+//! point (lights in order) and the environment samples, then its continuations'. Each
+//! dimension is stratified over the pixel's `s²` eye samples.
 //!
 //! Glossy reflections of an environment map combine two estimators by multiple importance
 //! sampling (Veach 1997, power heuristic with sample counts, `w_a = (n_a·p_a)²/Σ(n_k·p_k)²`):
@@ -37,7 +38,7 @@ use crate::ray::{Hit, Ray, T_MIN};
 use crate::region::Region;
 use crate::sampler::{power_heuristic, Sampler};
 use crate::scene::{Scene, SurfacePoint};
-use crate::shader::{Local, Shader};
+use crate::shader::{Continuation, Local, Shader};
 use rayon::prelude::*;
 
 /// A ray of depth greater than this returns black (primary rays have depth 1).
@@ -55,6 +56,11 @@ const ENV_SAMPLES: u32 = ENV_SAMPLES_SIDE * ENV_SAMPLES_SIDE;
 /// Side of the square tiles traced in turn, and the most rows of a band traced in
 /// parallel.
 const TILE: u32 = 32;
+
+/// Batches of fewer rays are traced one ray at a time: a stream's setup costs more than it
+/// saves on a hit's few continuation or environment rays (glass scenes rendered markedly
+/// slower with every batch a stream).
+const STREAM_MIN: usize = 32;
 
 /// At least this many bands per thread, so work-stealing can even out their costs.
 const BANDS_PER_THREAD: u32 = 4;
@@ -81,28 +87,36 @@ struct Tracer<'a, A: Accel + ?Sized> {
     accel: &'a A,
     /// Rays traced so far.
     traced: u64,
-    /// The current row's buffers.
-    row: Row<'a>,
     /// Whether the scene needs random numbers (a lens, an area light or a rough shader).
     random: bool,
-    /// The current pixel's random numbers (used only when `random`).
-    sampler: Sampler,
+    /// The random numbers of the current row's eye samples, one sampler each (filled only
+    /// when `random`).
+    samplers: Vec<Sampler>,
+}
+
+/// The rays of one depth traced together, and what they found.
+#[derive(Default)]
+struct Level<'a> {
+    rays: Vec<Ray>,
+    /// For each ray: the eye sample it serves (its sampler), and the density its direction
+    /// was drawn with when a glossy lobe drew it ([`Tracer::escaped`]).
+    paths: Vec<(usize, Option<f32>)>,
+    hits: Vec<Option<Hit>>,
+    /// What each ray brings back (the result).
+    colors: Vec<Rgb>,
+    points: Vec<Option<(SurfacePoint, &'a Shader, Local<'a>)>>,
+    /// Shadow rays traced together, which ray each shades and what it brings if open
+    /// (a light's sample, or an environment sample's weighted radiance), and whether it
+    /// was blocked.
+    shadows: Vec<Ray>,
+    lit: Vec<(usize, LightSample)>,
+    open: Vec<Rgb>,
+    blocked: Vec<bool>,
+    /// One hit's continuation rays.
+    continuations: Vec<Continuation>,
 }
 
 impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
-    /// The radiance arriving along `ray`, reflected at most down to `MAX_DEPTH`; `pdf` is
-    /// the density of its direction when a glossy lobe drew it ([`Tracer::escaped`]).
-    fn trace(&mut self, ray: &Ray, depth: u32, pdf: Option<f32>) -> Rgb {
-        if depth > MAX_DEPTH {
-            return Rgb::BLACK;
-        }
-        self.traced += 1;
-        match self.accel.intersect(ray) {
-            Some(hit) => self.shade(ray, &hit, depth),
-            None => self.escaped(ray.dir, pdf),
-        }
-    }
-
     /// What a ray that hits nothing brings back along `dir`: the environment, weighted by
     /// the power heuristic `p²/(p² + (n·p_env(dir))²)` when a glossy lobe drew `dir` with
     /// density `p` and the environment is importance-sampled too (`n` =
@@ -116,118 +130,41 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         }
     }
 
-    /// The environment's light reflected by the glossy lobe at `sp`, estimated from
-    /// `n` = [`ENV_SAMPLES`] directions `ωe` drawn from the environment's brightness:
-    /// `(1/n)·Σ f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)` over those a
-    /// shadow ray to infinity finds open. The `n` points of a pixel's eye samples are
-    /// stratified together (a grid `s·√n` wide).
-    fn environment(
-        &mut self,
-        env: &EnvSampling,
-        sp: &SurfacePoint,
-        shader: &Shader,
-        local: &Local,
-        depth: u32,
-    ) -> Rgb {
-        let dimension = 1 + self.scene.lights.len() as u32 + MAX_DEPTH + depth;
-        let n = ENV_SAMPLES as f32;
-        let mut sum = Rgb::BLACK;
-        for j in 0..ENV_SAMPLES {
-            let u = self.sampler.stratified_of(dimension, j, ENV_SAMPLES_SIDE);
-            let Some((wi, p_env)) = env.sample(u) else { continue };
-            match shader.glossy(local, wi) {
-                Some((f, p_lobe)) if !f.is_black() && self.visible(sp, wi, f32::INFINITY) => {
-                    sum += f * self.scene.miss(wi) * (power_heuristic(n * p_env, p_lobe) / p_env);
-                }
-                _ => {}
-            }
-        }
-        sum * (1.0 / n)
-    }
-
-    fn shade(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> Rgb {
-        let (sp, shader, local) = self.local(ray, hit, depth);
-        let mut l = shader.emitted(&local);
-        if shader.uses_lights() {
-            for i in 0..self.scene.lights.len() {
-                if let Some(s) = self.light_toward(&sp, i) {
-                    if self.visible(&sp, s.wi, s.distance) {
-                        l += shader.direct(&local, s.wi, s.irradiance);
-                    }
-                }
-            }
-        }
-        self.continue_from(l, &sp, shader, &local, depth)
-    }
-
-    /// The surface point `ray` found, its shader and the shader's view of it.
-    fn local(&mut self, ray: &Ray, hit: &Hit, depth: u32) -> (SurfacePoint, &'a Shader, Local<'a>) {
-        let sp = self.scene.surface_point(ray, hit);
-        let shader = &self.scene.shaders[sp.shader.0 as usize];
-        let sample = if self.random && shader.samples_directions() {
-            self.sampler.stratified(1 + (self.scene.lights.len() as u32) + depth)
-        } else {
-            Vec2::ZERO
-        };
-        let local =
-            Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures, sample };
-        (sp, shader, local)
-    }
-
-    /// Light `i` seen from `sp`, if it can light it (in front of the surface, not black);
-    /// its shadow ray decides.
-    fn light_toward(&mut self, sp: &SurfacePoint, i: usize) -> Option<LightSample> {
-        let light = &self.scene.lights[i];
-        let u = if light.is_area() { self.sampler.stratified(1 + i as u32) } else { Vec2::ZERO };
-        let s = light.sample(sp.p, u);
-        (sp.n.dot(s.wi) > 0.0 && !s.irradiance.is_black()).then_some(s)
-    }
-
-    /// `l` plus, for a shader that samples directions in an importance-sampled
-    /// environment, the environment sample ([`Tracer::environment`]), plus the weighted
-    /// radiance of the shader's continuation rays from `sp`, traced one level deeper,
-    /// added in the shader's order.
-    fn continue_from(
-        &mut self,
-        mut l: Rgb,
-        sp: &SurfacePoint,
-        shader: &Shader,
-        local: &Local,
-        depth: u32,
-    ) -> Rgb {
-        if let Some(env) =
-            self.scene.env_sampling.as_ref().filter(|_| self.random && shader.samples_directions())
-        {
-            l += self.environment(env, sp, shader, local, depth);
-        }
-        shader.continuations(local, &mut |c| {
-            if !c.weight.is_black() {
-                let next = Ray::new(sp.spawn_origin(c.dir), c.dir);
-                l += self.trace(&next, depth + 1, c.pdf) * c.weight;
-            }
-        });
-        l
-    }
-
-    /// Whether nothing blocks the way from `sp` along `wi` for `distance`.
-    fn visible(&mut self, sp: &SurfacePoint, wi: Vec3, distance: f32) -> bool {
-        self.traced += 1;
-        !self.accel.occluded(&shadow_ray(sp, wi, distance))
-    }
-
-    /// The value of pixel (x, y), y counted from the bottom, in a scene with random numbers
-    /// (its sampler seeded per pixel).
-    fn pixel(&mut self, x: u32, y: u32) -> Rgb {
+    /// The values of pixels `x0..x1` of row `y` (counted from the bottom), into `out`:
+    /// all their eye samples' camera rays as depth 1 ([`Tracer::radiance`]), each
+    /// pixel the mean of its samples times the exposure.
+    ///
+    /// `levels` holds one [`Level`] per depth, kept between rows so that a row allocates
+    /// nothing once they have grown.
+    fn row(&mut self, levels: &mut [Level<'a>], x0: u32, x1: u32, y: u32, out: &mut [Rgb]) {
         let s = self.scene.samples;
-        self.sampler = Sampler::new(self.scene.seed, x, y, s);
-        let mut sum = Rgb::BLACK;
-        for k in 0..s * s {
-            self.sampler.start(k);
-            let lens = self.sampler.stratified(0);
-            let (u, v) = self.sample_position(x, y, k);
-            sum += self.trace(&self.scene.camera.ray_through_lens(u, v, lens), 1, None);
+        let n = (s * s) as usize;
+        let b = &mut levels[0];
+        b.rays.clear();
+        b.paths.clear();
+        self.samplers.clear();
+        for x in x0..x1 {
+            for k in 0..s * s {
+                let (u, v) = self.sample_position(x, y, k);
+                let ray = if self.random {
+                    let mut sampler = Sampler::new(self.scene.seed, x, y, s);
+                    sampler.start(k);
+                    let lens = sampler.next_2d();
+                    self.samplers.push(sampler);
+                    self.scene.camera.ray_through_lens(u, v, lens)
+                } else {
+                    self.scene.camera.ray(u, v)
+                };
+                b.paths.push((b.rays.len(), None));
+                b.rays.push(ray);
+            }
         }
-        sum * (self.scene.exposure / (s * s) as f32)
+        self.radiance(levels);
+        let colors = &levels[0].colors;
+        for (p, c) in out.iter_mut().enumerate() {
+            let sum = colors[p * n..(p + 1) * n].iter().fold(Rgb::BLACK, |sum, &c| sum + c);
+            *c = sum * (self.scene.exposure / n as f32);
+        }
     }
 
     /// The image position `(U, V)` of sample `k = i·s + j` of pixel (x, y).
@@ -239,98 +176,161 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         (u, v)
     }
 
-    /// The values of pixels `x0..x1` of row `y` (counted from the bottom), into `out`.
-    /// Without random numbers, their camera rays are traced together, then their hits
-    /// shaded together with each light's shadow rays traced together
-    /// ([`Accel::intersect_all`], [`Accel::occluded_all`]: Embree ray streams), the
-    /// deeper rays one at a time; every value takes the same operations in the same
-    /// order as traced one at a time ([`Tracer::trace`]), so images do not change. With
-    /// random numbers, pixel by pixel ([`Tracer::pixel`]).
-    fn row(&mut self, x0: u32, x1: u32, y: u32, out: &mut [Rgb]) {
-        if self.random {
-            for (x, c) in (x0..x1).zip(out) {
-                *c = self.pixel(x, y);
-            }
-            return;
-        }
-        let n = self.scene.samples * self.scene.samples;
-        self.row.rays.clear();
-        for x in x0..x1 {
-            for k in 0..n {
-                let (u, v) = self.sample_position(x, y, k);
-                self.row.rays.push(self.scene.camera.ray(u, v));
-            }
-        }
-        let mut b = std::mem::take(&mut self.row);
-        b.hits.resize(b.rays.len(), None);
-        self.accel.intersect_all(&b.rays, &mut b.hits);
-        self.traced += b.rays.len() as u64;
-        self.shade_all(&mut b);
-        for (p, c) in out.iter_mut().enumerate() {
-            let sum =
-                b.colors[p * n as usize..(p + 1) * n as usize].iter().fold(Rgb::BLACK, |sum, &c| sum + c);
-            *c = sum * (self.scene.exposure / n as f32);
-        }
-        self.row = b;
-    }
-
-    /// Shades the hits of a row's camera rays as [`Tracer::shade`] does, each light's shadow
-    /// rays traced together as one stream, into `b.colors`.
-    fn shade_all(&mut self, b: &mut Row<'a>) {
+    /// The radiance arriving along each ray of `levels[0]` (its `rays` and `paths`), into
+    /// its `colors`; the deeper levels are the next depths' (none beyond [`MAX_DEPTH`],
+    /// where a continuation returns black). The rays' hits are
+    /// found together; each hit takes what it emits, then each light's light (the shadow
+    /// rays of one light traced together, lights in order), then for a glossy shader in
+    /// an importance-sampled environment the environment's ([`Tracer::environment`]),
+    /// then its shader's continuation rays, in the shader's order, each weighted, traced
+    /// together as the next depth. A ray's value takes the same operations in the same
+    /// order whatever rays share its depth, so the parts of an image equal the whole's.
+    fn radiance(&mut self, levels: &mut [Level<'a>]) {
+        let (b, deeper) = levels.split_first_mut().expect("a level per depth");
         b.colors.clear();
         b.points.clear();
-        for (ray, hit) in b.rays.iter().zip(&b.hits) {
+        b.hits.clear();
+        b.hits.resize(b.rays.len(), None);
+        if b.rays.len() < STREAM_MIN {
+            for (ray, hit) in b.rays.iter().zip(&mut b.hits) {
+                *hit = self.accel.intersect(ray);
+            }
+        } else {
+            self.accel.intersect_all(&b.rays, &mut b.hits);
+        }
+        self.traced += b.rays.len() as u64;
+        for ((ray, hit), &(q, pdf)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
             let (color, point) = match hit {
                 Some(hit) => {
-                    let (sp, shader, local) = self.local(ray, hit, 1);
+                    let (sp, shader, local) = self.local(q, ray, hit);
                     (shader.emitted(&local), Some((sp, shader, local)))
                 }
-                None => (self.scene.miss(ray.dir), None),
+                None => (self.escaped(ray.dir, pdf), None),
             };
             b.colors.push(color);
             b.points.push(point);
         }
-        for i in 0..self.scene.lights.len() {
+        let lit = b.points.iter().any(|p| p.as_ref().is_some_and(|(_, shader, _)| shader.uses_lights()));
+        for i in (0..self.scene.lights.len()).filter(|_| lit) {
             b.shadows.clear();
             b.lit.clear();
-            for (q, point) in b.points.iter().enumerate() {
+            for (r, point) in b.points.iter().enumerate() {
                 let Some((sp, _, _)) = point.as_ref().filter(|(_, shader, _)| shader.uses_lights()) else {
                     continue;
                 };
-                if let Some(s) = self.light_toward(sp, i) {
+                if let Some(s) = self.light_toward(b.paths[r].0, sp, i) {
                     b.shadows.push(shadow_ray(sp, s.wi, s.distance));
-                    b.lit.push((q, s));
+                    b.lit.push((r, s));
                 }
             }
-            b.blocked.resize(b.shadows.len(), false);
-            self.accel.occluded_all(&b.shadows, &mut b.blocked);
-            self.traced += b.shadows.len() as u64;
-            for (&(q, s), _) in b.lit.iter().zip(&b.blocked).filter(|(_, &blocked)| !blocked) {
-                if let Some((_, shader, local)) = &b.points[q] {
-                    b.colors[q] += shader.direct(local, s.wi, s.irradiance);
+            self.occluded(b);
+            for (&(r, s), _) in b.lit.iter().zip(&b.blocked).filter(|(_, &blocked)| !blocked) {
+                if let Some((_, shader, local)) = &b.points[r] {
+                    b.colors[r] += shader.direct(local, s.wi, s.irradiance);
                 }
             }
         }
-        for (color, point) in b.colors.iter_mut().zip(&b.points) {
-            if let Some((sp, shader, local)) = point {
-                *color = self.continue_from(*color, sp, shader, local, 1);
+        if let Some(env) = self.scene.env_sampling.as_ref().filter(|_| self.random) {
+            self.environment(env, b);
+        }
+        for r in 0..b.points.len() {
+            let Some((sp, shader, local)) = &b.points[r] else { continue };
+            b.continuations.clear();
+            shader.continuations(local, &mut b.continuations);
+            let traced = b.continuations.iter().filter(|c| !c.weight.is_black());
+            let Some(next) = deeper.first_mut() else {
+                // Beyond MAX_DEPTH: the next depth returns black.
+                for c in traced {
+                    b.colors[r] += Rgb::BLACK * c.weight;
+                }
+                continue;
+            };
+            next.rays.clear();
+            next.paths.clear();
+            for c in traced.clone() {
+                next.rays.push(Ray::new(sp.spawn_origin(c.dir), c.dir));
+                next.paths.push((b.paths[r].0, c.pdf));
+            }
+            if !next.rays.is_empty() {
+                self.radiance(deeper);
+                for (c, &l) in traced.zip(&deeper[0].colors) {
+                    b.colors[r] += l * c.weight;
+                }
             }
         }
     }
-}
 
-/// A row's camera rays, their hits and shading, kept between rows (no allocation per row).
-#[derive(Default)]
-struct Row<'a> {
-    rays: Vec<Ray>,
-    hits: Vec<Option<Hit>>,
-    colors: Vec<Rgb>,
-    points: Vec<Option<(SurfacePoint, &'a Shader, Local<'a>)>>,
-    /// One light's shadow rays, which camera ray and light sample each belongs to, and
-    /// whether it was blocked.
-    shadows: Vec<Ray>,
-    lit: Vec<(usize, LightSample)>,
-    blocked: Vec<bool>,
+    /// The environment's light reflected by the glossy lobes of `b`'s hits, added to their
+    /// colours: per hit, `(1/n)·Σ f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)`
+    /// over `n` = [`ENV_SAMPLES`] directions `ωe` drawn from the environment's brightness
+    /// that a shadow ray to infinity finds open (a hit's shadow rays traced together). The
+    /// `n` points of one hit take one dimension of its sampler, stratified over its
+    /// pixel's eye samples (a grid `s·√n` wide).
+    fn environment(&mut self, env: &EnvSampling, b: &mut Level<'a>) {
+        let n = ENV_SAMPLES as f32;
+        for r in 0..b.points.len() {
+            b.shadows.clear();
+            b.open.clear();
+            let Some((sp, shader, local)) = b.points[r].as_ref().filter(|(_, s, _)| s.samples_directions())
+            else {
+                continue;
+            };
+            let sampler = &mut self.samplers[b.paths[r].0];
+            let dimension = sampler.next_dimension();
+            for j in 0..ENV_SAMPLES {
+                let u = sampler.stratified_of(dimension, j, ENV_SAMPLES_SIDE);
+                let Some((wi, p_env)) = env.sample(u) else { continue };
+                match shader.glossy(local, wi) {
+                    Some((f, p_lobe)) if !f.is_black() => {
+                        b.shadows.push(shadow_ray(sp, wi, f32::INFINITY));
+                        b.open.push(f * self.scene.miss(wi) * (power_heuristic(n * p_env, p_lobe) / p_env));
+                    }
+                    _ => {}
+                }
+            }
+            self.occluded(b);
+            let open = b.open.iter().zip(&b.blocked).filter(|(_, &blocked)| !blocked);
+            let sum = open.fold(Rgb::BLACK, |sum, (&radiance, _)| sum + radiance);
+            b.colors[r] += sum * (1.0 / n);
+        }
+    }
+
+    /// Traces `b`'s shadow rays together into `b.blocked`.
+    fn occluded(&mut self, b: &mut Level) {
+        b.blocked.clear();
+        b.blocked.resize(b.shadows.len(), false);
+        if b.shadows.len() < STREAM_MIN {
+            for (ray, blocked) in b.shadows.iter().zip(&mut b.blocked) {
+                *blocked = self.accel.occluded(ray);
+            }
+        } else {
+            self.accel.occluded_all(&b.shadows, &mut b.blocked);
+        }
+        self.traced += b.shadows.len() as u64;
+    }
+
+    /// The surface point `ray` (serving eye sample `q`) found, its shader and the
+    /// shader's view of it; a shader that samples directions takes the sample's next
+    /// random point.
+    fn local(&mut self, q: usize, ray: &Ray, hit: &Hit) -> (SurfacePoint, &'a Shader, Local<'a>) {
+        let sp = self.scene.surface_point(ray, hit);
+        let shader = &self.scene.shaders[sp.shader.0 as usize];
+        let sample =
+            if self.random && shader.samples_directions() { self.samplers[q].next_2d() } else { Vec2::ZERO };
+        let local =
+            Local { n: sp.n, wo: -ray.dir.normalize(), uv: sp.uv, textures: &self.scene.textures, sample };
+        (sp, shader, local)
+    }
+
+    /// Light `i` seen from `sp` (for eye sample `q`: an area light takes its next random
+    /// point), if it can light it (in front of the surface, not black); its shadow ray
+    /// decides.
+    fn light_toward(&mut self, q: usize, sp: &SurfacePoint, i: usize) -> Option<LightSample> {
+        let light = &self.scene.lights[i];
+        let u = if light.is_area() { self.samplers[q].next_2d() } else { Vec2::ZERO };
+        let s = light.sample(sp.p, u);
+        (sp.n.dot(s.wi) > 0.0 && !s.irradiance.is_black()).then_some(s)
+    }
 }
 
 /// Renders `scene` through `accel`. `progress` is called with the number of pixels of
@@ -369,14 +369,8 @@ pub fn render_region<A: Accel + ?Sized>(
         .par_chunks_mut((w * band_rows) as usize)
         .enumerate()
         .map(|(band, pixels)| {
-            let mut tracer = Tracer {
-                scene,
-                accel,
-                traced: 0,
-                row: Row::default(),
-                random,
-                sampler: Sampler::new(0, 0, 0, 1),
-            };
+            let mut tracer = Tracer { scene, accel, traced: 0, random, samplers: Vec::new() };
+            let mut levels: Vec<Level> = (0..MAX_DEPTH).map(|_| Level::default()).collect();
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;
             let rows = pixels.len() as u32 / w;
@@ -385,7 +379,7 @@ pub fn render_region<A: Accel + ?Sized>(
                 for row in 0..rows {
                     let y = scene.height - 1 - (region.y0 + row0 + row);
                     let out = &mut pixels[(row * w + x0) as usize..(row * w + x1) as usize];
-                    tracer.row(region.x0 + x0, region.x0 + x1, y, out);
+                    tracer.row(&mut levels, region.x0 + x0, region.x0 + x1, y, out);
                     for c in out.iter_mut().filter(|c| !c.is_finite()) {
                         non_finite += 1;
                         *c = Rgb::BLACK;

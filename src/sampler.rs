@@ -22,6 +22,8 @@ pub struct Sampler {
     pixel: u64,
     side: u32,
     k: u32,
+    /// The current eye sample's next dimension.
+    next: u32,
     rng: Pcg64Mcg,
 }
 
@@ -73,18 +75,29 @@ impl Sampler {
     /// render's random numbers number `seed`.
     pub fn new(seed: u64, x: u32, y: u32, side: u32) -> Sampler {
         let pixel = mix(mix(u64::from(x)) ^ u64::from(y) ^ seed.rotate_left(32));
-        Sampler { pixel, side: side.max(1), k: 0, rng: Pcg64Mcg::seed_from_u64(pixel) }
+        Sampler { pixel, side: side.max(1), k: 0, next: 0, rng: Pcg64Mcg::seed_from_u64(pixel) }
     }
 
-    /// Starts eye sample `k` (`0..side²`).
+    /// Starts eye sample `k` (`0..side²`): its dimensions are handed out from 0 again.
     pub fn start(&mut self, k: u32) {
         self.k = k;
+        self.next = 0;
         self.rng = Pcg64Mcg::seed_from_u64(mix(self.pixel ^ mix(u64::from(k) + 1)));
     }
 
-    /// A point of `[0, 1)²` for the current eye sample in dimension `d`: its stratum of
-    /// the pixel's `side×side` grid, jittered.
-    pub fn stratified(&mut self, d: u32) -> Vec2 {
+    /// The current eye sample's next dimension. Dimensions are handed out in the order
+    /// the render asks for them (pbrt's `Get2D`): the same decision of every eye sample of
+    /// a pixel (its lens point, its first hit's glossy direction, …) falls in the same
+    /// dimension as long as their paths agree, and is stratified across them.
+    pub fn next_dimension(&mut self) -> u32 {
+        self.next += 1;
+        self.next - 1
+    }
+
+    /// A point of `[0, 1)²` in the next dimension: the current eye sample's stratum of the
+    /// pixel's `side×side` grid, jittered.
+    pub fn next_2d(&mut self) -> Vec2 {
+        let d = self.next_dimension();
         self.stratified_of(d, 0, 1)
     }
 
@@ -160,7 +173,7 @@ mod tests {
             (0..side * side)
                 .map(|k| {
                     s.start(k);
-                    s.stratified(d)
+                    s.stratified_of(d, 0, 1)
                 })
                 .collect::<Vec<_>>()
         };
@@ -202,7 +215,7 @@ mod tests {
         let draw = |seed| {
             let mut s = Sampler::new(seed, 3, 4, 2);
             s.start(1);
-            (s.stratified(0), s.stratified(1))
+            (s.next_2d(), s.next_2d())
         };
         assert_eq!(draw(0), draw(0));
         assert_eq!(draw(7), draw(7));

@@ -173,16 +173,21 @@ impl Shader {
         }
     }
 
-    /// Calls `out` with every ray to trace and its weight.
-    pub fn continuations(&self, local: &Local, out: &mut dyn FnMut(Continuation)) {
+    /// Appends to `out` every ray to trace and its weight, in the order their radiance is
+    /// added: a Glazed coat's mirror ray first, then its substrate's, each weighted by
+    /// `1 − R`. (`out` is the caller's, kept between hits: nothing is allocated per hit.)
+    pub fn continuations(&self, local: &Local, out: &mut Vec<Continuation>) {
         match &self.model {
-            Model::Glass(g) => g.continuations(local.n, local.wo, out),
-            Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, out),
+            Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
+            Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
             Model::Glazed(g) => {
                 let r = fresnel(local.n, local.wo, g.ior);
-                out(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
-                g.substrate
-                    .continuations(local, &mut |c| out(Continuation { weight: c.weight * (1.0 - r), ..c }));
+                out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
+                let first = out.len();
+                g.substrate.continuations(local, out);
+                for c in &mut out[first..] {
+                    c.weight = c.weight * (1.0 - r);
+                }
             }
             _ => {}
         }
@@ -205,7 +210,7 @@ mod tests {
         let l = local(Vec3::Z, Vec3::Z);
         let r = 0.04; // ((1.5 − 1)/(1.5 + 1))²
         let mut rays = Vec::new();
-        glazed.continuations(&l, &mut |c| rays.push(c));
+        glazed.continuations(&l, &mut rays);
         assert_eq!(rays.len(), 1);
         assert_relative_eq!(rays[0].weight.g, r, epsilon = 1e-6);
         assert_relative_eq!(rays[0].dir.z, 1.0);
@@ -221,7 +226,9 @@ mod tests {
             substrate: Box::new(Shader::new(Model::Glass(Glass { ior: 1.5 }))),
         }));
         let mut total = 0.0;
-        glazed.continuations(&local(Vec3::Z, Vec3::Z), &mut |c| total += c.weight.b);
+        let mut rays = Vec::new();
+        glazed.continuations(&local(Vec3::Z, Vec3::Z), &mut rays);
+        rays.iter().for_each(|c| total += c.weight.b);
         assert_relative_eq!(total, 1.0, epsilon = 1e-6);
     }
 
