@@ -46,8 +46,8 @@ pub const MAX_DEPTH: u32 = 12;
 
 /// The environment samples a glossy hit takes, as a square grid's side: 4×4 = 16 shadow
 /// rays per hit. One sample leaves a studio map's lamps noisy where they fall outside the
-/// lobe; 16 brought the relative RMSE of glossy metals at 16 spp from 0.94 to 0.36 for
-/// 4.9× the render time (BENCHMARKS.md).
+/// lobe; 16 cut the noise of glossy metals at 16 spp by more than they cost in render time
+/// (figures in BENCHMARKS.md, "Glossy HDR reflections").
 const ENV_SAMPLES_SIDE: u32 = 4;
 
 /// The environment samples a glossy hit takes.

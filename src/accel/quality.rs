@@ -7,9 +7,9 @@ use std::convert::Infallible;
 /// How much the build may spend to make each ray cheaper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BuildQuality {
-    /// Embree's low quality: a two-level build with a Morton-code BVH per mesh, about a
-    /// third of the SAH build's time on a large mesh, rays 5–25 % slower. The in-house
-    /// BVH's linear (Morton-code) build.
+    /// Embree's low quality: a two-level build with a Morton-code BVH per mesh, much quicker
+    /// than the SAH build on a large mesh, its rays somewhat slower (BENCHMARKS.md). The
+    /// in-house BVH's linear (Morton-code) build.
     Fast,
     /// Embree's medium quality (binned SAH), its default; the in-house BVH's binned SAH.
     Full,

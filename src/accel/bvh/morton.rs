@@ -103,8 +103,8 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
 /// Fills `keys` with group `g`'s primitives, sorted: by code (a parallel radix sort over
 /// its four bytes), then equal codes by id: the same order on every run and with any
 /// number of threads. (Ordering a run of equal codes along a lattice of its own, as
-/// Embree's `recreateMortonCodes` does, changed the SAH cost of the dragon's tree and of 16
-/// merged dragons' by 0.1 % and cost 0.4 s of the latter's 3 s build: not done.)
+/// Embree's `recreateMortonCodes` does, left the trees' SAH cost as it was and cost a
+/// large part of the build time: not done; BENCHMARKS.md, "Huge meshes".)
 fn sort_group<P: Prims>(g: &Group, keys: &mut [Key], prims: &P) {
     let lattice = Lattice::new(g.bounds);
     keys.par_iter_mut().zip(g.ids.clone().into_par_iter()).for_each(|(k, id)| {
