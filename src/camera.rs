@@ -96,7 +96,7 @@ impl Camera {
         Ok(Camera { projection, view, u, v, dir })
     }
 
-    /// The ray through image point `(U, V)` ∈ [0,1]²; `a = 2U − 1`, `b = 2V − 1`.
+    /// The ray through image point `(U, V) ∈ [0, 1]²`; `a = 2U − 1`, `b = 2V − 1`.
     /// Perspective: from `viewPoint` along
     /// `normalize(d·normalize(viewDir) + a·W/2·u + b·H/2·v)`. Parallel: from
     /// `viewPoint + a·W/2·u + b·H/2·v` along `normalize(viewDir)`.

@@ -22,7 +22,7 @@
 //! triangle a few ulps are a large barycentric distance.)
 //!
 //! Normals are compared by direction, within a tolerance scaled by how well the triangle
-//! determines its normal from where the ray starts ([`same_normal`]).
+//! determines its normal from where the ray starts (`same_normal`).
 //!
 //! The tolerance: both sides compute `t` in `f32` with different formulas (Embree's vs
 //! ray2's watertight test with a plane-equation `t`). Each places the hit to within a

@@ -9,7 +9,7 @@
 //!
 //! One path for every scene: a row of a tile (up to 32 pixels) traces all its eye samples'
 //! camera rays together, then each light's shadow rays together, which Embree answers as
-//! ray streams ([`Tracer::radiance`]); a hit's continuation rays are the next depth,
+//! ray streams (`Tracer::radiance`); a hit's continuation rays are the next depth,
 //! traced the same way, depth first.
 //!
 //! Scenes with a lens, an area light or a rough Metal draw random numbers from a

@@ -44,7 +44,7 @@ pub const FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE: u64 = 2;
 impl BuildQuality {
     /// [`BuildQuality::Fast`] when `camera_rays` (the whole image's, whatever part of it is
     /// rendered, so that every tile of an image gets the same structure and the same
-    /// answers) are fewer than [`FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE`] per primitive built;
+    /// answers) are fewer than `FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE` per primitive built;
     /// [`BuildQuality::Full`] otherwise.
     pub fn for_render(camera_rays: u64, geometry: &Geometry) -> BuildQuality {
         if camera_rays < FAST_BELOW_CAMERA_RAYS_PER_PRIMITIVE.saturating_mul(built_primitives(geometry)) {

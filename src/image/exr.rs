@@ -24,7 +24,7 @@ pub fn write_exr(file: &mut File, img: &Image) -> std::result::Result<(), String
         .map_err(|e| e.to_string())
 }
 
-/// Parses the first RGB(A) layer of an EXR file (alpha is dropped); see [`read_layer`].
+/// Parses the first RGB(A) layer of an EXR file (alpha is dropped); see `read_layer`.
 pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
     read_layer(bytes).map(|(image, _, _)| image)
 }

@@ -48,7 +48,7 @@ impl std::error::Error for LoadError {}
 const MAX_ECHO: usize = 40;
 
 /// `value` as an error message echoes it: control characters escaped (a newline or a
-/// terminal escape never reaches the terminal raw) and cut to [`MAX_ECHO`] characters
+/// terminal escape never reaches the terminal raw) and cut to `MAX_ECHO` characters
 /// with "…".
 pub fn echo(value: &str) -> String {
     let mut out = String::new();

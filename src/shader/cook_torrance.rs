@@ -23,7 +23,7 @@ impl CookTorrance {
     /// With `h = normalize(l + v)`, `m` the roughness (docs/scene-format.md §5):
     /// `F = fresnel(n, v, η)` (uses n·v), `D = exp((nh² − 1)/(m²nh²)) / (m²nh⁴)` (no π),
     /// `G = min(1, 2·nh·nv/vh, 2·nh·nl/vh)`, `spec = F·D·G / (π·nv·nl)` — the same as
-    /// `F·`[`beckmann`]`·G/(nv·nl)` —, 0 where `nv`, `nh` or `vh` is not positive;
+    /// `F·``beckmann``·G/(nv·nl)` —, 0 where `nv`, `nh` or `vh` is not positive;
     /// `L = (kd·nl + ks·spec)·E` — like Phong, the specular term is not multiplied by nl.
     pub fn direct(&self, kd: Rgb, n: Vec3, v: Vec3, l: Vec3, e: Rgb) -> Rgb {
         let h = (l + v).normalize_or_zero();

@@ -58,7 +58,7 @@ impl Metal {
     }
 
     /// The BRDF `F(v·h)·D(h)·G/(4·nv·nl)` of a rough metal, `h = normalize(v + l)`, with
-    /// `D` the normalized [`beckmann`] distribution and `G` Cook–Torrance's [`shadowing`];
+    /// `D` the normalized `beckmann` distribution and `G` Cook–Torrance's `shadowing`;
     /// 0 where `nv`, `nl`, `nh` or `vh` is not positive.
     pub fn brdf(&self, n: Vec3, v: Vec3, l: Vec3) -> Rgb {
         let h = (v + l).normalize_or_zero();
