@@ -57,6 +57,10 @@ const ENV_SAMPLES: u32 = ENV_SAMPLES_SIDE * ENV_SAMPLES_SIDE;
 /// parallel.
 const TILE: u32 = 32;
 
+/// The most eye samples traced together (a row of 32 pixels at up to 16 × 16 samples): the
+/// buffers of a batch take some 300 bytes per sample, whatever the scene's sample count.
+const BATCH: usize = 8192;
+
 /// Batches of fewer rays are traced one ray at a time: a stream's setup costs more than it
 /// saves on a hit's few continuation or environment rays (glass scenes rendered markedly
 /// slower with every batch a stream).
@@ -131,20 +135,24 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     }
 
     /// The values of pixels `x0..x1` of row `y` (counted from the bottom), into `out`:
-    /// all their eye samples' camera rays as depth 1 ([`Tracer::radiance`]), each
-    /// pixel the mean of its samples times the exposure.
+    /// their eye samples' camera rays as depth 1 ([`Tracer::radiance`]), at most
+    /// [`BATCH`] at a time, each pixel the sum of its samples in order times
+    /// `exposure / s²`.
     ///
     /// `levels` holds one [`Level`] per depth, kept between rows so that a row allocates
     /// nothing once they have grown.
     fn row(&mut self, levels: &mut [Level<'a>], x0: u32, x1: u32, y: u32, out: &mut [Rgb]) {
         let s = self.scene.samples;
-        let n = (s * s) as usize;
-        let b = &mut levels[0];
-        b.rays.clear();
-        b.paths.clear();
-        self.samplers.clear();
-        for x in x0..x1 {
-            for k in 0..s * s {
+        let n = s * s;
+        out.fill(Rgb::BLACK);
+        let total = (x1 - x0) as usize * n as usize;
+        for first in (0..total).step_by(BATCH) {
+            let b = &mut levels[0];
+            b.rays.clear();
+            b.paths.clear();
+            self.samplers.clear();
+            for g in first..(first + BATCH).min(total) {
+                let (x, k) = (x0 + (g / n as usize) as u32, (g % n as usize) as u32);
                 let (u, v) = self.sample_position(x, y, k);
                 let ray = if self.random {
                     let mut sampler = Sampler::new(self.scene.seed, x, y, s);
@@ -158,12 +166,13 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 b.paths.push((b.rays.len(), None));
                 b.rays.push(ray);
             }
+            self.radiance(levels);
+            for (i, &c) in levels[0].colors.iter().enumerate() {
+                out[(first + i) / n as usize] += c;
+            }
         }
-        self.radiance(levels);
-        let colors = &levels[0].colors;
-        for (p, c) in out.iter_mut().enumerate() {
-            let sum = colors[p * n..(p + 1) * n].iter().fold(Rgb::BLACK, |sum, &c| sum + c);
-            *c = sum * (self.scene.exposure / n as f32);
+        for c in out.iter_mut() {
+            *c = *c * (self.scene.exposure / n as f32);
         }
     }
 
