@@ -61,11 +61,6 @@ const TILE: u32 = 32;
 /// buffers of a batch take some 300 bytes per sample, whatever the scene's sample count.
 const BATCH: usize = 8192;
 
-/// Batches of fewer rays are traced one ray at a time: a stream's setup costs more than it
-/// saves on a hit's few continuation or environment rays (glass scenes rendered markedly
-/// slower with every batch a stream).
-const STREAM_MIN: usize = 32;
-
 /// At least this many bands per thread, so work-stealing can even out their costs.
 const BANDS_PER_THREAD: u32 = 4;
 
@@ -200,13 +195,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         b.points.clear();
         b.hits.clear();
         b.hits.resize(b.rays.len(), None);
-        if b.rays.len() < STREAM_MIN {
-            for (ray, hit) in b.rays.iter().zip(&mut b.hits) {
-                *hit = self.accel.intersect(ray);
-            }
-        } else {
-            self.accel.intersect_all(&b.rays, &mut b.hits);
-        }
+        self.accel.intersect_all(&b.rays, &mut b.hits);
         self.traced += b.rays.len() as u64;
         for ((ray, hit), &(q, pdf)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
             let (color, point) = match hit {
@@ -219,8 +208,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             b.colors.push(color);
             b.points.push(point);
         }
-        let lit = b.points.iter().any(|p| p.as_ref().is_some_and(|(_, shader, _)| shader.uses_lights()));
-        for i in (0..self.scene.lights.len()).filter(|_| lit) {
+        for i in 0..self.scene.lights.len() {
             b.shadows.clear();
             b.lit.clear();
             for (r, point) in b.points.iter().enumerate() {
@@ -308,13 +296,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     fn occluded(&mut self, b: &mut Level) {
         b.blocked.clear();
         b.blocked.resize(b.shadows.len(), false);
-        if b.shadows.len() < STREAM_MIN {
-            for (ray, blocked) in b.shadows.iter().zip(&mut b.blocked) {
-                *blocked = self.accel.occluded(ray);
-            }
-        } else {
-            self.accel.occluded_all(&b.shadows, &mut b.blocked);
-        }
+        self.accel.occluded_all(&b.shadows, &mut b.blocked);
         self.traced += b.shadows.len() as u64;
     }
 

@@ -66,6 +66,11 @@ fn query(ray: &Ray) -> Query {
 /// Rays handed to Embree per stream call.
 const STREAM: usize = 64;
 
+/// Batches of fewer rays are traced one ray at a time: a stream's setup costs more than it
+/// saves on a hit's few continuation or environment rays (glass scenes rendered markedly
+/// slower with every batch a stream).
+const STREAM_MIN: usize = 32;
+
 /// What stands in a stream for a ray [`embree_accepts`] refuses: an empty interval, its
 /// answer discarded.
 const NO_QUERY: Query = Query { org: [0.0; 3], dir: [0.0, 0.0, 1.0], tnear: 1.0, tfar: 0.0 };
@@ -165,6 +170,12 @@ impl Accel for EmbreeAccel {
     }
 
     fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        if rays.len() < STREAM_MIN {
+            for (ray, hit) in rays.iter().zip(hits) {
+                *hit = self.intersect(ray);
+            }
+            return;
+        }
         let mut raw = [None; STREAM];
         for (rays, hits) in rays.chunks(STREAM).zip(hits.chunks_mut(STREAM)) {
             let (queries, accepted) = self.stream(rays);
@@ -176,6 +187,12 @@ impl Accel for EmbreeAccel {
     }
 
     fn occluded_all(&self, rays: &[Ray], blocked: &mut [bool]) {
+        if rays.len() < STREAM_MIN {
+            for (ray, b) in rays.iter().zip(blocked) {
+                *b = self.occluded(ray);
+            }
+            return;
+        }
         let mut raw = [false; STREAM];
         for (rays, blocked) in rays.chunks(STREAM).zip(blocked.chunks_mut(STREAM)) {
             let (queries, accepted) = self.stream(rays);

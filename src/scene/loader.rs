@@ -203,12 +203,12 @@ impl<'a> Loader<'a> {
 
     /// The `type=` of `e`, one of `T`'s names (any case).
     pub(super) fn kind<T: Names>(&self, e: &Element, what: &str) -> Result<T> {
-        let types: Vec<&str> = T::NAMES.iter().map(|(n, _)| *n).collect();
         let Some(t) = e.attr("type") else {
-            let message = format!("<{}> needs a type= (one of {})", echo(&e.name), types.join(", "));
+            let message = format!("<{}> needs a type= (one of {})", echo(&e.name), T::names().join(", "));
             return Err(self.error(e, message));
         };
         T::named(t).ok_or_else(|| {
+            let types = T::names();
             let hint = suggest(t, &types).map(|s| format!("did you mean \"{s}\"? ")).unwrap_or_default();
             let t = echo(t);
             self.error(e, format!("unknown {what} type \"{t}\" ({hint}expected one of {})", types.join(", ")))

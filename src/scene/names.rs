@@ -14,6 +14,11 @@ pub trait Names: Copy + PartialEq + 'static {
         Self::NAMES.iter().find(|(_, v)| *v == self).map(|(n, _)| *n).expect("every value has a name")
     }
 
+    /// Every name, in order (for error messages).
+    fn names() -> Vec<&'static str> {
+        Self::NAMES.iter().map(|(n, _)| *n).collect()
+    }
+
     /// The value named `word` (any case), if one is.
     fn named(word: &str) -> Option<Self> {
         Self::NAMES.iter().find(|(n, _)| n.eq_ignore_ascii_case(word)).map(|(_, v)| *v)

@@ -74,17 +74,16 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
     // on every run).
     let mut groups = prims.groups()?;
     let lattice = Lattice::new(groups.iter().fold(Aabb::EMPTY, |b, g| b.union(g.bounds)));
-    let mut order = try_with_capacity(groups.len(), "the BVH's groups")?;
-    order.extend(groups.iter().map(|g| (lattice.code(g.bounds.centre()), g.ids.start)));
-    order.sort_unstable();
-    groups.sort_unstable_by_key(|g| order.binary_search(&(lattice.code(g.bounds.centre()), g.ids.start)));
+    let code = |g: &Group| lattice.code(g.bounds.centre());
+    groups.sort_unstable_by_key(|g| (code(g), g.ids.start));
+    let mut codes = try_with_capacity(groups.len(), "the BVH's groups")?;
+    codes.extend(groups.iter().map(code));
     let mut starts = try_with_capacity(groups.len() + 1, "the BVH's groups")?;
     starts.push(0);
     starts.extend(groups.iter().scan(0, |end, g| {
         *end += g.ids.len();
         Some(*end)
     }));
-    let codes: Vec<u32> = order.into_iter().map(|(code, _)| code).collect();
     // Each group's keys in its own part of the array, sorted there.
     let mut keys: Vec<Key> = try_zeroed(starts[groups.len()], "the BVH's Morton codes")?;
     let mut parts = Vec::new();
@@ -95,8 +94,7 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
         rest = tail;
     }
     parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
-    let builder =
-        Builder { keys: &keys, prims, boxes: groups.iter().map(|g| g.bounds).collect(), starts, codes };
+    let builder = Builder { keys: &keys, prims, groups: &groups, starts, codes };
     super::emit::emit(&builder, (0, keys.len()))
 }
 
@@ -176,18 +174,14 @@ fn spread(x: u32) -> u32 {
 struct Builder<'a, P> {
     keys: &'a [Key],
     prims: &'a P,
-    /// The groups in key order: their bounds, where their keys start (and, last, the end
-    /// of all), and the codes of their centres.
-    boxes: Vec<Aabb>,
+    /// The groups in key order, where their keys start (and, last, the end of all), and
+    /// the codes of their centres.
+    groups: &'a [Group],
     starts: Vec<usize>,
     codes: Vec<u32>,
 }
 
 impl<P: Prims> Builder<'_, P> {
-    fn code(&self, i: usize) -> u32 {
-        self.keys[i].code()
-    }
-
     fn id(&self, i: usize) -> u32 {
         self.keys[i].id()
     }
@@ -200,19 +194,13 @@ impl<P: Prims> Builder<'_, P> {
         match b - a {
             1 => self.split_group(first, end),
             n if n <= SAH_GROUPS => self.split_by_sah(a, b),
-            _ => self.starts[split_codes(&self.codes[a..b]) + a],
+            _ => self.starts[a + split_sorted(&self.codes[a..b], |&c| c)],
         }
     }
 
-    /// Within one group: at the first code with the highest differing bit set, or in the
-    /// middle of equal codes.
+    /// Within one group, by its keys' codes ([`split_sorted`]).
     fn split_group(&self, first: usize, end: usize) -> usize {
-        let (a, b) = (self.code(first), self.code(end - 1));
-        if a == b {
-            return (first + end) / 2;
-        }
-        let bit = 1u32 << (31 - (a ^ b).leading_zeros());
-        first + self.keys[first..end].partition_point(|k| k.code() & bit == 0)
+        first + split_sorted(&self.keys[first..end], |k| k.code())
     }
 
     /// Between groups `a..b` (2 to [`SAH_GROUPS`] of them): after the group `k` that
@@ -221,13 +209,13 @@ impl<P: Prims> Builder<'_, P> {
         let mut right = [0.0f32; SAH_GROUPS];
         let mut bounds = Aabb::EMPTY;
         for k in (a + 1..b).rev() {
-            bounds = bounds.union(self.boxes[k]);
+            bounds = bounds.union(self.groups[k].bounds);
             right[k - a] = area(&bounds) * (self.starts[b] - self.starts[k]) as f32;
         }
         let mut left = Aabb::EMPTY;
         let mut best = (f32::INFINITY, a + 1);
         for k in a + 1..b {
-            left = left.union(self.boxes[k - 1]);
+            left = left.union(self.groups[k - 1].bounds);
             let cost = area(&left) * (self.starts[k] - self.starts[a]) as f32 + right[k - a];
             if cost < best.0 {
                 best = (cost, k);
@@ -237,15 +225,15 @@ impl<P: Prims> Builder<'_, P> {
     }
 }
 
-/// Where sorted `codes` (at least two) split: before the first with their highest
-/// differing bit set, or in the middle when they are equal.
-fn split_codes(codes: &[u32]) -> usize {
-    let (a, b) = (codes[0], codes[codes.len() - 1]);
+/// Where `items` (at least two, sorted by `code`) split: before the first whose code has
+/// the highest bit in which the codes differ set, or in the middle when they are equal.
+fn split_sorted<T>(items: &[T], code: impl Fn(&T) -> u32) -> usize {
+    let (a, b) = (code(&items[0]), code(&items[items.len() - 1]));
     if a == b {
-        return codes.len() / 2;
+        return items.len() / 2;
     }
     let bit = 1u32 << (31 - (a ^ b).leading_zeros());
-    codes.partition_point(|c| c & bit == 0)
+    items.partition_point(|t| code(t) & bit == 0)
 }
 
 impl<P: Prims> Source for Builder<'_, P> {
