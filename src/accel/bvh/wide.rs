@@ -9,7 +9,6 @@
 
 use super::build::{area, BuildNode};
 use crate::geometry::Aabb;
-use crate::math::Vec3;
 use arrayvec::ArrayVec;
 
 /// Children per node.
@@ -70,9 +69,11 @@ impl Node {
     }
 
     /// Child `lane`'s box.
+    #[cfg(test)]
     pub fn bounds(&self, lane: usize) -> Aabb {
-        let p =
-            |i: usize| Vec3::new(self.planes[i][lane], self.planes[i + 2][lane], self.planes[i + 4][lane]);
+        let p = |i: usize| {
+            crate::math::Vec3::new(self.planes[i][lane], self.planes[i + 2][lane], self.planes[i + 4][lane])
+        };
         Aabb::new(p(0), p(1))
     }
 
@@ -87,33 +88,38 @@ impl Node {
     /// the diagonal negated) takes the same used lanes in reverse.
     pub fn sort_octants(&mut self) {
         let used = self.lanes();
-        let centre: [Vec3; WIDTH] = std::array::from_fn(|l| {
-            let b = self.bounds(l);
-            b.min + b.max
+        // Each axis's `min + max` per lane (SoA, as the planes are).
+        let centre: [[f32; WIDTH]; 3] = std::array::from_fn(|k| {
+            std::array::from_fn(|l| self.planes[2 * k][l] + self.planes[2 * k + 1][l])
         });
         for octant in 0..4 {
-            let s = Vec3::new(
-                if octant & 1 != 0 { -1.0 } else { 1.0 },
-                if octant & 2 != 0 { -1.0 } else { 1.0 },
-                -1.0,
-            );
-            // Each used lane's place in the stable sort by `s·c` (in `f32::total_cmp`'s
-            // order): the lanes before it by key, or by lane among equal keys. Counting is
-            // branch-free, where a sort of eight mispredicts.
+            let (sx, sy) =
+                (if octant & 1 != 0 { -1.0 } else { 1.0 }, if octant & 2 != 0 { -1.0 } else { 1.0 });
+            // `s·c` as an integer in `f32::total_cmp`'s order; unused lanes above every
+            // used one (no used key is `i32::MAX`, a NaN's bits), so they sort last, by lane.
             let key: [i32; WIDTH] = std::array::from_fn(|l| {
-                let k = s.dot(centre[l]).to_bits() as i32;
-                k ^ (((k >> 31) as u32) >> 1) as i32
+                let k = (sx * centre[0][l] + sy * centre[1][l] - centre[2][l]).to_bits() as i32;
+                if l < used {
+                    k ^ (((k >> 31) as u32) >> 1) as i32
+                } else {
+                    i32::MAX
+                }
             });
+            // Each lane's place in the stable sort by key: the lanes before it by key, or
+            // by lane among equal keys. Counted branch-free over all eight lanes (which
+            // vectorizes), where a sort of eight mispredicts.
+            let place: [u32; WIDTH] = std::array::from_fn(|a| {
+                (0..WIDTH).map(|b| (key[b] < key[a] || key[b] == key[a] && b < a) as u32).sum()
+            });
+            // Unused lanes keep their own slots (`place[l] = l`), after the used ones.
             let (mut ascending, mut descending) = (0u32, 0u32);
-            for a in 0..used {
-                let place = (0..used).filter(|&b| key[b] < key[a] || key[b] == key[a] && b < a).count();
-                ascending |= (a as u32) << (3 * place);
-                descending |= (a as u32) << (3 * (used - 1 - place));
+            for (lane, &p) in place.iter().enumerate() {
+                let reversed = if lane < used { used as u32 - 1 - p } else { p };
+                ascending |= (lane as u32) << (3 * p);
+                descending |= (lane as u32) << (3 * reversed);
             }
-            // Unused lanes keep their own slots, after the used ones.
-            let unused = (used..WIDTH).fold(0, |o, l| o | (l as u32) << (3 * l));
-            self.order[octant | 4] = ascending | unused;
-            self.order[3 - octant] = descending | unused;
+            self.order[octant | 4] = ascending;
+            self.order[3 - octant] = descending;
         }
     }
 }
