@@ -27,7 +27,7 @@ fn compare(name: &str, data: &[u8]) -> bool {
     let general = parse_obj_with_tobj(data).unwrap_or_else(|e| panic!("{name}: {e}"));
     let (mesh, _) = parse_obj(data).unwrap_or_else(|e| panic!("{name}: {e}"));
     assert!(corners(&mesh) == corners(&general), "{name}: the two paths disagree");
-    parse_simple_obj(data).unwrap().is_some()
+    parse_simple_obj(data, &|_| ()).unwrap().is_some()
 }
 
 fn obj_files(dir: &Path) -> Vec<PathBuf> {

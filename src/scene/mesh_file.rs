@@ -1,6 +1,7 @@
 //! Mesh files by extension: `.obj` and `.ply`, each optionally gzip-compressed (`.gz`).
 
-use super::obj::parse_obj;
+use super::obj::parse_obj_telling;
+use super::obj_fast::Done;
 use super::ply::parse_ply;
 use super::ply_binary::read_binary_ply;
 use super::ply_lines::PlyLines;
@@ -11,8 +12,9 @@ use std::path::Path;
 /// The largest decompressed mesh file read: 4 GiB.
 pub const MAX_MESH_BYTES: u64 = 4 << 30;
 
-/// A mesh file's parser: the mesh and the material libraries the file names.
-type Parser = fn(&[u8]) -> Result<(MeshArrays, Vec<String>), String>;
+/// A mesh file's parser: the mesh and the material libraries the file names, telling the
+/// [`Done`] hook which bytes it is done with.
+type Parser = fn(&[u8], Done) -> Result<(MeshArrays, Vec<String>), String>;
 
 /// Loads a mesh (object space, default shader), with warnings about the file; errors
 /// are plain messages.
@@ -24,9 +26,9 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
     };
     let is_ply = inner.ends_with(".ply");
     let parse: Parser = if inner.ends_with(".obj") {
-        parse_obj
+        parse_obj_telling
     } else if is_ply {
-        |data| Ok((parse_ply(data)?, Vec::new()))
+        |data, _| Ok((parse_ply(data)?, Vec::new()))
     } else {
         return Err("unknown mesh format (expected .obj, .ply, .obj.gz or .ply.gz)".to_string());
     };
@@ -53,9 +55,12 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         crate::memory::check_budget(raw.len() as u64, "the mesh")?;
         (&raw, None)
     };
+    // The mapped file's pages leave this process's memory as they are parsed (the OBJ's
+    // text would otherwise stay resident beside the arrays made from it).
+    let done: Done = if gz { &|_| () } else { &|range| raw.release(range) };
     let (mesh, libraries) = match streamed {
         Some(mesh) => (mesh, Vec::new()),
-        None => parse(data)?,
+        None => parse(data, done)?,
     };
     finish(path, mesh, libraries)
 }

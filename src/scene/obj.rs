@@ -3,7 +3,7 @@
 //! subset most large meshes use is read by the parallel fast path (`obj_fast`), every other
 //! file by tobj.
 
-use super::obj_fast::parse_simple_obj;
+use super::obj_fast::{parse_simple_obj, Done};
 use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
 
@@ -12,7 +12,13 @@ use crate::math::{Vec2, Vec3};
 /// are kept only when every object has them; `mtllib` files are not read (shading comes
 /// from the scene).
 pub fn parse_obj(data: &[u8]) -> Result<(MeshArrays, Vec<String>), String> {
-    match parse_simple_obj(data)? {
+    parse_obj_telling(data, &|_| ())
+}
+
+/// Parses OBJ text as [`parse_obj`] does, telling `done` which bytes the parse has read and
+/// will not read again.
+pub fn parse_obj_telling(data: &[u8], done: Done) -> Result<(MeshArrays, Vec<String>), String> {
+    match parse_simple_obj(data, done)? {
         Some(found) => Ok(found),
         None => Ok((parse_obj_with_tobj(data)?, material_libraries(data))),
     }

@@ -17,9 +17,17 @@
 use crate::geometry::MeshArrays;
 use crate::math::{Vec2, Vec3};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Chunks are at least this long, so a small file is one chunk.
 const MIN_CHUNK_BYTES: usize = 1 << 18;
+
+/// A chunk's parser reports the bytes it is done with in stretches of this many.
+const DONE_BYTES: usize = 16 << 20;
+
+/// What a parser calls with each stretch of its input it has read and will not read again
+/// (so the pages of a mapped file can leave memory as the parse goes: `Mapped::release`).
+pub type Done<'a> = &'a (dyn Fn(Range<usize>) + Sync);
 
 /// Why the fast path does not give a mesh.
 enum Stop {
@@ -68,23 +76,23 @@ struct Chunk {
 }
 
 /// Parses `data` as the plain OBJ subset into one mesh and the names its `mtllib` lines
-/// give; `Ok(None)` when the file is outside the subset (the general path reads it then).
-/// Errors are only a lack of memory.
-pub fn parse_simple_obj(data: &[u8]) -> Result<Option<(MeshArrays, Vec<String>)>, String> {
-    match parse(data) {
+/// give, telling `done` what it has read; `Ok(None)` when the file is outside the subset
+/// (the general path reads it then). Errors are only a lack of memory.
+pub fn parse_simple_obj(data: &[u8], done: Done) -> Result<Option<(MeshArrays, Vec<String>)>, String> {
+    match parse(data, done) {
         Ok(found) => Ok(Some(found)),
         Err(Stop::General) => Ok(None),
         Err(Stop::OutOfMemory(message)) => Err(message),
     }
 }
 
-fn parse(data: &[u8]) -> Result<(MeshArrays, Vec<String>), Stop> {
+fn parse(data: &[u8], done: Done) -> Result<(MeshArrays, Vec<String>), Stop> {
     let chunks = line_aligned_chunks(data, rayon::current_num_threads() * 4);
     let parts: Vec<Chunk> = chunks
         .par_iter()
         .map(|&(start, end)| {
             let text = std::str::from_utf8(&data[start..end]).map_err(|_| Stop::General)?;
-            parse_chunk(text, start)
+            parse_chunk(text, start, done)
         })
         .collect::<Result<_, _>>()?;
     assemble(parts)
@@ -110,13 +118,18 @@ fn line_aligned_chunks(data: &[u8], pieces: usize) -> Vec<(usize, usize)> {
     ranges
 }
 
-/// Parses the lines of one chunk, which starts at byte `offset` of the file.
-fn parse_chunk(text: &str, offset: usize) -> Result<Chunk, Stop> {
+/// Parses the lines of one chunk, which starts at byte `offset` of the file, telling
+/// `done` what it has read every [`DONE_BYTES`].
+fn parse_chunk(text: &str, offset: usize, done: Done) -> Result<Chunk, Stop> {
     let mut c = Chunk::default();
-    let mut at = offset;
+    let (mut at, mut reported) = (offset, offset);
     for line in text.split_inclusive('\n') {
         let line_start = at;
         at += line.len();
+        if line_start - reported >= DONE_BYTES {
+            done(reported..line_start);
+            reported = line_start;
+        }
         // The lines of large meshes: `v x y z` and `f a b c` (plain indices), read word by
         // word over the bytes; anything else goes through the general match below.
         if let Some(done) = plain_line(line, &mut c) {
@@ -370,6 +383,7 @@ mod tests {
         let (mesh, libs) = parse_simple_obj(
             b"# c\nmtllib a.mtl b.mtl\no x\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\n\
               usemtl m\ns 1\nf 1//1 2//2 3//3 4//4\r\n",
+            &|_| (),
         )
         .unwrap()
         .unwrap();
@@ -388,14 +402,14 @@ mod tests {
             b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n# \xff\n", // not UTF-8
         ];
         for data in general {
-            assert!(parse_simple_obj(data).unwrap().is_none(), "{}", String::from_utf8_lossy(data));
+            assert!(parse_simple_obj(data, &|_| ()).unwrap().is_none(), "{}", String::from_utf8_lossy(data));
         }
     }
 
     #[test]
     fn an_empty_object_at_the_end_drops_the_normals_as_tobj_does() {
         let data = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\ng tail\n";
-        let (mesh, _) = parse_simple_obj(data).unwrap().unwrap();
+        let (mesh, _) = parse_simple_obj(data, &|_| ()).unwrap().unwrap();
         assert_eq!(mesh.normals, None);
     }
 }
