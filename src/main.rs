@@ -42,6 +42,24 @@ fn one_line(message: &str) -> String {
         .collect()
 }
 
+/// `message` of clap's error `e` with every value it quotes (an option's value, an unknown
+/// argument) cut as the loader cuts what it echoes ([`ray2::scene::echo`]).
+fn with_values_cut(message: &str, e: &clap::Error) -> String {
+    use clap::error::ContextValue;
+    let mut message = message.to_string();
+    for (_, value) in e.context() {
+        let values = match value {
+            ContextValue::String(s) => vec![s.as_str()],
+            ContextValue::Strings(v) => v.iter().map(String::as_str).collect(),
+            _ => Vec::new(),
+        };
+        for v in values.into_iter().filter(|v| ray2::scene::echo(v) != *v) {
+            message = message.replace(v, &ray2::scene::echo(v));
+        }
+    }
+    message
+}
+
 /// Turns transparent huge pages off for this process (`prctl(PR_SET_THP_DISABLE)`).
 ///
 /// Embree asks for huge pages on every block it allocates (`madvise(MADV_HUGEPAGE)`); with
@@ -85,7 +103,7 @@ fn main() -> ExitCode {
             let words: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
             let message = words.join(" ");
             let message = message.strip_prefix("error: ").unwrap_or(&message);
-            eprintln!("ray2: error: {} (see ray2 --help)", one_line(message));
+            eprintln!("ray2: error: {} (see ray2 --help)", one_line(&with_values_cut(message, &e)));
             return ExitCode::from(2);
         }
     };

@@ -7,34 +7,33 @@
 //! retry resubmits.
 
 use crate::image::{Image, Part};
+use crate::math::Rgb;
 use std::path::PathBuf;
 
 /// A part and the file it came from (for messages).
 pub type NamedPart = (PathBuf, Part);
 
-/// The indices of `0..count` that no part has, in ascending order.
-pub fn missing_tiles(parts: &[NamedPart], count: u32) -> Vec<u32> {
-    let mut present = vec![false; count as usize];
-    for (_, p) in parts {
-        if let Some((i, _)) = p.info.tile {
-            if let Some(slot) = present.get_mut(i as usize) {
-                *slot = true;
-            }
+/// The runs `(first, last)` of `0..count` that no part has, in ascending order (as many
+/// as there are parts at most, plus one, whatever `count` a header claims).
+pub fn missing_tiles(parts: &[NamedPart], count: u32) -> Vec<(u32, u32)> {
+    let mut present: Vec<u32> = parts.iter().filter_map(|(_, p)| p.info.tile).map(|(i, _)| i).collect();
+    present.retain(|&i| i < count);
+    present.sort_unstable();
+    present.dedup();
+    let mut runs = Vec::new();
+    let mut next = 0;
+    for &i in present.iter().chain(std::iter::once(&count)) {
+        if i > next {
+            runs.push((next, i - 1));
         }
+        next = i + 1;
     }
-    (0..count).filter(|&i| !present[i as usize]).collect()
+    runs
 }
 
-/// `indices` (ascending) in Slurm's `--array` syntax: runs of consecutive indices as
-/// `a-b`, the rest listed, comma-separated (`3,9-11`); empty for none.
-pub fn array_syntax(indices: &[u32]) -> String {
-    let mut runs: Vec<(u32, u32)> = Vec::new();
-    for &i in indices {
-        match runs.last_mut() {
-            Some((_, end)) if *end + 1 == i => *end = i,
-            _ => runs.push((i, i)),
-        }
-    }
+/// `runs` (ascending) in Slurm's `--array` syntax: a run of several indices as `a-b`, a
+/// single one alone, comma-separated (`3,9-11`); empty for none.
+pub fn array_syntax(runs: &[(u32, u32)]) -> String {
     let run = |&(a, b): &(u32, u32)| if a == b { a.to_string() } else { format!("{a}-{b}") };
     runs.iter().map(run).collect::<Vec<_>>().join(",")
 }
@@ -73,14 +72,17 @@ pub fn check_same_render(parts: &[NamedPart]) -> Result<Option<u32>, String> {
 }
 
 /// Assembles `parts` into the whole image: refuses parts of different renders, overlaps
-/// (naming both parts) and holes (naming the missing tiles, or counting the pixels).
-pub fn merge(parts: &[NamedPart]) -> Result<Image, String> {
+/// (naming both parts) and holes (naming the missing tiles, or counting the pixels). A NaN
+/// or infinite pixel is written black, as `render` writes it; the count of them is
+/// returned with the image (for the same warning).
+pub fn merge(parts: &[NamedPart]) -> Result<(Image, u64), String> {
     let tiles = check_same_render(parts)?;
     let info = &parts[0].1.info;
     let (w, h) = (info.width, info.height);
     let mut image = Image::try_new(w, h)?;
     // Which part (1-based) covers each pixel; 0 for none yet.
     let mut owner = crate::memory::try_vec(w as usize * h as usize, 0u32, "the coverage map")?;
+    let mut non_finite = 0;
     for (k, (path, p)) in parts.iter().enumerate() {
         let r = p.window;
         for y in r.y0..r.y1 {
@@ -92,7 +94,9 @@ pub fn merge(parts: &[NamedPart]) -> Result<Image, String> {
                     return Err(format!("{} overlaps {} (pixel {x}, {y})", path.display(), other.display()));
                 }
                 owner[at] = k as u32 + 1;
-                image.pixels[at] = p.image.pixels[((y - r.y0) * p.image.width + (x - r.x0)) as usize];
+                let pixel = p.image.pixels[((y - r.y0) * p.image.width + (x - r.x0)) as usize];
+                image.pixels[at] = if pixel.is_finite() { pixel } else { Rgb::BLACK };
+                non_finite += u64::from(!pixel.is_finite());
             }
         }
     }
@@ -103,14 +107,13 @@ pub fn merge(parts: &[NamedPart]) -> Result<Image, String> {
             None => format!("{holes} pixels are covered by no part"),
         });
     }
-    Ok(image)
+    Ok((image, non_finite))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::image::PartInfo;
-    use crate::math::Rgb;
     use crate::region::Region;
 
     fn part(tile: Option<(u32, u32)>, window: Region, value: f32) -> NamedPart {
@@ -127,22 +130,36 @@ mod tests {
     #[test]
     fn array_syntax_joins_runs() {
         assert_eq!(array_syntax(&[]), "");
-        assert_eq!(array_syntax(&[3]), "3");
-        assert_eq!(array_syntax(&[3, 9, 10, 11]), "3,9-11");
-        assert_eq!(array_syntax(&[0, 1, 2, 5, 7, 8]), "0-2,5,7-8");
+        assert_eq!(array_syntax(&[(3, 3)]), "3");
+        assert_eq!(array_syntax(&[(3, 3), (9, 11)]), "3,9-11");
+        assert_eq!(array_syntax(&[(0, 2), (5, 5), (7, 8)]), "0-2,5,7-8");
     }
 
     #[test]
     fn tiles_merge_in_place_and_holes_name_the_missing() {
         let all: Vec<NamedPart> = (0..3).map(|i| tile(i, 3)).collect();
-        let img = merge(&all).unwrap();
+        let (img, non_finite) = merge(&all).unwrap();
+        assert_eq!(non_finite, 0);
         // Rows 0–1 are tile 0, rows 2–3 tile 1, rows 4–5 tile 2.
         assert_eq!(img.pixels[0].r, 0.0);
         assert_eq!(img.pixels[4 * 3].r, 1.0);
         assert_eq!(img.pixels[4 * 5 + 3].r, 2.0);
         let some = [tile(1, 3)];
         assert_eq!(merge(&some).unwrap_err(), "missing tiles 0,2 of 3");
-        assert_eq!(missing_tiles(&some, 3), vec![0, 2]);
+        assert_eq!(missing_tiles(&some, 3), vec![(0, 0), (2, 2)]);
+        // Runs, not one entry per index: a header's count sets no allocation.
+        assert_eq!(missing_tiles(&some, 1 << 30), vec![(0, 0), (2, (1 << 30) - 1)]);
+        assert_eq!(missing_tiles(&[], 4), vec![(0, 3)]);
+    }
+
+    #[test]
+    fn non_finite_pixels_merge_black_and_are_counted() {
+        let mut parts: Vec<NamedPart> = (0..3).map(|i| tile(i, 3)).collect();
+        parts[1].1.image.pixels[0] = Rgb::new(f32::NAN, 1.0, 1.0);
+        parts[2].1.image.pixels[3] = Rgb::splat(f32::INFINITY);
+        let (img, non_finite) = merge(&parts).unwrap();
+        assert_eq!(non_finite, 2);
+        assert_eq!((img.pixels[4 * 2], img.pixels[4 * 4 + 3]), (Rgb::BLACK, Rgb::BLACK));
     }
 
     #[test]

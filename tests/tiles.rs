@@ -100,6 +100,9 @@ fn merge_refuses_holes_overlaps_and_other_renders() {
     fails(&with(&["other.exr"]), "other.exr: a part of another render than t0.exr (its scene differs)");
     fails(&["merge", "-o", "m.png", "top.exr", "strip.exr"], "strip.exr overlaps top.exr (pixel 2, 3)");
     fails(&["merge", "-o", "m.png", "top.exr"], "32 pixels are covered by no part");
+    let before = std::fs::read(dir.join("t1.exr")).unwrap();
+    fails(&[&["merge", "-o", "./t1.exr"][..], &tiles].concat(), "-o t1.exr is one of the parts to merge");
+    assert_eq!(std::fs::read(dir.join("t1.exr")).unwrap(), before, "the part is untouched");
     // The retry list, in Slurm's --array syntax; nothing once complete.
     let missing = ok(ray2(&dir, &[&["merge", "--missing"][..], &tiles].concat()));
     assert_eq!(String::from_utf8_lossy(&missing.stdout), "3,5\n");
@@ -136,10 +139,25 @@ fn part_options_are_checked_before_rendering() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{stderr}");
         assert!(stderr.contains(expected) && stderr.lines().count() == 1, "{expected:?} in {stderr:?}");
+        assert!(stderr.len() < 300, "{stderr}");
     };
-    let cases: [(&[&str], Option<&str>, &str); 5] = [
+    let long = "7".repeat(5000);
+    let cut = format!("'{}…'", "7".repeat(40));
+    let cases: [(&[&str], Option<&str>, &str); 8] = [
         (&["--tile", "1/3", "-o", "p.png"], None, "p.png: a part (--tile, --crop) is written as OpenEXR"),
-        (&["--tile", "3/3", "-o", "p.exr"], None, "expected I/N with 0 ≤ I < N, found \"3/3\""),
+        (
+            &["--tile", "3/3", "-o", "p.exr"],
+            None,
+            "invalid value '3/3' for '--tile <I/N>': expected I/N with 0 ≤ I < N",
+        ),
+        // Echoed values are cut to 40 characters, once.
+        (
+            &["--tile", &long, "-o", "p.exr"],
+            None,
+            &format!("invalid value {cut} for '--tile <I/N>': expected I/N"),
+        ),
+        (&[&format!("--{long}")], None, &format!("unexpected argument '--{}…' found", "7".repeat(38))),
+        (&["-q"], Some(&long), &format!("SLURM_CPUS_PER_TASK=\"{}…\" is not", "7".repeat(40))),
         (&["--tile", "0/9", "-o", "p.exr"], None, "s.xml: 9 tiles are more than the image's 8 rows"),
         (&["--crop", "0,9,0,1", "-o", "p.exr"], None, "is not a non-empty region of the 8×8 image"),
         (&["-q"], Some("0"), "SLURM_CPUS_PER_TASK=\"0\" is not a thread count from 1 to 1024"),

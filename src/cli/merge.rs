@@ -19,12 +19,24 @@ pub(crate) struct MergeArgs {
     pub(crate) missing: bool,
 }
 
+/// Whether `a` and `b` name the same existing file (the same device and inode).
+fn same_file(a: &std::path::Path, b: &std::path::Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => (x.dev(), x.ino()) == (y.dev(), y.ino()),
+        _ => false,
+    }
+}
+
 pub(crate) fn merge(args: MergeArgs) -> Result<(), Failure> {
     if let Some(out) = &args.output {
         ray2::image::check_output(out).map_err(bad_input)?;
     }
     let mut parts = Vec::new();
     for path in &args.parts {
+        if args.output.as_deref().is_some_and(|out| same_file(out, path)) {
+            return Err(bad_input(format!("-o {} is one of the parts to merge", path.display())));
+        }
         parts.push((path.clone(), read_part(path).map_err(bad_input)?));
     }
     if args.missing {
@@ -37,6 +49,9 @@ pub(crate) fn merge(args: MergeArgs) -> Result<(), Failure> {
         }
         return Ok(());
     }
-    let image = merge::merge(&parts).map_err(bad_input)?;
+    let (image, non_finite) = merge::merge(&parts).map_err(bad_input)?;
+    if non_finite > 0 {
+        eprintln!("ray2: warning: {non_finite} pixels were NaN or infinite and were written as black");
+    }
     image.save(args.output.as_deref().expect("clap requires -o without --missing")).map_err(save_failure)
 }

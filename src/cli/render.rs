@@ -64,7 +64,7 @@ fn parse_tile(s: &str) -> Result<(u32, u32), String> {
     let parse = |w: &str| w.trim().parse::<u32>().ok();
     match s.split_once('/').map(|(i, n)| (parse(i), parse(n))) {
         Some((Some(i), Some(n))) if i < n => Ok((i, n)),
-        _ => Err(format!("expected I/N with 0 ≤ I < N, found \"{s}\"")),
+        _ => Err("expected I/N with 0 ≤ I < N".to_string()),
     }
 }
 
@@ -72,7 +72,7 @@ fn parse_quality(s: &str) -> Result<BuildQuality, String> {
     match s {
         "fast" => Ok(BuildQuality::Fast),
         "full" => Ok(BuildQuality::Full),
-        _ => Err(format!("expected fast or full, found \"{s}\"")),
+        _ => Err("expected fast or full".to_string()),
     }
 }
 
@@ -111,7 +111,7 @@ fn parse_size(s: &str) -> Result<u64, String> {
         Ok(n) if scale > 0 && n.is_finite() && n >= 1.0 && n * (scale as f64) < 1.8e19 => {
             Ok((n * scale as f64) as u64)
         }
-        _ => Err(format!("expected a size such as 16G or 800M, found \"{}\"", ray2::scene::echo(s))),
+        _ => Err("expected a size such as 16G or 800M".to_string()),
     }
 }
 
@@ -125,7 +125,8 @@ fn thread_count(arg: Option<u16>) -> Result<Option<usize>, Failure> {
     match v.trim().parse::<i64>() {
         Ok(n) if (1..=MAX_THREADS).contains(&n) => Ok(Some(n as usize)),
         _ => Err(bad_input(format!(
-            "SLURM_CPUS_PER_TASK=\"{v}\" is not a thread count from 1 to {MAX_THREADS}"
+            "SLURM_CPUS_PER_TASK=\"{}\" is not a thread count from 1 to {MAX_THREADS}",
+            ray2::scene::echo(&v)
         ))),
     }
 }
