@@ -165,6 +165,11 @@ fn part_options_are_checked_before_rendering() {
     for (args, env, expected) in cases {
         fails(&[&["render", "s.xml"][..], args].concat(), env, expected);
     }
+    // A dry run checks as a render does, says what it would render, and writes nothing.
+    let out = ok(ray2(&dir, &["render", "s.xml", "--dry-run", "--tile", "1/2", "-o", "p.exr"]));
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(said, "s.xml: 8×8 pixels, rows 4..8 and columns 0..8, 1 primitives, 1 samples per pixel\n");
+    assert!(!dir.join("p.exr").exists());
     let out =
         ray2_bin().args(["render", "s.xml", "-q"]).env("SLURM_CPUS_PER_TASK", "1").current_dir(&dir).output();
     assert!(out.unwrap().status.success());

@@ -45,6 +45,11 @@ pub(crate) struct RenderArgs {
     /// No progress bar and no stats line.
     #[arg(short, long)]
     pub(crate) quiet: bool,
+    /// Check everything a render would (the output's name and folder, the scene and every
+    /// file it reads, --tile or --crop, the memory) and print the image size, the region and
+    /// the primitive count, without building or rendering (exit 0: a render would start).
+    #[arg(long)]
+    pub(crate) dry_run: bool,
     /// Render only tile I of N (0-based; bands of whole rows) into an EXR part (-o x.exr).
     #[arg(long, value_name = "I/N", value_parser = parse_tile, conflicts_with = "crop")]
     pub(crate) tile: Option<(u32, u32)>,
@@ -175,7 +180,8 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     .map_err(|m| bad_input(format!("{}: {m}", args.scene.display())))?;
     let info = if part {
-        let scene_hash = scene.fingerprint().map_err(bad_input)?;
+        // The scene's files were read once already: failing to read them again is I/O.
+        let scene_hash = scene.fingerprint().map_err(internal)?;
         Some(PartInfo {
             scene: scene_hash,
             samples: scene.samples,
@@ -202,6 +208,20 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let kind = args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT);
     let mode = ray2::accel::fit(kind, quality.into(), &scene.geometry, ray2::memory::budget())
         .map_err(|e| bad_input(format!("{}: {e}", args.scene.display())))?;
+    if args.dry_run {
+        spinner.finish_and_clear();
+        println!(
+            "{}: {w}×{h} pixels, rows {}..{} and columns {}..{}, {} primitives, {} samples per pixel",
+            args.scene.display(),
+            region.y0,
+            region.y1,
+            region.x0,
+            region.x1,
+            scene.geometry.primitive_count(),
+            scene.samples.pow(2)
+        );
+        return Ok(());
+    }
     let accel = build(kind, &scene, threads, mode)?;
     let t2 = Instant::now();
     spinner.finish_and_clear();
