@@ -9,8 +9,8 @@
 //! [`merge`] assembles the parts of a tiled render.
 //!
 //! Two rules keep the modules apart: accelerators know geometry only, and shaders never
-//! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate) and in
-//! [`mapped`] (memory-mapped input).
+//! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate), in
+//! [`mapped`] (memory-mapped input), and in one `_exit` call of the binary's signal thread.
 
 #![deny(unsafe_code)]
 

@@ -72,8 +72,9 @@ fn without_transparent_huge_pages() {
     let _ = nix::sys::prctl::set_thp_disable(true);
 }
 
-/// On SIGINT or SIGTERM: remove the temporary file of an output being written, then exit
-/// with 128 + the signal (130, 143) as a shell reports a process killed by it.
+/// On SIGINT or SIGTERM: remove the temporary file of an output being written, then end
+/// the process at once (`_exit`) with 128 + the signal (130, 143), as a shell reports a
+/// process killed by it.
 fn exit_cleanly_on_signals() -> Result<(), Failure> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]).map_err(internal)?;
@@ -82,7 +83,14 @@ fn exit_cleanly_on_signals() -> Result<(), Failure> {
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
                 ray2::image::remove_pending_outputs();
-                std::process::exit(128 + signal);
+                // Not `std::process::exit`: its atexit handlers and Embree's C++ static
+                // destructors would run while rayon's and Embree's threads still trace.
+                #[allow(unsafe_code)]
+                // SAFETY: `_exit` ends the process at once, touching no Rust state; the
+                // output being written was removed just above, and nothing else is pending.
+                unsafe {
+                    libc::_exit(128 + signal)
+                };
             }
         })
         .map_err(internal)?;

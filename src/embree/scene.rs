@@ -209,13 +209,18 @@ impl SceneBuilder {
 
     /// Adds an instance of `child` under id `id`, placed by `transform`: the 3×4
     /// object-to-world matrix in column-major order (three axis columns, then the
-    /// translation). `child` must come from the same device (`SceneBuilder::child`).
+    /// translation). `child` must come from the same device (`SceneBuilder::child`): one
+    /// from another device is refused (Embree does not support instancing across devices).
     pub fn add_instance(
         &mut self,
         id: u32,
         child: &Arc<CommittedScene>,
         transform: &[f32; 12],
     ) -> Result<(), Error> {
+        if !Arc::ptr_eq(&child.scene.device, &self.device) {
+            let message = "an instanced scene must come from the same Embree device".to_string();
+            return Err(Error { code: "RTC_ERROR_INVALID_ARGUMENT".to_string(), message });
+        }
         let geom = Geometry::new(&self.device, sys::RTCGeometryType::RTC_GEOMETRY_TYPE_INSTANCE)?;
         // SAFETY: `geom` and the child scene are live; the child is kept alive in
         // `children` for as long as this scene; `transform` holds the 12 floats the

@@ -106,6 +106,14 @@ fn embree_errors_become_results() {
     assert!(e.message.contains("vertex index 3 out of range (3 vertices)"), "{e}");
     let e = b.add_triangles(0, Arc::new(Vec::<[f32; 3]>::new()), Arc::new(vec![])).unwrap_err();
     assert!(e.message.contains("no padding item"), "{e}");
+    // A child scene of another device cannot be instanced.
+    let mut other = SceneBuilder::new(Device::new().unwrap(), Quality::Medium, false).unwrap();
+    other.add_triangles(0, Arc::new(vec![[0.0f32; 3]; 4]), Arc::new(vec![[0, 1, 2]])).unwrap();
+    let foreign = Arc::new(other.commit().unwrap());
+    let e = b
+        .add_instance(1, &foreign, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+        .unwrap_err();
+    assert!(e.message.contains("must come from the same Embree device"), "{e}");
 }
 
 #[test]

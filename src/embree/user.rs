@@ -50,6 +50,32 @@ const HIT_PRIM: usize = 5;
 const HIT_GEOM: usize = 6;
 const HIT_INST: usize = 7;
 
+/// The word offsets above are those of Embree's ray, hit and ray-hit structs (checked
+/// against the C headers by bindgen's own layout tests) for each packet width Embree calls
+/// the callbacks with: a field at word `k` of the single-ray struct starts at byte `4·k·N`
+/// of the `N`-wide one.
+macro_rules! packet_layout {
+    ($ray:ty, $hit:ty, $rayhit:ty, $n:expr) => {
+        const _: () = {
+            use std::mem::offset_of;
+            let w = 4 * $n;
+            assert!(offset_of!($ray, org_x) == ORG * w && offset_of!($ray, org_y) == (ORG + 1) * w);
+            assert!(offset_of!($ray, org_z) == (ORG + 2) * w && offset_of!($ray, tnear) == TNEAR * w);
+            assert!(offset_of!($ray, dir_x) == DIR * w && offset_of!($ray, dir_y) == (DIR + 1) * w);
+            assert!(offset_of!($ray, dir_z) == (DIR + 2) * w && offset_of!($ray, tfar) == TFAR * w);
+            assert!(offset_of!($rayhit, ray) == 0 && offset_of!($rayhit, hit) == HIT * w);
+            assert!(offset_of!($hit, Ng_x) == HIT_NG * w && offset_of!($hit, Ng_z) == (HIT_NG + 2) * w);
+            assert!(offset_of!($hit, u) == HIT_U * w && offset_of!($hit, v) == HIT_V * w);
+            assert!(offset_of!($hit, primID) == HIT_PRIM * w && offset_of!($hit, geomID) == HIT_GEOM * w);
+            assert!(offset_of!($hit, instID) == HIT_INST * w);
+        };
+    };
+}
+packet_layout!(sys::RTCRay, sys::RTCHit, sys::RTCRayHit, 1);
+packet_layout!(sys::RTCRay4, sys::RTCHit4, sys::RTCRayHit4, 4);
+packet_layout!(sys::RTCRay8, sys::RTCHit8, sys::RTCRayHit8, 8);
+packet_layout!(sys::RTCRay16, sys::RTCHit16, sys::RTCRayHit16, 16);
+
 /// Whether `t` lies in the query's closed interval `[tnear, tfar]`: the bound of every
 /// ray2 accelerator (`Accel`), for closest hits (where `tfar` is the nearest hit so far)
 /// and occlusion alike.
