@@ -121,17 +121,27 @@ fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
     (best, out.expect("at least one run"))
 }
 
+/// `count` queries per `time`, per second; `None` for none (an empty ray set has no rate).
+pub fn rate(count: usize, time: Duration) -> Option<f64> {
+    (count > 0).then(|| count as f64 / time.as_secs_f64())
+}
+
+/// `rate` in millions (two decimals), or "–" for none: how the tables print rates.
+pub fn millions(rate: Option<f64>) -> String {
+    rate.map_or("–".to_string(), |r| format!("{:.2}", r / 1e6))
+}
+
 /// Rays per second of closest-hit queries over `rays`; also returns the hit count so the
 /// work cannot be optimised away and runs can be compared.
-fn closest(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
+fn closest(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (Option<f64>, usize) {
     let (t, hits) = best(repeats, || rays.par_iter().filter(|r| accel.intersect(r).is_some()).count());
-    (rays.len() as f64 / t.as_secs_f64(), hits)
+    (rate(rays.len(), t), hits)
 }
 
 /// Rays per second of any-hit queries.
-fn any(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
+fn any(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (Option<f64>, usize) {
     let (t, hits) = best(repeats, || rays.par_iter().filter(|r| accel.occluded(r)).count());
-    (rays.len() as f64 / t.as_secs_f64(), hits)
+    (rate(rays.len(), t), hits)
 }
 
 /// One accelerator's figures.
@@ -139,12 +149,12 @@ fn any(accel: &dyn Accel, rays: &[Ray], repeats: usize) -> (f64, usize) {
 pub struct Figures {
     pub kind: AccelKind,
     pub build: Duration,
-    /// (rays/s, hits) for primary, shadow, diffuse, random.
-    pub throughput: [(f64, usize); 4],
+    /// (rays/s, hits) for primary, shadow, diffuse, random; no rate for an empty set.
+    pub throughput: [(Option<f64>, usize); 4],
     pub render: Duration,
     /// The render's queries replayed bare (rays/s), and the render's own rays/s.
-    pub replay: f64,
-    pub render_rate: f64,
+    pub replay: Option<f64>,
+    pub render_rate: Option<f64>,
 }
 
 /// Measures `kind`, built at `quality`, on `scene` with the shared `rays`.
@@ -180,7 +190,7 @@ pub fn measure(
         });
         bare = bare.min(t);
     }
-    let replay = queries.len() as f64 / bare.as_secs_f64();
-    let render_rate = rays as f64 / render.as_secs_f64();
+    let replay = rate(queries.len(), bare);
+    let render_rate = rate(rays as usize, render);
     Ok(Figures { kind, build, throughput, render, replay, render_rate })
 }

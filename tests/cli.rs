@@ -86,6 +86,11 @@ fn bench_reports_both_accelerators_side_by_side() {
     assert_eq!(stdout.contains("| Bvh / Embree |"), cfg!(feature = "embree"), "{stdout}");
     assert_eq!(stdout.contains("| Bvh / Embree (fast builds) |"), cfg!(feature = "embree"), "{stdout}");
     assert!(!stdout.contains("hit counts differ"), "{stdout}");
+    // No light, no shadow rays: their rate is "–", never NaN.
+    std::fs::write(dir.join("dark.xml"), scene_with("<surface type=\"Sphere\"/>")).unwrap();
+    let out = ray2_bin().args(["bench", "dark.xml", "--repeats", "1"]).current_dir(&dir).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success() && stdout.contains(" | – | ") && !stdout.contains("NaN"), "{stdout}");
 }
 
 #[test]

@@ -235,6 +235,9 @@ fn convert_face_sizes_are_bounded() {
     assert!(!dir.join("cross.pfm").exists());
     let out = ray2_in(&dir, &["convert", "map.pfm", "-o", "cross.pfm", "--face-size", "4"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // The output's name is checked before the map is even read.
+    let out = ray2_in(&dir, &["convert", "missing.pfm", "-o", "cross.jpg", "--face-size", "2048"]);
+    one_line_error(&out, 2, "unknown output format \"jpg\"");
 }
 
 /// `levels` groups, each holding two refs to the one before; level 0 holds `leaf`.

@@ -93,12 +93,37 @@ fn defaults_follow_the_spec() {
 }
 
 #[test]
-fn samples_round_to_a_square_and_exposure_ignores_non_positive() {
+fn samples_round_to_a_square_and_exposure_must_be_positive() {
     for (n, s) in [(1, 1), (2, 1), (8, 3), (16, 4), (12, 3)] {
-        let scene = parse(&format!("<samples>{n}</samples><exposure>-3</exposure>"));
+        let scene = parse(&format!("<samples>{n}</samples><exposure>2.5</exposure>"));
         assert_eq!(scene.samples, s, "samples {n}");
-        assert_eq!(scene.exposure, 1.0);
+        assert_eq!(scene.exposure, 2.5);
     }
+    for bad in ["0", "-3"] {
+        let e = Scene::parse(&scene_with(&format!("<exposure>{bad}</exposure>")), Path::new("test.xml"));
+        let e = e.err().expect("refused").to_string();
+        assert!(e.contains(&format!("<exposure> must be a positive number, found \"{bad}\"")), "{e}");
+    }
+}
+
+/// A roughness so small that `m²` underflows renders finite pixels: a Metal's is its
+/// mirror limit, a Cook–Torrance's the least roughness its lobe evaluates finitely.
+#[test]
+fn vanishing_roughness_renders_finite_pixels() {
+    let dir = crate::support::scratch("vanishing-roughness");
+    let body = "<shader name=\"m\" type=\"Metal\"><eta>0.2 0.9 1.1</eta><k>3.9 2.4 2.2</k><roughness>1e-20</roughness></shader>\
+                <shader name=\"c\" type=\"CookTorrance\"><roughness>1e-20</roughness><refractiveIndex>1.5</refractiveIndex></shader>\
+                <surface type=\"Sphere\"><shader ref=\"m\"/><center>-0.6 0 0</center><radius>0.5</radius></surface>\
+                <surface type=\"Sphere\"><shader ref=\"c\"/><center>0.6 0 0</center><radius>0.5</radius></surface>\
+                <light><position>0 0 5</position></light><light><position>0.3 0.2 5</position></light>";
+    let path = dir.join("s.xml");
+    std::fs::write(&path, scene_with(body).replace("<image>4 4</image>", "<image>24 24</image>")).unwrap();
+    let scene = Scene::load(&path).unwrap();
+    assert!(matches!(&scene.shaders[0].model, Model::Metal(m) if m.roughness == 0.0));
+    assert!(
+        matches!(&scene.shaders[1].model, Model::CookTorrance(c) if c.roughness == ray2::scene::MIN_ROUGHNESS)
+    );
+    crate::support::render_file(&path, ray2::accel::AccelKind::Naive); // asserts every pixel finite
 }
 
 #[test]

@@ -85,7 +85,7 @@ pub(crate) fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
 }
 
 pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
-    use ray2::bench::{measure, Figures, RaySets};
+    use ray2::bench::{measure, millions, Figures, RaySets};
     let t = Instant::now();
     let scene = load_with_surfaces(&args.scene)?;
     let load = t.elapsed();
@@ -114,17 +114,17 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
     // builds.
     let measured = |kind: AccelKind, quality: BuildQuality| -> Result<Figures, Failure> {
         let f = measure(kind, quality, &scene, &rays, args.repeats as usize).map_err(internal)?;
-        let m = f.throughput.map(|(r, _)| format!("{:.2}", r / 1e6));
+        let m = f.throughput.map(|(r, _)| millions(r));
+        let ratio = f.render_rate.zip(f.replay).map_or("–".to_string(), |(a, b)| format!("{:.2}", a / b));
         println!(
-            "| {:?}{} | {:.3} | {} | {:.3} | {:.2} ({:.2} / {:.2} Mrays/s) |",
+            "| {:?}{} | {:.3} | {} | {:.3} | {ratio} ({} / {} Mrays/s) |",
             f.kind,
             if quality == BuildQuality::Fast { " (fast build)" } else { "" },
             f.build.as_secs_f64(),
             m.join(" | "),
             f.render.as_secs_f64(),
-            f.render_rate / f.replay,
-            f.render_rate / 1e6,
-            f.replay / 1e6,
+            millions(f.render_rate),
+            millions(f.replay),
         );
         Ok(f)
     };
@@ -132,7 +132,10 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
     for quality in [BuildQuality::Full, BuildQuality::Fast] {
         let these = kinds.iter().map(|&k| measured(k, quality)).collect::<Result<Vec<_>, _>>()?;
         if let [e, b] = these.as_slice() {
-            let ratio = |i: usize| format!("{:.2}", b.throughput[i].0 / e.throughput[i].0);
+            let ratio = |i: usize| match (b.throughput[i].0, e.throughput[i].0) {
+                (Some(b), Some(e)) => format!("{:.2}", b / e),
+                _ => "–".to_string(),
+            };
             println!(
                 "| Bvh / Embree{} | {:.2} (time) | {} | {:.2} (time) | |",
                 if quality == BuildQuality::Fast { " (fast builds)" } else { "" },

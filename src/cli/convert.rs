@@ -17,6 +17,8 @@ pub(crate) struct ConvertArgs {
 }
 
 pub(crate) fn convert(args: ConvertArgs) -> Result<(), Failure> {
+    // The output's name and folder first: a large cross must not be built for nothing.
+    ray2::image::check_output(&args.output).map_err(bad_input)?;
     let image = ray2::image::read_float_image(&args.input).map_err(bad_input)?;
     let face = args.face_size.unwrap_or((image.width / 4).max(1)) as usize;
     let cross = ray2::environment::Equirect { image, filter: ray2::texture::Filter::Bilinear }

@@ -24,9 +24,36 @@ pub fn write_exr(file: &mut File, img: &Image) -> std::result::Result<(), String
         .map_err(|e| e.to_string())
 }
 
-/// Parses the first RGB(A) layer of an EXR file (alpha is dropped); see `read_layer`.
+/// Parses the first RGB(A) layer of an EXR file (alpha is dropped; see `read_layer`) as
+/// the image its **display window** shows: the data window's pixels where it lies, black
+/// (zero) elsewhere, as OpenEXR defines it (a 1×1 data window in a 64×32 image is one
+/// pixel of a 64×32 map, not a uniform 1×1 map).
 pub fn parse_exr(bytes: &[u8]) -> std::result::Result<Image, String> {
-    read_layer(bytes).map(|(image, _, _)| image)
+    let (data, file, layer) = read_layer(bytes)?;
+    let display = file.display_window;
+    let at = layer.layer_position;
+    if at == display.position
+        && (data.width as usize, data.height as usize) == (display.size.0, display.size.1)
+    {
+        return Ok(data);
+    }
+    let (w, h) = (display.size.0 as u64, display.size.1 as u64);
+    super::check_size(w, h).map_err(|e| format!("the display window: {e}"))?;
+    super::check_expansion(bytes.len(), w * h * 12)?;
+    let mut image = Image::try_new(w as u32, h as u32)?;
+    // The data window's pixel (x, y) is the display window's (x + dx, y + dy).
+    let (dx, dy) =
+        (i64::from(at.0) - i64::from(display.position.0), i64::from(at.1) - i64::from(display.position.1));
+    for y in 0..i64::from(data.height) {
+        for x in 0..i64::from(data.width) {
+            let (tx, ty) = (x + dx, y + dy);
+            if (0..w as i64).contains(&tx) && (0..h as i64).contains(&ty) {
+                image.pixels[(ty as u64 * w + tx as u64) as usize] =
+                    data.pixels[(y as u64 * u64::from(data.width) + x as u64) as usize];
+            }
+        }
+    }
+    Ok(image)
 }
 
 /// The first RGB(A) layer of an EXR file with the file's and the layer's attributes. The

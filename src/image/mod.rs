@@ -294,6 +294,21 @@ mod tests {
     }
 
     #[test]
+    fn an_exr_reads_as_its_display_window() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("one.exr");
+        let mut one = Image::new(1, 1);
+        one.pixels[0] = Rgb::new(2.0, 3.0, 4.0);
+        let info =
+            PartInfo { scene: "s".into(), samples: 1, version: "v".into(), tile: None, width: 8, height: 4 };
+        write_part(&path, &one, crate::region::Region { x0: 5, x1: 6, y0: 3, y1: 4 }, &info).unwrap();
+        let map = parse_exr(&std::fs::read(&path).unwrap()).unwrap();
+        assert_eq!((map.width, map.height), (8, 4));
+        assert_eq!(map.pixels[3 * 8 + 5], Rgb::new(2.0, 3.0, 4.0));
+        assert_eq!(map.pixels.iter().filter(|p| p.is_black()).count(), 31, "black outside the data window");
+    }
+
+    #[test]
     fn unknown_extension_and_missing_folder_are_errors() {
         let img = Image::new(1, 1);
         let e = img.save(Path::new("out.jpg")).unwrap_err();

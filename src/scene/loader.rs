@@ -284,10 +284,6 @@ impl<'a> Loader<'a> {
         Ok(v)
     }
 
-    pub(super) fn real(&mut self, e: &'a Element) -> Result<f32> {
-        self.value(e, "a number", finite)
-    }
-
     pub(super) fn positive(&mut self, e: &'a Element) -> Result<f32> {
         self.value(e, "a positive number", |s| finite(s).filter(|x| *x > 0.0))
     }
@@ -347,7 +343,7 @@ impl<'a> Loader<'a> {
                     let limit = format!("a whole number from 1 to {MAX_SAMPLES}");
                     samples = self.int(c, &limit, |n| (1..=MAX_SAMPLES).contains(&n))?;
                 }
-                SceneField::Exposure => exposure = Some(self.real(c)?).filter(|e| *e > 0.0).unwrap_or(1.0),
+                SceneField::Exposure => exposure = self.positive(c)?,
                 SceneField::BackColor => background = self.rgb(c)?,
                 SceneField::Light => {
                     let light = self.light(c)?;

@@ -12,6 +12,13 @@ use crate::shader::{
 use crate::texture::{Filter, Texture, TextureId, Wrap};
 use std::path::PathBuf;
 
+/// The least Beckmann roughness `m` the lobes evaluate finitely in f32: the peak of the
+/// distribution, `1/(π·m²)`, is 3·10¹¹ there and its square (the MIS weights square pdfs)
+/// 10²³, where `m = 10⁻²⁰` made `m²` underflow to 0 and every lit pixel NaN. A smaller
+/// roughness is a Metal's smooth limit (a mirror) and this for Cook–Torrance (whose lobe
+/// of that width shows nowhere but along the mirror direction).
+pub const MIN_ROUGHNESS: f32 = 1e-6;
+
 names! {
     enum ShaderType {
         Lambertian = "Lambertian",
@@ -109,7 +116,7 @@ impl<'a> Loader<'a> {
             ShaderType::CookTorrance => Model::CookTorrance(CookTorrance {
                 diffuse,
                 specular,
-                roughness: roughness.unwrap_or(1.0),
+                roughness: roughness.unwrap_or(1.0).max(MIN_ROUGHNESS),
                 ior,
             }),
             ShaderType::Metal => {
@@ -122,7 +129,9 @@ impl<'a> Loader<'a> {
                 if k.to_array().iter().any(|&x| x < 0.0) {
                     return Err(self.error(at_k, "a Metal's <k> must not be negative"));
                 }
-                Model::Metal(Metal { eta, k, roughness: roughness.unwrap_or(0.0) })
+                // Below the least roughness the lobe evaluates finitely: the smooth limit.
+                let roughness = roughness.filter(|&m| m >= MIN_ROUGHNESS).unwrap_or(0.0);
+                Model::Metal(Metal { eta, k, roughness })
             }
             ShaderType::Glass if ior == 0.0 => {
                 return Err(self.error(e, "a Glass needs a positive <refractiveIndex>"))

@@ -13,6 +13,7 @@
 mod error;
 mod loader;
 mod materials;
+pub use materials::MIN_ROUGHNESS;
 mod mesh_file;
 mod names;
 mod obj;
