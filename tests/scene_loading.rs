@@ -101,7 +101,7 @@ fn samples_round_to_a_square_and_exposure_must_be_positive() {
     }
     for bad in ["0", "-3"] {
         let e = Scene::parse(&scene_with(&format!("<exposure>{bad}</exposure>")), Path::new("test.xml"));
-        let e = e.err().expect("refused").to_string();
+        let e = e.expect_err("refused").to_string();
         assert!(e.contains(&format!("<exposure> must be a positive number, found \"{bad}\"")), "{e}");
     }
 }
