@@ -108,11 +108,6 @@ fn bad_numbers_and_sizes() {
         &scene_with("<surface type=\"Group\"><scale>0 1 1</scale><surface type=\"Sphere\"/></surface>"),
         "transform is not invertible",
     );
-    fails_with(
-        "inverted-box",
-        &scene_with("<surface type=\"Box\"><minPt>1 1 1</minPt><maxPt>0 2 2</maxPt></surface>"),
-        "minPt ≤ maxPt",
-    );
     fails_with("no-camera", "<scene><image>1 1</image></scene>", "the scene has no <camera>");
 }
 

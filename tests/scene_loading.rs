@@ -135,6 +135,13 @@ fn boxes_are_twelve_world_space_triangles() {
     let Shape::Mesh(m) = &s.geometry.shapes[0] else { panic!("not a mesh") };
     assert_eq!(m.triangles().len(), 12);
     assert_relative_eq!(m.bounds().min.x, 9.0);
+    // Corners given the other way round on some axes: the same box, as the framework has it.
+    let swapped = parse("<surface type=\"Box\"><minPt>1 -1 1</minPt><maxPt>-1 1 -1</maxPt></surface>");
+    let plain = parse("<surface type=\"Box\"><minPt>-1 -1 -1</minPt><maxPt>1 1 1</maxPt></surface>");
+    let (Shape::Mesh(a), Shape::Mesh(b)) = (&swapped.geometry.shapes[0], &plain.geometry.shapes[0]) else {
+        panic!("not meshes")
+    };
+    assert_eq!((a.positions(), a.triangles()), (b.positions(), b.triangles()));
 }
 
 #[test]
@@ -157,4 +164,30 @@ fn gzipped_obj_and_ply_load_like_plain_ones() {
     // The OBJ quad is fanned into two triangles, and the negative indices resolve.
     let (m, _) = ray2::scene::load_mesh(&dir.join("m.obj")).unwrap();
     assert_eq!(m.triangles().len(), 3);
+}
+
+/// A relative path is looked up beside the scene, then against the framework root (the
+/// folder above that holds `data/`), as the course's framework does; a file in neither is
+/// an error naming both places.
+#[test]
+fn files_are_found_beside_the_scene_or_from_the_framework_root() {
+    let root = crate::support::scratch("framework-root");
+    let scenes = root.join("data/scenes/ray2/extra");
+    std::fs::create_dir_all(&scenes).unwrap();
+    std::fs::create_dir_all(root.join("data/meshes")).unwrap();
+    std::fs::write(root.join("data/meshes/tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(scenes.join("beside.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let mesh = |file: &str| format!("<surface type=\"Mesh\"><data>{file}</data></surface>");
+    let scene = scenes.join("s.xml");
+    std::fs::write(&scene, scene_with(&(mesh("data/meshes/tri.obj") + &mesh("beside.obj")))).unwrap();
+    let s = Scene::load(&scene).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.geometry.primitive_count(), 2);
+    std::fs::write(&scene, scene_with(&mesh("data/meshes/none.obj"))).unwrap();
+    let e = Scene::load(&scene).expect_err("missing").to_string();
+    let tried = format!(
+        "data/meshes/none.obj: cannot open: no such file (tried {}, {})",
+        scenes.join("data/meshes/none.obj").display(),
+        root.join("data/meshes/none.obj").display()
+    );
+    assert!(e.contains(&tried), "{e}");
 }

@@ -73,6 +73,34 @@ impl AccelKind {
     /// product is Embree-backed; the `embree` feature off swaps in the in-house BVH).
     pub const DEFAULT: AccelKind = if cfg!(feature = "embree") { AccelKind::Embree } else { AccelKind::Bvh };
 
+    /// The most primitives a scene's own `<accelStruct type="NaiveAccelStruct">` is obeyed
+    /// for: the scan tests every primitive per ray, so above this a render takes minutes
+    /// instead of a fraction of a second (a student's scene: 110 s against 0.11 s).
+    pub const NAIVE_OBEYED_UP_TO: usize = 4096;
+
+    /// What renders a scene that asks for `scene` (its `<accelStruct>`, if any) over
+    /// `primitives`, when the command line asks for `forced` (which always wins): the
+    /// scene's choice, except a naive scan over more than [`Self::NAIVE_OBEYED_UP_TO`]
+    /// primitives, which gets [`Self::DEFAULT`] and the warning returned.
+    pub fn choose(
+        forced: Option<AccelKind>,
+        scene: Option<AccelKind>,
+        primitives: usize,
+    ) -> (AccelKind, Option<String>) {
+        match (forced, scene) {
+            (Some(kind), _) => (kind, None),
+            (None, Some(AccelKind::Naive)) if primitives > Self::NAIVE_OBEYED_UP_TO => {
+                let warning = format!(
+                    "the scene asks for NaiveAccelStruct over {primitives} primitives (more than {}): using {:?} instead (--accel naive forces the scan)",
+                    Self::NAIVE_OBEYED_UP_TO,
+                    Self::DEFAULT
+                );
+                (Self::DEFAULT, Some(warning))
+            }
+            (None, scene) => (scene.unwrap_or(Self::DEFAULT), None),
+        }
+    }
+
     /// The kind named by a scene's `type=` (case-insensitive) or the CLI's
     /// `bvh|naive|embree`.
     pub fn from_name(name: &str) -> Option<AccelKind> {
@@ -201,5 +229,26 @@ pub fn build_with_mode(
             let _ = (threads, mode); // only Embree's build takes a thread count and a mode
             Err(BuildError::EmbreeNotBuilt)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::AccelKind::{self, Naive};
+
+    #[test]
+    fn a_scene_gets_its_naive_scan_only_when_small() {
+        let limit = AccelKind::NAIVE_OBEYED_UP_TO;
+        assert_eq!(AccelKind::choose(None, Some(Naive), limit), (Naive, None));
+        let (kind, warning) = AccelKind::choose(None, Some(Naive), limit + 1);
+        assert_eq!(kind, AccelKind::DEFAULT);
+        assert!(warning.unwrap().contains("asks for NaiveAccelStruct over 4097 primitives"));
+        assert_eq!(
+            AccelKind::choose(Some(Naive), Some(Naive), 1 << 20),
+            (Naive, None),
+            "--accel naive forces it"
+        );
+        assert_eq!(AccelKind::choose(None, None, 1 << 20), (AccelKind::DEFAULT, None));
+        assert_eq!(AccelKind::choose(None, Some(AccelKind::Bvh), 1 << 20), (AccelKind::Bvh, None));
     }
 }

@@ -205,7 +205,10 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let camera_rays = u64::from(w) * u64::from(h) * u64::from(scene.samples).pow(2);
     let quality =
         args.build_quality.unwrap_or_else(|| BuildQuality::for_render(camera_rays, &scene.geometry));
-    let kind = args.accel.or(scene.accel).unwrap_or(AccelKind::DEFAULT);
+    let (kind, warning) = AccelKind::choose(args.accel, scene.accel, scene.geometry.primitive_count());
+    if let Some(w) = warning {
+        spinner.suspend(|| eprintln!("ray2: warning: {}: {w}", args.scene.display()));
+    }
     let mode = ray2::accel::fit(kind, quality.into(), &scene.geometry, ray2::memory::budget())
         .map_err(|e| bad_input(format!("{}: {e}", args.scene.display())))?;
     if args.dry_run {

@@ -322,10 +322,35 @@ impl<'a> Loader<'a> {
         self.value(e, expected, |s| s.parse::<u32>().ok().filter(|n| ok(*n)))
     }
 
-    /// A file name, resolved relative to the scene's folder.
+    /// A file name, found as the course's framework finds it ([`Self::locate`]).
     pub(super) fn file(&mut self, e: &'a Element) -> Result<PathBuf> {
         let name = self.value(e, "a file name", |s| (!s.is_empty()).then(|| s.to_string()))?;
-        Ok(self.dir.join(name))
+        self.locate(e, &name, false)
+    }
+
+    /// Where file `name` (of element `e`) is: a relative name beside the scene first, then
+    /// against the framework root (the nearest folder above the scene's that holds `data/`,
+    /// so `data/textures/…` written from the project root loads from a scene in
+    /// `data/scenes/…`), then, with `from_cwd`, as given (relative to the working folder).
+    /// When it is in none of them, the error names every place tried.
+    pub(super) fn locate(&mut self, e: &'a Element, name: &str, from_cwd: bool) -> Result<PathBuf> {
+        let beside = self.dir.join(name);
+        if Path::new(name).is_absolute() || beside.exists() {
+            return Ok(beside);
+        }
+        let mut tried = vec![beside];
+        let scene_dir = std::path::absolute(&self.dir).unwrap_or_else(|_| self.dir.clone());
+        if let Some(root) = scene_dir.ancestors().skip(1).find(|a| a.join("data").is_dir()) {
+            tried.push(root.join(name));
+        }
+        if from_cwd {
+            tried.push(PathBuf::from(name));
+        }
+        if let Some(found) = tried.iter().skip(1).find(|p| p.exists()) {
+            return Ok(found.clone());
+        }
+        let places: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+        Err(self.error(e, format!("{}: cannot open: no such file (tried {})", echo(name), places.join(", "))))
     }
 
     pub(super) fn scene(mut self, root: &'a Element) -> Result<Scene> {

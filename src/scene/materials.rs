@@ -10,7 +10,6 @@ use crate::shader::{
     CookTorrance, Glass, Glazed, Lambertian, Metal, Model, Phong, Shader, ShaderId, MAX_COATS,
 };
 use crate::texture::{Filter, Texture, TextureId, Wrap};
-use std::path::PathBuf;
 
 /// The least Beckmann roughness `m` the lobes evaluate finitely in f32: the peak of the
 /// distribution, `1/(π·m²)`, is 3·10¹¹ there and its square (the MIS weights square pdfs)
@@ -213,8 +212,7 @@ impl<'a> Loader<'a> {
         }
         let (at, name) =
             file.ok_or_else(|| self.error(e, "a cubemap needs <filename>file.pfm</filename>"))?;
-        let beside = self.dir.join(&name);
-        let path = if beside.exists() { beside } else { PathBuf::from(&name) };
+        let path = self.locate(at, &name, true)?;
         let is_pfm = path.extension().is_some_and(|x| x.eq_ignore_ascii_case("pfm"));
         self.inputs.push(path.clone());
         if !is_pfm {

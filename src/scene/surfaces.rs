@@ -106,10 +106,10 @@ impl<'a> Loader<'a> {
                 push(&mut self.cylinder_shaders, shader).map_err(|m| self.error(e, m))?;
             }
             SurfaceType::Box => {
-                if a.cmpgt(b).any() {
-                    return Err(self.error(e, "a Box needs minPt ≤ maxPt on every axis"));
-                }
-                let mesh = cuboid_mesh(a, b).map_err(|m| self.error(e, m))?.transformed(&transform);
+                // The box the two corners span, as the course's framework renders one
+                // whose minPt exceeds its maxPt on an axis.
+                let mesh =
+                    cuboid_mesh(a.min(b), a.max(b)).map_err(|m| self.error(e, m))?.transformed(&transform);
                 self.admit(e, mesh.bounds(), surface_bytes::<[u32; 4]>(mesh.triangles().len()))?;
                 push(&mut self.meshes, (Shape::Mesh(mesh), shader)).map_err(|m| self.error(e, m))?;
             }
