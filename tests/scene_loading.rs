@@ -191,3 +191,19 @@ fn files_are_found_beside_the_scene_or_from_the_framework_root() {
     );
     assert!(e.contains(&tried), "{e}");
 }
+
+/// The fingerprint streams every file the scene read; one that cannot be read again is a
+/// failure of the machine (retryable, exit 1), not bad input.
+#[test]
+fn a_fingerprint_that_cannot_reread_a_file_is_retryable() {
+    let dir = crate::support::scratch("fingerprint-reread");
+    std::fs::write(dir.join("tri.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(dir.join("s.xml"), scene_with("<surface type=\"Mesh\"><data>tri.obj</data></surface>"))
+        .unwrap();
+    let scene = Scene::load(&dir.join("s.xml")).unwrap();
+    let first = scene.fingerprint().unwrap();
+    assert_eq!(first, scene.fingerprint().unwrap());
+    std::fs::remove_file(dir.join("tri.obj")).unwrap();
+    let e = scene.fingerprint().expect_err("the mesh is gone");
+    assert!(e.retryable && e.to_string().contains("tri.obj: cannot open: no such file"), "{e}");
+}

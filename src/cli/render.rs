@@ -181,7 +181,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     .map_err(|m| bad_input(format!("{}: {m}", args.scene.display())))?;
     let info = if part {
         // The scene's files were read once already: failing to read them again is I/O.
-        let scene_hash = scene.fingerprint().map_err(internal)?;
+        let scene_hash = scene.fingerprint().map_err(load_failure)?;
         Some(PartInfo {
             scene: scene_hash,
             samples: scene.samples,

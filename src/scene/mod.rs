@@ -176,10 +176,17 @@ impl Scene {
         let mut h = Sha256::new();
         h.update(self.source_digest);
         for path in &self.inputs {
-            let bytes = crate::input::read(path).map_err(|m| LoadError::file(path, m))?;
+            // Streamed (a mesh of gigabytes is hashed without a second copy in memory);
+            // every failure here is the machine's: the file was read once already.
+            let (file, size) = crate::input::open(path).map_err(|m| LoadError::resource(path, m))?;
             h.update(path.file_name().unwrap_or_default().as_encoded_bytes());
-            h.update((bytes.len() as u64).to_le_bytes());
-            h.update(&bytes);
+            h.update(size.to_le_bytes());
+            let read = std::io::copy(&mut std::io::Read::take(file, size), &mut h).map_err(|e| {
+                LoadError::resource(path, format!("cannot read: {}", crate::input::io_reason(&e)))
+            })?;
+            if read != size {
+                return Err(LoadError::resource(path, "changed while it was read"));
+            }
         }
         Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
     }
