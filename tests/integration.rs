@@ -3,6 +3,7 @@
 mod bad_input;
 mod cli;
 mod conformance;
+mod conformance2018;
 mod crossval;
 mod demo_refs;
 mod extensions;

@@ -185,8 +185,9 @@ fn files_are_found_beside_the_scene_or_from_the_framework_root() {
     std::fs::write(&scene, scene_with(&mesh("data/meshes/none.obj"))).unwrap();
     let e = Scene::load(&scene).expect_err("missing").to_string();
     let tried = format!(
-        "data/meshes/none.obj: cannot open: no such file (tried {}, {})",
+        "data/meshes/none.obj: cannot open: no such file (tried {}, {}, {})",
         scenes.join("data/meshes/none.obj").display(),
+        root.join("data/scenes/data/meshes/none.obj").display(),
         root.join("data/meshes/none.obj").display()
     );
     assert!(e.contains(&tried), "{e}");
@@ -206,4 +207,52 @@ fn a_fingerprint_that_cannot_reread_a_file_is_retryable() {
     std::fs::remove_file(dir.join("tri.obj")).unwrap();
     let e = scene.fingerprint().expect_err("the mesh is gone");
     assert!(e.retryable && e.to_string().contains("tri.obj: cannot open: no such file"), "{e}");
+}
+
+/// The 2018 model: `<integrator>` and `<bsdf>`s, never mixed with `<shader>`s; a
+/// MicrofacetBSDF's roughness and index count through a `<disttype>` after them, as in
+/// the framework; a surface without a BSDF is a white LambertianBSDF.
+#[test]
+fn the_2018_model_loads_by_the_frameworks_rules() {
+    use ray2::shader::{Bsdf, Distribution, Microfacet};
+    let physical = |body: &str| {
+        Scene::parse(
+            &scene_with(&format!("<integrator type=\"PointLightIntegrator\"/>{body}")),
+            Path::new("t.xml"),
+        )
+    };
+    let bsdf = |s: &Scene, i: usize| match &s.shaders[i].model {
+        Model::Bsdf(b) => b.clone(),
+        other => panic!("not a BSDF: {other:?}"),
+    };
+    let lobe = |d, alpha, eta| Microfacet { distribution: d, alpha, eta };
+    let micro = |fields: &str| {
+        let s = physical(&format!("<bsdf name=\"m\" type=\"MicrofacetBSDF\">{fields}</bsdf>")).unwrap();
+        match bsdf(&s, 0) {
+            Bsdf::Microfacet { lobe, .. } => lobe,
+            other => panic!("{other:?}"),
+        }
+    };
+    assert_eq!(
+        micro("<roughness>0.2</roughness>"),
+        lobe(Distribution::Beckmann, 0.5, 1.5),
+        "no disttype: defaults"
+    );
+    let after = "<roughness>0.2</roughness><refractiveIndex>2</refractiveIndex><disttype>1</disttype>";
+    assert_eq!(micro(after), lobe(Distribution::Ggx, 0.2, 2.0));
+    let before = "<disttype>0</disttype><roughness>0.2</roughness>";
+    assert_eq!(micro(before), lobe(Distribution::Beckmann, 0.5, 1.5), "set after disttype: no effect");
+    let s = physical("<surface type=\"Sphere\"/><light><position>0 0 5</position></light>").unwrap();
+    assert_eq!(bsdf(&s, 0), Bsdf::Lambertian { diffuse: ray2::math::Rgb::WHITE });
+    // Mixing the models, and what is not rendered yet, are refused with the reason.
+    let e = physical("<shader type=\"Phong\"/>").expect_err("mixed").to_string();
+    assert!(e.contains("t.xml:4:42: <shader> in a scene that uses <integrator> (line 4)"), "{e}");
+    assert!(e.contains("either the 2015 model (<shader>s) or the 2018 one"), "{e}");
+    let e = Scene::parse(&scene_with("<integrator type=\"MISIntegrator\"/>"), Path::new("t.xml"));
+    assert!(e
+        .expect_err("unsupported")
+        .to_string()
+        .contains("MISIntegrator is not rendered by this ray2 yet"));
+    let e = Scene::parse(&scene_with("<bsdf type=\"LambertianBSDF\"/>"), Path::new("t.xml"));
+    assert!(e.expect_err("no integrator").to_string().contains("LightSamplingIntegrator (the 2018 default)"));
 }

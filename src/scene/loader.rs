@@ -7,6 +7,7 @@
 
 use super::error::{echo, suggest};
 use super::names::{names, Names};
+use super::physical::Style;
 use super::xml::Element;
 use super::{LoadError, Scene, Shading};
 use crate::accel::AccelKind;
@@ -37,6 +38,8 @@ pub const MAX_COORDINATE: f32 = 1e17;
 #[derive(Clone, Copy)]
 pub(super) enum Named<'a> {
     Shader(ShaderId),
+    /// A 2018 `<bsdf>` (held as a shader).
+    Bsdf(ShaderId),
     Texture(TextureId),
     /// Anything else: the element, re-read where it is referenced, and what it was.
     Element(&'a Element, &'static str),
@@ -73,7 +76,11 @@ pub(super) struct Loader<'a> {
     pub(super) budget: u64,
     /// The files read so far (meshes, textures, maps), in order.
     pub(super) inputs: Vec<PathBuf>,
-    lights: Vec<Light>,
+    pub(super) lights: Vec<Light>,
+    /// The model of the scene (`physical::Style`) and its first element.
+    pub(super) style: Option<(Style, &'a Element)>,
+    /// The 2018 model's `<integrator>`, once read.
+    pub(super) integrator: Option<&'a Element>,
 }
 
 names! {
@@ -90,6 +97,8 @@ names! {
         Texture = "texture",
         Cubemap = "cubemap",
         AccelStruct = "accelStruct",
+        Integrator = "integrator",
+        Bsdf = "bsdf",
     }
 }
 
@@ -176,11 +185,18 @@ impl<'a> Loader<'a> {
             budget: crate::memory::budget(),
             inputs: Vec::new(),
             lights: Vec::new(),
+            style: None,
+            integrator: None,
         }
     }
 
     pub(super) fn error(&self, e: &Element, message: impl Into<String>) -> LoadError {
-        LoadError::at(self.path, super::xml::position(self.src, e.offset), message)
+        LoadError::at(self.path, self.position(e), message)
+    }
+
+    /// Element `e`'s line and column in the scene file.
+    pub(super) fn position(&self, e: &Element) -> (u32, u32) {
+        super::xml::position(self.src, e.offset)
     }
 
     /// The children of `e` with their canonical field names; an unknown child is an error.
@@ -242,6 +258,7 @@ impl<'a> Loader<'a> {
         })?;
         let kind = match named {
             Named::Shader(_) => "shader",
+            Named::Bsdf(_) => "bsdf",
             Named::Texture(_) => "texture",
             Named::Element(_, kind) => kind,
         };
@@ -329,9 +346,11 @@ impl<'a> Loader<'a> {
     }
 
     /// Where file `name` (of element `e`) is: a relative name beside the scene first, then
-    /// against the framework root (the nearest folder above the scene's that holds `data/`,
-    /// so `data/textures/…` written from the project root loads from a scene in
-    /// `data/scenes/…`), then, with `from_cwd`, as given (relative to the working folder).
+    /// as the framework resolves it, against its scene root `data/scenes/` (the 2018
+    /// framework's `-p` default: `../meshes/x.obj` from a scene in any sub-folder) and
+    /// against the framework root itself (the nearest folder above the scene's that holds
+    /// `data/`: `data/textures/…` written from the project root), then, with `from_cwd`,
+    /// as given (relative to the working folder).
     /// When it is in none of them, the error names every place tried.
     pub(super) fn locate(&mut self, e: &'a Element, name: &str, from_cwd: bool) -> Result<PathBuf> {
         let beside = self.dir.join(name);
@@ -341,6 +360,7 @@ impl<'a> Loader<'a> {
         let mut tried = vec![beside];
         let scene_dir = std::path::absolute(&self.dir).unwrap_or_else(|_| self.dir.clone());
         if let Some(root) = scene_dir.ancestors().skip(1).find(|a| a.join("data").is_dir()) {
+            tried.push(root.join("data/scenes").join(name));
             tried.push(root.join(name));
         }
         if from_cwd {
@@ -383,8 +403,13 @@ impl<'a> Loader<'a> {
                 }
                 SceneField::Cubemap => self.environment = Some(self.cubemap(c)?),
                 SceneField::AccelStruct => accel = Some(self.accel(c)?),
+                SceneField::Integrator => self.integrator(c)?,
+                SceneField::Bsdf => {
+                    self.bsdf(c)?;
+                }
             }
         }
+        self.finish_physical(root)?;
         let camera = camera.ok_or_else(|| self.error(root, "the scene has no <camera>"))?;
         let (width, height) = image.ok_or_else(|| self.error(root, "the scene has no <image>"))?;
         let (mut shapes, mut shading): (Vec<Shape>, Vec<Shading>) =

@@ -71,6 +71,7 @@ impl<'a> Loader<'a> {
     /// Parses a shader definition (or follows a ref to one) and returns its id. A nested
     /// `<substrate>` of a Glazed shader is itself a shader definition or ref.
     pub(super) fn shader(&mut self, e: &'a Element) -> Result<ShaderId> {
+        self.style(e, super::physical::Style::Whitted)?;
         if let Some(name) = e.attr("ref") {
             return self.lookup(e, name, "shader", |named| match named {
                 Named::Shader(id) => Some(id),

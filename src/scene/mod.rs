@@ -18,6 +18,7 @@ mod mesh_file;
 mod names;
 mod obj;
 mod obj_fast;
+mod physical;
 mod ply;
 mod ply_binary;
 mod ply_lines;

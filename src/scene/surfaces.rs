@@ -26,6 +26,7 @@ names! {
     /// The children of a `<surface>` that is not a group (each type takes some).
     enum SurfaceField {
         Shader = "shader",
+        Bsdf = "bsdf",
         Center = "center",
         MinPt = "minPt",
         MaxPt = "maxPt",
@@ -68,10 +69,10 @@ impl<'a> Loader<'a> {
         use SurfaceField::*;
         let known: &[SurfaceField] = match kind {
             SurfaceType::Group => return self.group(e, world_from_parent),
-            SurfaceType::Sphere => &[Shader, Center, Radius],
-            SurfaceType::Box => &[Shader, MinPt, MaxPt],
-            SurfaceType::Cylinder => &[Shader, Center, Radius, Height],
-            SurfaceType::Mesh => &[Shader, Data],
+            SurfaceType::Sphere => &[Shader, Bsdf, Center, Radius],
+            SurfaceType::Box => &[Shader, Bsdf, MinPt, MaxPt],
+            SurfaceType::Cylinder => &[Shader, Bsdf, Center, Radius, Height],
+            SurfaceType::Mesh => &[Shader, Bsdf, Data],
         };
         let mut shader = None;
         let (mut a, mut b) = (Vec3::ZERO, Vec3::ZERO);
@@ -80,6 +81,7 @@ impl<'a> Loader<'a> {
         for (field, c) in self.fields(e, known)? {
             match field {
                 Shader => shader = Some(self.shader(c)?),
+                Bsdf => shader = Some(self.bsdf(c)?),
                 Center | MinPt => a = self.coordinates(c)?,
                 MaxPt => b = self.coordinates(c)?,
                 Radius => radius = self.length(c)?,

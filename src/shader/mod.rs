@@ -10,6 +10,7 @@
 //! ambient term and no 1/π. Any shader may carry a `<texture>`, which replaces its
 //! diffuse colour where the surface has texture coordinates.
 
+mod bsdf;
 mod cook_torrance;
 mod fresnel;
 mod glass;
@@ -18,6 +19,7 @@ mod lambertian;
 mod metal;
 mod phong;
 
+pub use bsdf::{Bsdf, Distribution, Microfacet};
 pub use cook_torrance::CookTorrance;
 pub use fresnel::fresnel;
 pub use glass::Glass;
@@ -81,6 +83,8 @@ pub enum Model {
     Metal(Metal),
     /// `RGBNormals`: colour `(n + 1)/2`, independent of the lights.
     RgbNormals,
+    /// A 2018 `<bsdf>`: light `f(l, v)·(n·l)·E` from each light.
+    Bsdf(Bsdf),
 }
 
 /// A reflection model and the texture that replaces its diffuse colour.
@@ -127,7 +131,7 @@ impl Shader {
     /// Whether the shader responds to lights (so shadow rays are worth tracing).
     pub fn uses_lights(&self) -> bool {
         match &self.model {
-            Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
+            Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) | Model::Bsdf(_) => true,
             Model::Metal(m) => m.roughness > 0.0,
             Model::Glass(_) | Model::RgbNormals => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
@@ -144,6 +148,7 @@ impl Shader {
             Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
             Model::Metal(m) => m.direct(n, wo, wi, e),
+            Model::Bsdf(b) => b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi),
             Model::Glass(_) | Model::RgbNormals => Rgb::BLACK,
         }
     }

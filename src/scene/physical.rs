@@ -1,0 +1,169 @@
+//! The loader's part for the course's 2018 model (docs/scene-format.md §11): `<integrator>`
+//! and `<bsdf>`, and the rule that a scene is either the 2015 model (`<shader>`s) or the
+//! 2018 one, never both.
+
+use super::loader::{Loader, Named, Result};
+use super::names::{names, Names};
+use super::xml::Element;
+use crate::light::Light;
+use crate::math::Rgb;
+use crate::shader::{Bsdf, Distribution, Microfacet, Model, Shader, ShaderId};
+
+names! {
+    enum IntegratorType {
+        PointLight = "PointLightIntegrator",
+        LightSampling = "LightSamplingIntegrator",
+        BsdfSampling = "BSDFSamplingIntegrator",
+        Mis = "MISIntegrator",
+        RgbNormals = "RGBNormals",
+        Reflectance = "ReflectanceIntegrator",
+    }
+}
+
+names! {
+    enum BsdfType {
+        Lambertian = "LambertianBSDF",
+        Microfacet = "MicrofacetBSDF",
+        Glass = "GlassBSDF",
+        Glazed = "GlazedBSDF",
+    }
+}
+
+names! {
+    /// The children of `<bsdf>` (each type takes some).
+    enum BsdfField {
+        DiffuseColor = "diffuseColor",
+        SpecularColor = "specularColor",
+        Roughness = "roughness",
+        RefractiveIndex = "refractiveIndex",
+        Disttype = "disttype",
+    }
+}
+
+/// Which of the two models a scene element belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Style {
+    /// The 2015 assignment's `<shader>`s, shaded Whitted-style.
+    Whitted,
+    /// The 2018 framework's `<integrator>` and `<bsdf>`s.
+    Physical,
+}
+
+impl<'a> Loader<'a> {
+    /// Records that element `e` belongs to `style`: an error when the scene already used
+    /// the other model.
+    pub(super) fn style(&mut self, e: &'a Element, style: Style) -> Result<()> {
+        match self.style {
+            None => self.style = Some((style, e)),
+            Some((first, at)) if first != style => {
+                let (line, _) = self.position(at);
+                let message = format!(
+                    "<{}> in a scene that uses <{}> (line {line}): a scene is either the 2015 model \
+                     (<shader>s) or the 2018 one (<integrator>, <bsdf>s), not both",
+                    e.name, at.name
+                );
+                return Err(self.error(e, message));
+            }
+            Some(_) => {}
+        }
+        Ok(())
+    }
+
+    /// `<integrator type="…">`: the estimators of the 2018 model. ray2 renders its
+    /// point-light integrator so far; the others are refused by name.
+    pub(super) fn integrator(&mut self, e: &'a Element) -> Result<()> {
+        self.style(e, Style::Physical)?;
+        if let Some(c) = e.children.first() {
+            return Err(self.error(c, "<integrator> takes no children"));
+        }
+        match self.kind::<IntegratorType>(e, "integrator")? {
+            IntegratorType::PointLight => {
+                self.integrator = Some(e);
+                Ok(())
+            }
+            other => Err(self.error(e, unsupported(other.name()))),
+        }
+    }
+
+    /// Parses a `<bsdf>` definition (or follows a ref to one) and returns its id as a
+    /// shader. A MicrofacetBSDF's `roughness` and `refractiveIndex` take effect through a
+    /// `<disttype>` (0 Beckmann, 1 GGX) after them, as in the framework, whose setter
+    /// builds the distribution from the values set so far; without one it is Beckmann with
+    /// α = 0.5, η = 1.5.
+    pub(super) fn bsdf(&mut self, e: &'a Element) -> Result<ShaderId> {
+        self.style(e, Style::Physical)?;
+        if let Some(name) = e.attr("ref") {
+            return self.lookup(e, name, "bsdf", |named| match named {
+                Named::Bsdf(id) => Some(id),
+                _ => None,
+            });
+        }
+        use BsdfField::*;
+        let kind = self.kind::<BsdfType>(e, "bsdf")?;
+        let known: &[BsdfField] = match kind {
+            BsdfType::Lambertian => &[DiffuseColor],
+            BsdfType::Microfacet => &[DiffuseColor, SpecularColor, Roughness, RefractiveIndex, Disttype],
+            BsdfType::Glass | BsdfType::Glazed => return Err(self.error(e, unsupported(kind.name()))),
+        };
+        let (mut diffuse, mut specular) = (Rgb::WHITE, Rgb::WHITE);
+        let (mut alpha, mut eta) = (0.5, 1.5);
+        let mut lobe = Microfacet { distribution: Distribution::Beckmann, alpha, eta };
+        for (field, c) in self.fields(e, known)? {
+            match field {
+                DiffuseColor => diffuse = self.rgb(c)?,
+                SpecularColor => specular = self.rgb(c)?,
+                Roughness => alpha = self.positive(c)?,
+                RefractiveIndex => eta = self.positive(c)?,
+                Disttype => {
+                    let distribution = self.value(c, "0 (Beckmann) or 1 (GGX)", |s| match s {
+                        "0" => Some(Distribution::Beckmann),
+                        "1" => Some(Distribution::Ggx),
+                        _ => None,
+                    })?;
+                    lobe = Microfacet { distribution, alpha, eta };
+                }
+            }
+        }
+        let bsdf = match kind {
+            BsdfType::Microfacet => Bsdf::Microfacet { diffuse, specular, lobe },
+            _ => Bsdf::Lambertian { diffuse },
+        };
+        let id = ShaderId(self.shaders.len() as u32);
+        self.shaders.push(Shader::new(Model::Bsdf(bsdf)));
+        if let Some(name) = e.attr("name") {
+            self.names.insert(name.to_string(), Named::Bsdf(id));
+        }
+        Ok(id)
+    }
+
+    /// What the 2018 model changes once the scene is read: its default BSDF is a white
+    /// LambertianBSDF (with its 1/π), its default integrator (LightSamplingIntegrator) is
+    /// not rendered yet, and the point-light integrator sees point lights only (the others
+    /// are dropped with a warning).
+    pub(super) fn finish_physical(&mut self, root: &'a Element) -> Result<()> {
+        if self.style.map(|(s, _)| s) != Some(Style::Physical) {
+            return Ok(());
+        }
+        if self.integrator.is_none() {
+            return Err(self.error(root, unsupported("LightSamplingIntegrator (the 2018 default)")));
+        }
+        if let Some(id) = self.default_shader {
+            self.shaders[id.0 as usize] = Shader::new(Model::Bsdf(Bsdf::Lambertian { diffuse: Rgb::WHITE }));
+        }
+        let before = self.lights.len();
+        self.lights.retain(|l| matches!(l, Light::Point { .. }));
+        if self.lights.len() < before {
+            let dropped = before - self.lights.len();
+            let path = self.path.display();
+            self.warnings.push(format!(
+                "{path}: PointLightIntegrator ignores the {dropped} lights that are not PointLights"
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The message for a part of the 2018 model ray2 does not render yet.
+fn unsupported(what: &str) -> String {
+    format!("{what} is not rendered by this ray2 yet (of the 2018 model it renders PointLightIntegrator scenes with LambertianBSDF and MicrofacetBSDF)")
+}

@@ -1,0 +1,163 @@
+//! The BSDFs of the course's 2018 framework (`<bsdf type="…">`, docs/scene-format.md §11):
+//! physically based reflectance `f(l, v)` per steradian, which an integrator weighs by
+//! `n·l` and the light's irradiance.
+//!
+//! - `LambertianBSDF`: `f = kd/π` where `n·l ≥ 0` and `n·v ≥ 0`, else 0.
+//! - `MicrofacetBSDF`: `f = kd/π + ks·F·D·G/(4|n·l||n·v|)` where `n·l > 0` and `n·v > 0`,
+//!   with `h = normalize(l + v)`, `F` the exact dielectric Fresnel factor of `|l·h|` for
+//!   relative index `η` (air outside), `D` Beckmann `exp(−tan²θh/α²)/(π α² cos⁴θh)` or GGX
+//!   `α²/(π cos⁴θh (α² + tan²θh)²)`, and `G = G₁(l)·G₁(v)` separable Smith: for Beckmann
+//!   Walter et al. 2007's rational fit in `a = 1/(α tan θ)`, for GGX
+//!   `2/(1 + √(1 + α² tan²θ))`; each `G₁` is 0 where the direction's side of `h` and of
+//!   `n` differ.
+
+use crate::math::{Rgb, Vec3};
+use std::f32::consts::PI;
+
+/// A microfacet normal distribution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Distribution {
+    Beckmann,
+    Ggx,
+}
+
+/// A microfacet lobe: its distribution, roughness `α` (used as written) and the relative
+/// refractive index `η` of its Fresnel factor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Microfacet {
+    pub distribution: Distribution,
+    pub alpha: f32,
+    pub eta: f32,
+}
+
+/// A `<bsdf>`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Bsdf {
+    Lambertian { diffuse: Rgb },
+    Microfacet { diffuse: Rgb, specular: Rgb, lobe: Microfacet },
+}
+
+impl Bsdf {
+    /// `f(l, v)` at a point with unit normal `n`, for unit `l` (towards the light) and `v`
+    /// (towards the viewer); `diffuse` replaces the BSDF's own diffuse colour (a texture).
+    pub fn eval(&self, diffuse: Rgb, n: Vec3, l: Vec3, v: Vec3) -> Rgb {
+        let (nl, nv) = (n.dot(l), n.dot(v));
+        match self {
+            Bsdf::Lambertian { .. } if nl >= 0.0 && nv >= 0.0 => diffuse * (1.0 / PI),
+            Bsdf::Microfacet { specular, lobe, .. } if nl > 0.0 && nv > 0.0 => {
+                diffuse * (1.0 / PI) + *specular * lobe.eval(n, l, v)
+            }
+            _ => Rgb::BLACK,
+        }
+    }
+
+    /// The diffuse colour a texture would replace.
+    pub fn diffuse(&self) -> Rgb {
+        match self {
+            Bsdf::Lambertian { diffuse } | Bsdf::Microfacet { diffuse, .. } => *diffuse,
+        }
+    }
+}
+
+impl Microfacet {
+    /// `F·D·G/(4|n·l||n·v|)` for `n·l > 0`, `n·v > 0` (see the module docs).
+    pub fn eval(&self, n: Vec3, l: Vec3, v: Vec3) -> f32 {
+        let h = (l + v).normalize();
+        let g = self.g1(l, h, n) * self.g1(v, h, n);
+        fresnel(l.dot(h).abs(), self.eta) * self.d(h.dot(n)) * g / (4.0 * n.dot(l).abs() * n.dot(v).abs())
+    }
+
+    /// The distribution `D` at `cos θh = c`.
+    fn d(&self, c: f32) -> f32 {
+        if c <= 0.0 {
+            return 0.0;
+        }
+        let (c2, a2) = (c * c, self.alpha * self.alpha);
+        let tan2 = (1.0 - c2) / c2;
+        match self.distribution {
+            Distribution::Beckmann => (-tan2 / a2).exp() / (PI * a2 * c2 * c2),
+            Distribution::Ggx => a2 / PI / (c2 * c2) / ((a2 + tan2) * (a2 + tan2)),
+        }
+    }
+
+    /// Smith's one-direction masking `G₁` of unit `w` for microfacet normal `h`.
+    fn g1(&self, w: Vec3, h: Vec3, n: Vec3) -> f32 {
+        let wn = w.dot(n);
+        match w.dot(h) / wn {
+            side if side > 0.0 => {}
+            _ => return 0.0, // the other side of h than of n, or undefined
+        }
+        let cos = wn.abs();
+        let tan = (1.0 - cos * cos).max(0.0).sqrt() / cos;
+        match self.distribution {
+            Distribution::Beckmann => {
+                let a = 1.0 / (self.alpha * tan);
+                if a >= 1.6 {
+                    1.0
+                } else {
+                    (3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a)
+                }
+            }
+            Distribution::Ggx => 2.0 / (1.0 + (1.0 + self.alpha * self.alpha * tan * tan).sqrt()),
+        }
+    }
+}
+
+/// The exact unpolarized Fresnel reflectance of a dielectric interface of relative index
+/// `eta` for `c = |cos|` of the incidence angle: with `g² = η² − 1 + c²` (1 when `g² ≤ 0`:
+/// total internal reflection), `F = ½ (g − c)²/(g + c)² · (1 + ((c(g + c) − 1)/(c(g − c) + 1))²)`.
+pub fn fresnel(c: f32, eta: f32) -> f32 {
+    let g2 = eta * eta - 1.0 + c * c;
+    if g2 <= 0.0 {
+        return 1.0;
+    }
+    let g = g2.sqrt();
+    let k = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
+    0.5 * (g - c) * (g - c) / ((g + c) * (g + c)) * (1.0 + k * k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn fresnel_matches_known_values() {
+        // Normal incidence: ((η − 1)/(η + 1))², 0.04 for glass.
+        assert_relative_eq!(fresnel(1.0, 1.5), 0.04, epsilon = 1e-6);
+        assert_relative_eq!(fresnel(0.0, 1.5), 1.0, epsilon = 1e-6);
+    }
+
+    /// A Lambertian BSDF of albedo ρ reflects ρ of uniform incident light, and a
+    /// microfacet lobe at most what arrives (its integral of `f·cos` over the hemisphere,
+    /// estimated on a fine grid, stays ≤ 1 and near the Fresnel-weighted albedo).
+    #[test]
+    fn reflectances_integrate_to_at_most_one() {
+        let n = Vec3::Z;
+        let integral = |bsdf: &Bsdf, v: Vec3| {
+            let (steps, mut sum) = (400, Rgb::BLACK);
+            for i in 0..steps {
+                for j in 0..steps {
+                    // Uniform in cos θ and φ: dω = d(cos θ) dφ.
+                    let cos = (i as f32 + 0.5) / steps as f32;
+                    let phi = 2.0 * PI * (j as f32 + 0.5) / steps as f32;
+                    let sin = (1.0 - cos * cos).sqrt();
+                    let l = Vec3::new(sin * phi.cos(), sin * phi.sin(), cos);
+                    sum += bsdf.eval(bsdf.diffuse(), n, l, v) * cos;
+                }
+            }
+            sum * (2.0 * PI / (steps * steps) as f32)
+        };
+        let white = Bsdf::Lambertian { diffuse: Rgb::splat(0.5) };
+        assert_relative_eq!(integral(&white, Vec3::Z).r, 0.5, epsilon = 1e-3);
+        for distribution in [Distribution::Beckmann, Distribution::Ggx] {
+            for alpha in [0.1, 0.5] {
+                let lobe = Microfacet { distribution, alpha, eta: 1.5 };
+                let glossy = Bsdf::Microfacet { diffuse: Rgb::BLACK, specular: Rgb::WHITE, lobe };
+                let v = Vec3::new(0.6, 0.0, 0.8);
+                let r = integral(&glossy, v).r;
+                assert!(r > 0.02 && r <= 1.0, "{distribution:?} α {alpha}: {r}");
+            }
+        }
+    }
+}
