@@ -1,11 +1,12 @@
 //! The course's 2018 framework's scenes against its staff reference EXRs
-//! (`tests/conformance2018/`, provenance in its README): linear HDR images, compared by
-//! relative RMSE `√(Σ‖a − b‖²/Σ‖b‖²)` over all pixels and channels, and by the share of
-//! pixels whose largest channel differs by more than 1 % of the reference's brightest.
-//! The point-light scenes are deterministic (no Monte Carlo): their references are matched
-//! up to f32 against f64 arithmetic.
+//! (`tests/conformance2018/`, provenance and the rules' reasoning in its README): linear
+//! HDR images. The point-light scenes are deterministic: compared by relative RMSE
+//! `√(Σ‖a − b‖²/Σ‖b‖²)` and the share of pixels off by more than 1 % of the reference's
+//! brightest, they match up to f32 against f64 arithmetic. The Monte Carlo scenes are
+//! compared by their noise: the mean `z²` of 8×8-block means against their standard
+//! errors ([`z2`]) and the image mean.
 
-use crate::support::{built_in, render_file};
+use crate::support::{built_in, render_file, render_region_with};
 use ray2::accel::AccelKind;
 use ray2::image::{parse_exr, Image};
 use std::path::{Path, PathBuf};
@@ -60,4 +61,83 @@ fn point_light_scenes_match_their_references() {
         check("pointLight/bbox-test", kind, 4e-3, 5e-4);
     }
     check("pointLight/slow/bunny-norms-aa", AccelKind::DEFAULT, 4e-3, 5e-4);
+}
+
+/// For blocks of `k`×`k` pixels: the mean over blocks and channels of
+/// `z² = (ā − b̄)²/(s²ₐ/k² + s²ᵦ/k²)`, each block mean's difference over its standard error
+/// (`s²` the variance of the block's pixels in each image). An unbiased render of the same
+/// scene gives about 1 (less where a block's own variation inflates `s²`), whatever the
+/// noise of either image; a biased one grows with the bias.
+fn z2(a: &Image, b: &Image, k: u32) -> f64 {
+    let (w, h) = (a.width / k, a.height / k);
+    let (mut sum, mut count) = (0.0f64, 0usize);
+    for y in 0..h {
+        for x in 0..w {
+            for c in 0..3 {
+                let stats = |img: &Image| {
+                    let vals: Vec<f64> = (0..k * k)
+                        .map(|i| {
+                            img.pixels[((y * k + i / k) * img.width + x * k + i % k) as usize].to_array()[c]
+                                as f64
+                        })
+                        .collect();
+                    let m = vals.iter().sum::<f64>() / vals.len() as f64;
+                    let var = vals.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (vals.len() - 1) as f64;
+                    (m, var / vals.len() as f64)
+                };
+                let ((ma, va), (mb, vb)) = (stats(a), stats(b));
+                if va + vb > 0.0 {
+                    sum += (ma - mb).powi(2) / (va + vb);
+                    count += 1;
+                }
+            }
+        }
+    }
+    sum / count.max(1) as f64
+}
+
+/// The mean over all pixels and channels.
+fn mean(image: &Image) -> f64 {
+    image.pixels.iter().map(|p| p.to_array().iter().map(|&c| c as f64).sum::<f64>()).sum::<f64>()
+        / (3 * image.pixels.len()) as f64
+}
+
+/// Renders `data/scenes/<scene>.xml` with `kind` (its middle quarter of rows only, with
+/// `band`: the slow scenes at their own sample counts) and checks it against its
+/// reference by noise: mean `z²` over 8×8 blocks at most 1.5 and the mean within 1 %.
+fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
+    let path = root().join("data/scenes").join(format!("{scene}.xml"));
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    let set = Path::new(scene).iter().next().unwrap();
+    let reference = root().join("data/scenes").join(set).join("reference").join(format!("{name}.exr"));
+    let reference = parse_exr(&std::fs::read(&reference).unwrap()).unwrap();
+    let scene_data = ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let (w, h) = (scene_data.width, scene_data.height);
+    let rows = if band { h * 3 / 8 / 8 * 8..h * 5 / 8 / 8 * 8 } else { 0..h };
+    let region = ray2::region::Region { x0: 0, x1: w, y0: rows.start, y1: rows.end };
+    let accel = ray2::accel::build(kind, &scene_data.geometry, None).unwrap_or_else(|e| panic!("{e}"));
+    let image = render_region_with(&scene_data, &accel, region);
+    let mut same_rows = Image::new(w, region.height());
+    same_rows.pixels.copy_from_slice(&reference.pixels[(rows.start * w) as usize..(rows.end * w) as usize]);
+    let (z, ratio) = (z2(&image, &same_rows, 8), mean(&image) / mean(&same_rows));
+    eprintln!("{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5}");
+    assert!(
+        z <= 1.5 && (ratio - 1.0).abs() <= 0.01,
+        "{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5}"
+    );
+}
+
+/// Light sampling (the 2018 default integrator) with rectangle lights: uniform area
+/// sampling, one-sided emitters that are geometry too. Measured: mean z² 0.4–1.0 (two
+/// ray2 renders with different seeds: 0.01–0.8), means within 0.13 %; the same render
+/// scaled by 1.03 gives z² 1.9–665.
+#[test]
+fn light_sampling_scenes_match_their_references_within_noise() {
+    for kind in built_in() {
+        check_noisy("lightSampling/two-boxes-4lights", kind, false);
+        check_noisy("lightSampling/two-boxes-1light", kind, false);
+    }
+    check_noisy("lightSampling/rect-plane-light", AccelKind::Bvh, true);
+    check_noisy("lightSampling/teapot-rectlight-light", AccelKind::DEFAULT, true);
+    check_noisy("lightSampling/slow/two-boxes-rect", AccelKind::DEFAULT, true);
 }

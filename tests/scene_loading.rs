@@ -253,6 +253,12 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
         .expect_err("unsupported")
         .to_string()
         .contains("MISIntegrator is not rendered by this ray2 yet"));
-    let e = Scene::parse(&scene_with("<bsdf type=\"LambertianBSDF\"/>"), Path::new("t.xml"));
-    assert!(e.expect_err("no integrator").to_string().contains("LightSamplingIntegrator (the 2018 default)"));
+    // Without an <integrator>: light sampling, the framework's default, and a
+    // RectangleLight is geometry too (two triangles emitting its intensity).
+    let rect =
+        "<light type=\"RectangleLight\"><position>0 2 0</position><normalDir>0 -1 0</normalDir></light>";
+    let s = Scene::parse(&scene_with(&format!("<bsdf type=\"LambertianBSDF\"/>{rect}")), Path::new("t.xml"))
+        .unwrap();
+    assert_eq!(s.geometry.primitive_count(), 2);
+    assert!(matches!(s.shaders.last().unwrap().model, Model::Emitter { .. }));
 }

@@ -7,7 +7,7 @@
 
 use super::error::{echo, suggest};
 use super::names::{names, Names};
-use super::physical::Style;
+use super::physical::{IntegratorType, Style};
 use super::xml::Element;
 use super::{LoadError, Scene, Shading};
 use crate::accel::AccelKind;
@@ -80,7 +80,7 @@ pub(super) struct Loader<'a> {
     /// The model of the scene (`physical::Style`) and its first element.
     pub(super) style: Option<(Style, &'a Element)>,
     /// The 2018 model's `<integrator>`, once read.
-    pub(super) integrator: Option<&'a Element>,
+    pub(super) integrator: Option<IntegratorType>,
 }
 
 names! {
@@ -409,7 +409,7 @@ impl<'a> Loader<'a> {
                 }
             }
         }
-        self.finish_physical(root)?;
+        self.finish_physical()?;
         let camera = camera.ok_or_else(|| self.error(root, "the scene has no <camera>"))?;
         let (width, height) = image.ok_or_else(|| self.error(root, "the scene has no <image>"))?;
         let (mut shapes, mut shading): (Vec<Shape>, Vec<Shading>) =

@@ -5,8 +5,10 @@
 use super::loader::{Loader, Named, Result};
 use super::names::{names, Names};
 use super::xml::Element;
+use super::LoadError;
+use crate::geometry::{MeshArrays, Shape};
 use crate::light::Light;
-use crate::math::Rgb;
+use crate::math::{Rgb, Vec3};
 use crate::shader::{Bsdf, Distribution, Microfacet, Model, Shader, ShaderId};
 
 names! {
@@ -70,15 +72,15 @@ impl<'a> Loader<'a> {
     }
 
     /// `<integrator type="…">`: the estimators of the 2018 model. ray2 renders its
-    /// point-light integrator so far; the others are refused by name.
+    /// point-light and light-sampling integrators so far; the others are refused by name.
     pub(super) fn integrator(&mut self, e: &'a Element) -> Result<()> {
         self.style(e, Style::Physical)?;
         if let Some(c) = e.children.first() {
             return Err(self.error(c, "<integrator> takes no children"));
         }
         match self.kind::<IntegratorType>(e, "integrator")? {
-            IntegratorType::PointLight => {
-                self.integrator = Some(e);
+            kind @ (IntegratorType::PointLight | IntegratorType::LightSampling) => {
+                self.integrator = Some(kind);
                 Ok(())
             }
             other => Err(self.error(e, unsupported(other.name()))),
@@ -137,33 +139,70 @@ impl<'a> Loader<'a> {
     }
 
     /// What the 2018 model changes once the scene is read: its default BSDF is a white
-    /// LambertianBSDF (with its 1/π), its default integrator (LightSamplingIntegrator) is
-    /// not rendered yet, and the point-light integrator sees point lights only (the others
-    /// are dropped with a warning).
-    pub(super) fn finish_physical(&mut self, root: &'a Element) -> Result<()> {
+    /// LambertianBSDF (with its 1/π); its default integrator is LightSamplingIntegrator;
+    /// each RectangleLight is geometry too (an emitter, [`Loader::emitter`]); and the
+    /// point-light integrator sees point lights only (the others are dropped, a warning).
+    ///
+    /// For these BSDFs (no mirror or refraction lobes) and lights, light sampling is what
+    /// ray2's renderer does for every scene: each light sampled once per eye sample (a
+    /// rectangle uniformly over its area, `L·cos θ_l·A/r²`), shadow-tested, weighed by
+    /// `f·(n·l)`, plus what a surface emits towards the eye.
+    pub(super) fn finish_physical(&mut self) -> Result<()> {
         if self.style.map(|(s, _)| s) != Some(Style::Physical) {
             return Ok(());
-        }
-        if self.integrator.is_none() {
-            return Err(self.error(root, unsupported("LightSamplingIntegrator (the 2018 default)")));
         }
         if let Some(id) = self.default_shader {
             self.shaders[id.0 as usize] = Shader::new(Model::Bsdf(Bsdf::Lambertian { diffuse: Rgb::WHITE }));
         }
-        let before = self.lights.len();
-        self.lights.retain(|l| matches!(l, Light::Point { .. }));
-        if self.lights.len() < before {
-            let dropped = before - self.lights.len();
-            let path = self.path.display();
-            self.warnings.push(format!(
-                "{path}: PointLightIntegrator ignores the {dropped} lights that are not PointLights"
-            ));
+        for light in self.lights.clone() {
+            if let Light::Rectangle { centre, half_u, half_v, normal, intensity } = light {
+                self.emitter(centre, half_u, half_v, normal, intensity)?;
+            }
         }
+        if self.integrator == Some(IntegratorType::PointLight) {
+            let before = self.lights.len();
+            self.lights.retain(|l| matches!(l, Light::Point { .. }));
+            if self.lights.len() < before {
+                let dropped = before - self.lights.len();
+                let path = self.path.display();
+                self.warnings.push(format!(
+                    "{path}: PointLightIntegrator ignores the {dropped} lights that are not PointLights"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A RectangleLight's surface, as the framework adds it: two triangles that camera and
+    /// shadow rays hit, emitting `intensity` towards `normal` and black behind. It lies a
+    /// hair (10⁻⁴ of the light's size and distance from the origin) behind the plane its
+    /// light samples are drawn from, so a shadow ray towards the light, which ends at its
+    /// sample, never hits the light's own surface.
+    fn emitter(
+        &mut self,
+        centre: Vec3,
+        half_u: Vec3,
+        half_v: Vec3,
+        normal: Vec3,
+        intensity: Rgb,
+    ) -> Result<()> {
+        let hair = 1e-4 * (centre.length() + half_u.length() + half_v.length());
+        let c = centre - normal * hair;
+        let positions =
+            vec![c - half_u - half_v, c + half_u - half_v, c + half_u + half_v, c - half_u + half_v];
+        let arrays =
+            MeshArrays { positions, triangles: vec![[0, 1, 2], [0, 2, 3]], normals: None, uvs: None };
+        let mesh = arrays.finish().map_err(|m| LoadError::file(self.path, m))?;
+        let id = ShaderId(self.shaders.len() as u32);
+        self.shaders.push(Shader::new(Model::Emitter { radiance: intensity, normal }));
+        self.meshes.push((Shape::Mesh(mesh), id));
         Ok(())
     }
 }
 
 /// The message for a part of the 2018 model ray2 does not render yet.
 fn unsupported(what: &str) -> String {
-    format!("{what} is not rendered by this ray2 yet (of the 2018 model it renders PointLightIntegrator scenes with LambertianBSDF and MicrofacetBSDF)")
+    format!(
+        "{what} is not rendered by this ray2 yet (of the 2018 model it renders the PointLight and LightSampling integrators over LambertianBSDF and MicrofacetBSDF)"
+    )
 }

@@ -85,6 +85,12 @@ pub enum Model {
     RgbNormals,
     /// A 2018 `<bsdf>`: light `f(l, v)·(n·l)·E` from each light.
     Bsdf(Bsdf),
+    /// The surface of a 2018 RectangleLight: `radiance` seen from the side its unit
+    /// `normal` faces, black from behind, reflecting nothing.
+    Emitter {
+        radiance: Rgb,
+        normal: Vec3,
+    },
 }
 
 /// A reflection model and the texture that replaces its diffuse colour.
@@ -133,7 +139,7 @@ impl Shader {
         match &self.model {
             Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) | Model::Bsdf(_) => true,
             Model::Metal(m) => m.roughness > 0.0,
-            Model::Glass(_) | Model::RgbNormals => false,
+            Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
         }
     }
@@ -149,7 +155,7 @@ impl Shader {
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
             Model::Metal(m) => m.direct(n, wo, wi, e),
             Model::Bsdf(b) => b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi),
-            Model::Glass(_) | Model::RgbNormals => Rgb::BLACK,
+            Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } => Rgb::BLACK,
         }
     }
 
@@ -173,6 +179,7 @@ impl Shader {
         let n = local.n;
         match &self.model {
             Model::RgbNormals => Rgb::new(n.x + 1.0, n.y + 1.0, n.z + 1.0) * 0.5,
+            Model::Emitter { radiance, normal } if local.wo.dot(*normal) > 0.0 => *radiance,
             Model::Glazed(g) => g.substrate.emitted(local) * (1.0 - fresnel(n, local.wo, g.ior)),
             _ => Rgb::BLACK,
         }
