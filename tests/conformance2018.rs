@@ -3,7 +3,7 @@
 //! HDR images. The point-light scenes are deterministic: compared by relative RMSE
 //! `√(Σ‖a − b‖²/Σ‖b‖²)` and the share of pixels off by more than 1 % of the reference's
 //! brightest, they match up to f32 against f64 arithmetic. The Monte Carlo scenes are
-//! compared by their noise: the mean `z²` of 8×8-block means against their standard
+//! compared by their noise: the mean `z²` of 16×16-block means against their standard
 //! errors ([`z2`]) and the image mean.
 
 use crate::support::{built_in, render_file, render_region_with};
@@ -104,7 +104,7 @@ fn mean(image: &Image) -> f64 {
 
 /// Renders `data/scenes/<scene>.xml` with `kind` (its middle quarter of rows only, with
 /// `band`: the slow scenes at their own sample counts) and checks it against its
-/// reference by noise: mean `z²` over 8×8 blocks at most 1.5 and the mean within 1 %.
+/// reference by noise: mean `z²` over 16×16 blocks at most 1.5 and the mean within 1 %.
 fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
     let path = root().join("data/scenes").join(format!("{scene}.xml"));
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
@@ -119,7 +119,7 @@ fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
     let image = render_region_with(&scene_data, &accel, region);
     let mut same_rows = Image::new(w, region.height());
     same_rows.pixels.copy_from_slice(&reference.pixels[(rows.start * w) as usize..(rows.end * w) as usize]);
-    let (z, ratio) = (z2(&image, &same_rows, 8), mean(&image) / mean(&same_rows));
+    let (z, ratio) = (z2(&image, &same_rows, 16), mean(&image) / mean(&same_rows));
     eprintln!("{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5}");
     assert!(
         z <= 1.5 && (ratio - 1.0).abs() <= 0.01,
@@ -128,9 +128,9 @@ fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
 }
 
 /// Light sampling (the 2018 default integrator) with rectangle lights: uniform area
-/// sampling, one-sided emitters that are geometry too. Measured: mean z² 0.4–1.0 (two
-/// ray2 renders with different seeds: 0.01–0.8), means within 0.13 %; the same render
-/// scaled by 1.03 gives z² 1.9–665.
+/// sampling, one-sided emitters that are geometry too. Measured (tests/conformance2018/
+/// README.md): mean z² 0.07–0.81, means within 0.6 %; the same renders scaled by 1.03
+/// give 2.0–4000.
 #[test]
 fn light_sampling_scenes_match_their_references_within_noise() {
     for kind in built_in() {
@@ -140,4 +140,17 @@ fn light_sampling_scenes_match_their_references_within_noise() {
     check_noisy("lightSampling/rect-plane-light", AccelKind::Bvh, true);
     check_noisy("lightSampling/teapot-rectlight-light", AccelKind::DEFAULT, true);
     check_noisy("lightSampling/slow/two-boxes-rect", AccelKind::DEFAULT, true);
+}
+
+/// GlassBSDF and GlazedBSDF under light sampling: mirror and refraction rays recursed to
+/// depth 12. The framework draws one of glass's two by the Fresnel factor, and a glaze's
+/// mirror with probability `R`, each with weight 1; ray2 traces them weighted `R` and
+/// `1 − R` (the same mean, less noise).
+#[test]
+fn glass_under_light_sampling_matches_its_references() {
+    for kind in built_in() {
+        check_noisy("lightSampling/glass-ball", kind, false);
+    }
+    check_noisy("lightSampling/slow/glass-ball-aa", AccelKind::DEFAULT, true);
+    check_noisy("lightSampling/overlap", AccelKind::DEFAULT, false);
 }

@@ -244,6 +244,25 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
     assert_eq!(micro(before), lobe(Distribution::Beckmann, 0.5, 1.5), "set after disttype: no effect");
     let s = physical("<surface type=\"Sphere\"/><light><position>0 0 5</position></light>").unwrap();
     assert_eq!(bsdf(&s, 0), Bsdf::Lambertian { diffuse: ray2::math::Rgb::WHITE });
+    // Glass (index 1.5 by default) and glaze; under the point-light integrator, which
+    // never recurses, a glaze is its substrate and glass black.
+    let s = physical(
+        "<bsdf type=\"GlassBSDF\"/><bsdf type=\"GlazedBSDF\"><substrate type=\"LambertianBSDF\"/></bsdf>",
+    )
+    .unwrap();
+    assert!(
+        matches!(&s.shaders[0].model, Model::Bsdf(Bsdf::Lambertian { diffuse }) if *diffuse == ray2::math::Rgb::BLACK)
+    );
+    assert_eq!(bsdf(&s, 2), Bsdf::Lambertian { diffuse: ray2::math::Rgb::WHITE });
+    let light_sampling = |body: &str| Scene::parse(&scene_with(body), Path::new("t.xml"));
+    let s = light_sampling(
+        "<bsdf type=\"GlassBSDF\"/><bsdf type=\"GlazedBSDF\"><substrate type=\"LambertianBSDF\"/></bsdf>",
+    )
+    .unwrap();
+    assert!(matches!(&s.shaders[0].model, Model::Glass(g) if g.ior == 1.5));
+    assert!(matches!(bsdf(&s, 2), Bsdf::Glazed { ior, .. } if ior == 1.5));
+    let e = light_sampling("<bsdf type=\"GlazedBSDF\"/>").expect_err("no substrate").to_string();
+    assert!(e.contains("a GlazedBSDF needs a <substrate>"), "{e}");
     // Mixing the models, and what is not rendered yet, are refused with the reason.
     let e = physical("<shader type=\"Phong\"/>").expect_err("mixed").to_string();
     assert!(e.contains("t.xml:4:42: <shader> in a scene that uses <integrator> (line 4)"), "{e}");

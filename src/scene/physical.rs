@@ -9,7 +9,7 @@ use super::LoadError;
 use crate::geometry::{MeshArrays, Shape};
 use crate::light::Light;
 use crate::math::{Rgb, Vec3};
-use crate::shader::{Bsdf, Distribution, Microfacet, Model, Shader, ShaderId};
+use crate::shader::{Bsdf, Distribution, Glass, Microfacet, Model, Shader, ShaderId, MAX_COATS};
 
 names! {
     enum IntegratorType {
@@ -39,6 +39,7 @@ names! {
         Roughness = "roughness",
         RefractiveIndex = "refractiveIndex",
         Disttype = "disttype",
+        Substrate = "substrate",
     }
 }
 
@@ -105,11 +106,13 @@ impl<'a> Loader<'a> {
         let known: &[BsdfField] = match kind {
             BsdfType::Lambertian => &[DiffuseColor],
             BsdfType::Microfacet => &[DiffuseColor, SpecularColor, Roughness, RefractiveIndex, Disttype],
-            BsdfType::Glass | BsdfType::Glazed => return Err(self.error(e, unsupported(kind.name()))),
+            BsdfType::Glass => &[RefractiveIndex],
+            BsdfType::Glazed => &[RefractiveIndex, Substrate],
         };
         let (mut diffuse, mut specular) = (Rgb::WHITE, Rgb::WHITE);
         let (mut alpha, mut eta) = (0.5, 1.5);
         let mut lobe = Microfacet { distribution: Distribution::Beckmann, alpha, eta };
+        let mut substrate = None;
         for (field, c) in self.fields(e, known)? {
             match field {
                 DiffuseColor => diffuse = self.rgb(c)?,
@@ -124,14 +127,30 @@ impl<'a> Loader<'a> {
                     })?;
                     lobe = Microfacet { distribution, alpha, eta };
                 }
+                Substrate => substrate = Some((c, self.bsdf(c)?)),
             }
         }
-        let bsdf = match kind {
-            BsdfType::Microfacet => Bsdf::Microfacet { diffuse, specular, lobe },
-            _ => Bsdf::Lambertian { diffuse },
+        let model = match kind {
+            BsdfType::Lambertian => Model::Bsdf(Bsdf::Lambertian { diffuse }),
+            BsdfType::Microfacet => Model::Bsdf(Bsdf::Microfacet { diffuse, specular, lobe }),
+            // Both default to index 1.5, the framework's.
+            BsdfType::Glass => Model::Glass(Glass { ior: eta }),
+            BsdfType::Glazed => {
+                let (at, id) = substrate.ok_or_else(|| self.error(e, "a GlazedBSDF needs a <substrate>"))?;
+                let Model::Bsdf(substrate) = self.shaders[id.0 as usize].model.clone() else {
+                    return Err(self.error(
+                        at,
+                        "a GlazedBSDF's substrate must be a Lambertian, Microfacet or Glazed BSDF",
+                    ));
+                };
+                if coats(&substrate) >= MAX_COATS {
+                    return Err(self.error(e, format!("GlazedBSDF coats stacked deeper than {MAX_COATS}")));
+                }
+                Model::Bsdf(Bsdf::Glazed { ior: eta, substrate: Box::new(substrate) })
+            }
         };
         let id = ShaderId(self.shaders.len() as u32);
-        self.shaders.push(Shader::new(Model::Bsdf(bsdf)));
+        self.shaders.push(Shader::new(model));
         if let Some(name) = e.attr("name") {
             self.names.insert(name.to_string(), Named::Bsdf(id));
         }
@@ -141,7 +160,8 @@ impl<'a> Loader<'a> {
     /// What the 2018 model changes once the scene is read: its default BSDF is a white
     /// LambertianBSDF (with its 1/π); its default integrator is LightSamplingIntegrator;
     /// each RectangleLight is geometry too (an emitter, [`Loader::emitter`]); and the
-    /// point-light integrator sees point lights only (the others are dropped, a warning).
+    /// point-light integrator sees point lights only (the others are dropped, a warning)
+    /// and traces no mirror or refraction rays ([`without_recursion`]).
     ///
     /// For these BSDFs (no mirror or refraction lobes) and lights, light sampling is what
     /// ray2's renderer does for every scene: each light sampled once per eye sample (a
@@ -160,6 +180,9 @@ impl<'a> Loader<'a> {
             }
         }
         if self.integrator == Some(IntegratorType::PointLight) {
+            for shader in &mut self.shaders {
+                shader.model = without_recursion(&shader.model);
+            }
             let before = self.lights.len();
             self.lights.retain(|l| matches!(l, Light::Point { .. }));
             if self.lights.len() < before {
@@ -200,9 +223,34 @@ impl<'a> Loader<'a> {
     }
 }
 
+/// How many Glazed coats `b` stacks.
+fn coats(mut b: &Bsdf) -> usize {
+    let mut n = 0;
+    while let Bsdf::Glazed { substrate, .. } = b {
+        (n, b) = (n + 1, substrate);
+    }
+    n
+}
+
+/// What a shader is under the point-light integrator, which never recurses: a GlassBSDF
+/// reflects nothing it is lit by (black), a GlazedBSDF is its substrate.
+fn without_recursion(model: &Model) -> Model {
+    match model {
+        Model::Glass(_) => Model::Bsdf(Bsdf::Lambertian { diffuse: Rgb::BLACK }),
+        Model::Bsdf(b) => {
+            let mut b = b;
+            while let Bsdf::Glazed { substrate, .. } = b {
+                b = substrate;
+            }
+            Model::Bsdf(b.clone())
+        }
+        other => other.clone(),
+    }
+}
+
 /// The message for a part of the 2018 model ray2 does not render yet.
 fn unsupported(what: &str) -> String {
     format!(
-        "{what} is not rendered by this ray2 yet (of the 2018 model it renders the PointLight and LightSampling integrators over LambertianBSDF and MicrofacetBSDF)"
+        "{what} is not rendered by this ray2 yet (of the 2018 model it renders the PointLight and LightSampling integrators over point and rectangle lights)"
     )
 }

@@ -30,11 +30,26 @@ pub struct Microfacet {
     pub eta: f32,
 }
 
-/// A `<bsdf>`.
+/// A `<bsdf>` with a lobe to evaluate (a GlassBSDF, all mirror and refraction, is the
+/// shader model `Glass`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Bsdf {
-    Lambertian { diffuse: Rgb },
-    Microfacet { diffuse: Rgb, specular: Rgb, lobe: Microfacet },
+    Lambertian {
+        diffuse: Rgb,
+    },
+    Microfacet {
+        diffuse: Rgb,
+        specular: Rgb,
+        lobe: Microfacet,
+    },
+    /// A mirror coat of index `ior` over `substrate`: direct light sees the substrate
+    /// alone (no `1 − R`), and the coat reflects `R = fresnel(n, v, ior)` of what the
+    /// mirror direction brings (the framework draws that mirror with probability `R` and
+    /// weight 1; ray2 traces it with weight `R`, the same mean).
+    Glazed {
+        ior: f32,
+        substrate: Box<Bsdf>,
+    },
 }
 
 impl Bsdf {
@@ -47,6 +62,7 @@ impl Bsdf {
             Bsdf::Microfacet { specular, lobe, .. } if nl > 0.0 && nv > 0.0 => {
                 diffuse * (1.0 / PI) + *specular * lobe.eval(n, l, v)
             }
+            Bsdf::Glazed { substrate, .. } => substrate.eval(diffuse, n, l, v),
             _ => Rgb::BLACK,
         }
     }
@@ -55,6 +71,7 @@ impl Bsdf {
     pub fn diffuse(&self) -> Rgb {
         match self {
             Bsdf::Lambertian { diffuse } | Bsdf::Microfacet { diffuse, .. } => *diffuse,
+            Bsdf::Glazed { substrate, .. } => substrate.diffuse(),
         }
     }
 }

@@ -192,6 +192,12 @@ impl Shader {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
+            Model::Bsdf(Bsdf::Glazed { ior, .. }) => {
+                let r = fresnel(local.n, local.wo, *ior);
+                if r > 0.0 {
+                    out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
+                }
+            }
             Model::Glazed(g) => {
                 let r = fresnel(local.n, local.wo, g.ior);
                 out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
