@@ -257,25 +257,28 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         }
     }
 
-    /// The environment's light reflected by the glossy lobes of `b`'s hits, added to their
-    /// colours: per hit, `(1/n)·Σ f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)`
-    /// over `n` = [`ENV_SAMPLES`] directions `ωe` drawn from the environment's brightness
+    /// The environment's light reflected by the glossy lobes of `b`'s hits (and by 2018
+    /// BSDFs, whose lobe density is 0: plain light sampling), added to their colours: per
+    /// hit, `(1/n)·Σ f·(n·ωe)·L(ωe)/p_env · (n·p_env)²/((n·p_env)² + p_lobe²)` over
+    /// `n` = [`ENV_SAMPLES`] (1 for a 2018 BSDF) directions `ωe` drawn from the environment's brightness
     /// that a shadow ray to infinity finds open (a hit's shadow rays traced together). The
     /// `n` points of one hit take one dimension of its sampler, stratified over its
     /// pixel's eye samples (a grid `s·√n` wide).
     fn environment(&mut self, env: &EnvSampling, b: &mut Level<'a>) {
-        let n = ENV_SAMPLES as f32;
         for r in 0..b.points.len() {
             b.shadows.clear();
             b.open.clear();
-            let Some((sp, shader, local)) = b.points[r].as_ref().filter(|(_, s, _)| s.samples_directions())
+            let Some((sp, shader, local)) = b.points[r].as_ref().filter(|(_, s, _)| s.lit_by_environment())
             else {
                 continue;
             };
+            // A shader without a glossy lobe (a 2018 BSDF under light sampling) takes one.
+            let side = if shader.samples_directions() { ENV_SAMPLES_SIDE } else { 1 };
+            let n = (side * side) as f32;
             let sampler = &mut self.samplers[b.paths[r].0];
             let dimension = sampler.next_dimension();
-            for j in 0..ENV_SAMPLES {
-                let u = sampler.stratified_of(dimension, j, ENV_SAMPLES_SIDE);
+            for j in 0..side * side {
+                let u = sampler.stratified_of(dimension, j, side);
                 let Some((wi, p_env)) = env.sample(u) else { continue };
                 match shader.glossy(local, wi) {
                     Some((f, p_lobe)) if !f.is_black() => {
@@ -351,7 +354,8 @@ pub fn render_region<A: Accel + ?Sized>(
     let (w, h) = (region.width(), region.height());
     let random = scene.camera.has_lens()
         || scene.lights.iter().any(|l| l.is_area())
-        || scene.shaders.iter().any(|s| s.samples_directions());
+        || scene.shaders.iter().any(|s| s.samples_directions())
+        || scene.env_sampling.is_some();
     let threads = rayon::current_num_threads() as u32;
     let band_rows = (h / (BANDS_PER_THREAD * threads)).clamp(1, TILE);
     let mut image = Image::try_new(w, h)?;

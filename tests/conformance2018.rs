@@ -64,8 +64,9 @@ fn point_light_scenes_match_their_references() {
 }
 
 /// For blocks of `k`×`k` pixels: the mean over blocks and channels of
-/// `z² = (ā − b̄)²/(s²ₐ/k² + s²ᵦ/k²)`, each block mean's difference over its standard error
-/// (`s²` the variance of the block's pixels in each image). An unbiased render of the same
+/// `z² = (ā − b̄)²/(s²ₐ/k² + s²ᵦ/k² + (10⁻³·(ā + b̄)/2)²)`, each block mean's difference
+/// over its standard error (`s²` the variance of the block's pixels in each image), or
+/// over 0.1 % of the block's mean where both are smooth. An unbiased render of the same
 /// scene gives about 1 (less where a block's own variation inflates `s²`), whatever the
 /// noise of either image; a biased one grows with the bias.
 fn z2(a: &Image, b: &Image, k: u32) -> f64 {
@@ -86,8 +87,12 @@ fn z2(a: &Image, b: &Image, k: u32) -> f64 {
                     (m, var / vals.len() as f64)
                 };
                 let ((ma, va), (mb, vb)) = (stats(a), stats(b));
-                if va + vb > 0.0 {
-                    sum += (ma - mb).powi(2) / (va + vb);
+                // A standard error of at least 0.1 % of the block's mean: a block that is
+                // smooth in both (a constant background, a deterministic glass rim in one
+                // of them) is no evidence of bias below that.
+                let floor = (1e-3 * (ma + mb) / 2.0).powi(2);
+                if va + vb + floor > 0.0 {
+                    sum += (ma - mb).powi(2) / (va + vb + floor);
                     count += 1;
                 }
             }
@@ -153,4 +158,16 @@ fn glass_under_light_sampling_matches_its_references() {
     }
     check_noisy("lightSampling/slow/glass-ball-aa", AccelKind::DEFAULT, true);
     check_noisy("lightSampling/overlap", AccelKind::DEFAULT, false);
+}
+
+/// The environment under light sampling: a constant cubemap (the framework's
+/// `all_white.pfm`, absent from repository snapshots: made here, 1.0 everywhere, as the
+/// staff references show it) sampled by brightness once per hit, and seen through a glass
+/// sphere that, with a limited depth, shows only a darker rim.
+#[test]
+fn the_environment_lights_by_light_sampling() {
+    for kind in built_in() {
+        check_noisy("lightSampling/invisible-sphere", kind, false);
+    }
+    check_noisy("lightSampling/teapot-envlight-light", AccelKind::DEFAULT, true);
 }

@@ -99,6 +99,7 @@ names! {
         AccelStruct = "accelStruct",
         Integrator = "integrator",
         Bsdf = "bsdf",
+        Environment = "environment",
     }
 }
 
@@ -404,6 +405,7 @@ impl<'a> Loader<'a> {
                 SceneField::Cubemap => self.environment = Some(self.cubemap(c)?),
                 SceneField::AccelStruct => accel = Some(self.accel(c)?),
                 SceneField::Integrator => self.integrator(c)?,
+                SceneField::Environment => self.environment = Some(self.environment_light(c)?),
                 SceneField::Bsdf => {
                     self.bsdf(c)?;
                 }
@@ -432,7 +434,11 @@ impl<'a> Loader<'a> {
             shading.push(Shading::PerPrimitive(self.cylinder_shaders));
         }
         let env_sampling = match &self.environment {
-            Some(env) if self.shaders.iter().any(Shader::samples_directions) => {
+            // (The point-light integrator sees the environment only where rays miss.)
+            Some(env)
+                if self.shaders.iter().any(Shader::lit_by_environment)
+                    && self.integrator != Some(IntegratorType::PointLight) =>
+            {
                 EnvSampling::new(env).map_err(|m| LoadError::file(self.path, m))?
             }
             _ => None,

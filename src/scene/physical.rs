@@ -2,10 +2,12 @@
 //! and `<bsdf>`, and the rule that a scene is either the 2015 model (`<shader>`s) or the
 //! 2018 one, never both.
 
+use super::error::echo;
 use super::loader::{Loader, Named, Result};
 use super::names::{names, Names};
 use super::xml::Element;
 use super::LoadError;
+use crate::environment::Environment;
 use crate::geometry::{MeshArrays, Shape};
 use crate::light::Light;
 use crate::math::{Rgb, Vec3};
@@ -85,6 +87,19 @@ impl<'a> Loader<'a> {
                 Ok(())
             }
             other => Err(self.error(e, unsupported(other.name()))),
+        }
+    }
+
+    /// `<environment type="Cubemap">` (the fields of `<cubemap>`, §8): under light
+    /// sampling also a light, sampled by its brightness once per hit.
+    pub(super) fn environment_light(&mut self, e: &'a Element) -> Result<Environment> {
+        self.style(e, Style::Physical)?;
+        match e.attr("type") {
+            Some("Cubemap") => self.cubemap(e),
+            Some(other) => {
+                Err(self.error(e, format!("unknown environment type \"{}\" (expected Cubemap)", echo(other))))
+            }
+            None => Err(self.error(e, "<environment> needs type=\"Cubemap\"")),
         }
     }
 

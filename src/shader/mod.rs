@@ -134,6 +134,13 @@ impl Shader {
         }
     }
 
+    /// Whether the environment, importance-sampled, lights the shader directly: a glossy
+    /// lobe's (with multiple importance sampling against the lobe) or a 2018 BSDF's (light
+    /// sampling alone: [`Shader::glossy`] gives it density 0).
+    pub fn lit_by_environment(&self) -> bool {
+        self.samples_directions() || matches!(self.model, Model::Bsdf(_))
+    }
+
     /// Whether the shader responds to lights (so shadow rays are worth tracing).
     pub fn uses_lights(&self) -> bool {
         match &self.model {
@@ -161,10 +168,15 @@ impl Shader {
 
     /// The glossy lobe of a shader that samples directions, seen towards `wi`: the
     /// reflected share of light arriving from `wi`, `f(wo, wi)·(n·wi)` (times `1 − F` under
-    /// each Glazed coat), and the density its [`Shader::continuations`] draw `wi` with.
-    /// `None` for shaders without one.
+    /// each Glazed coat), and the density its [`Shader::continuations`] draw `wi` with; for
+    /// a 2018 BSDF its whole `f·|n·wi|` and density 0 (no continuation draws `wi`). `None`
+    /// for shaders without one.
     pub fn glossy(&self, local: &Local, wi: Vec3) -> Option<(Rgb, f32)> {
         match &self.model {
+            Model::Bsdf(b) => {
+                let f = b.eval(self.diffuse(b.diffuse(), local), local.n, wi, local.wo);
+                Some((f * local.n.dot(wi).abs(), 0.0))
+            }
             Model::Metal(m) if m.samples_directions() => Some(m.lobe(local.n, local.wo, wi)),
             Model::Glazed(g) => {
                 let (f, pdf) = g.substrate.glossy(local, wi)?;
