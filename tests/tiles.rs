@@ -59,6 +59,9 @@ fn seven_tiles_merge_bit_identically() {
                 <surface type=\"Sphere\"/><surface type=\"Box\"><minPt>-3 -1.5 -3</minPt><maxPt>3 -1 3</maxPt></surface></scene>";
     std::fs::write(dir.join("soft.xml"), soft).unwrap();
     tiles_merge_exactly(&dir.join("soft.xml"), 7, &dir);
+    // A 2018 scene: light sampling of rectangle lights that are geometry too.
+    let ls = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/conformance2018/data/scenes/lightSampling");
+    tiles_merge_exactly(&ls.join("two-boxes-4lights.xml"), 7, &dir);
 }
 
 /// A mesh with more triangles than the image has camera rays gets Embree's fast build
