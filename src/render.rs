@@ -97,9 +97,10 @@ struct Tracer<'a, A: Accel + ?Sized> {
 #[derive(Default)]
 struct Level<'a> {
     rays: Vec<Ray>,
-    /// For each ray: the eye sample it serves (its sampler), and the density its direction
-    /// was drawn with when a glossy lobe drew it ([`Tracer::escaped`]).
-    paths: Vec<(usize, Option<f32>)>,
+    /// For each ray: the eye sample it serves (its sampler), the density its direction
+    /// was drawn with when a glossy lobe drew it ([`Tracer::escaped`]), and whether it
+    /// brings back only what it finds emitted ([`Continuation::emission_only`]).
+    paths: Vec<(usize, Option<f32>, bool)>,
     hits: Vec<Option<Hit>>,
     /// What each ray brings back (the result).
     colors: Vec<Rgb>,
@@ -158,7 +159,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 } else {
                     self.scene.camera.ray(u, v)
                 };
-                b.paths.push((b.rays.len(), None));
+                b.paths.push((b.rays.len(), None, false));
                 b.rays.push(ray);
             }
             self.radiance(levels);
@@ -197,11 +198,12 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         b.hits.resize(b.rays.len(), None);
         self.accel.intersect_all(&b.rays, &mut b.hits);
         self.traced += b.rays.len() as u64;
-        for ((ray, hit), &(q, pdf)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
+        for ((ray, hit), &(q, pdf, emission_only)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
             let (color, point) = match hit {
                 Some(hit) => {
                     let (sp, shader, local) = self.local(q, ray, hit);
-                    (shader.emitted(&local), Some((sp, shader, local)))
+                    let point = (!emission_only).then_some((sp, shader, local));
+                    (shader.emitted(&local), point)
                 }
                 None => (self.escaped(ray.dir, pdf), None),
             };
@@ -246,7 +248,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             next.paths.clear();
             for c in traced.clone() {
                 next.rays.push(Ray::new(sp.spawn_origin(c.dir), c.dir));
-                next.paths.push((b.paths[r].0, c.pdf));
+                next.paths.push((b.paths[r].0, c.pdf, c.emission_only));
             }
             if !next.rays.is_empty() {
                 self.radiance(deeper);

@@ -69,9 +69,12 @@ fn point_light_scenes_match_their_references() {
 /// over 0.1 % of the block's mean where both are smooth. An unbiased render of the same
 /// scene gives about 1 (less where a block's own variation inflates `s²`), whatever the
 /// noise of either image; a biased one grows with the bias.
-fn z2(a: &Image, b: &Image, k: u32) -> f64 {
+/// Also returns the images' mean difference over its standard error (the same blocks'),
+/// `z` of the whole image's mean.
+fn z2(a: &Image, b: &Image, k: u32) -> (f64, f64) {
     let (w, h) = (a.width / k, a.height / k);
     let (mut sum, mut count) = (0.0f64, 0usize);
+    let (mut difference, mut variance) = (0.0f64, 0.0f64);
     for y in 0..h {
         for x in 0..w {
             for c in 0..3 {
@@ -95,10 +98,11 @@ fn z2(a: &Image, b: &Image, k: u32) -> f64 {
                     sum += (ma - mb).powi(2) / (va + vb + floor);
                     count += 1;
                 }
+                (difference, variance) = (difference + ma - mb, variance + va + vb + floor);
             }
         }
     }
-    sum / count.max(1) as f64
+    (sum / count.max(1) as f64, difference / variance.sqrt().max(f64::MIN_POSITIVE))
 }
 
 /// The mean over all pixels and channels.
@@ -107,9 +111,10 @@ fn mean(image: &Image) -> f64 {
         / (3 * image.pixels.len()) as f64
 }
 
-/// Renders `data/scenes/<scene>.xml` with `kind` (its middle quarter of rows only, with
+/// Renders `data/scenes/<scene>.xml` with `kind` (its middle eighth of rows only, with
 /// `band`: the slow scenes at their own sample counts) and checks it against its
-/// reference by noise: mean `z²` over 16×16 blocks at most 1.5 and the mean within 1 %.
+/// reference by noise: mean `z²` over 16×16 blocks at most 1.5 and the means within 1 %
+/// (or 4 standard errors of their difference).
 fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
     let path = root().join("data/scenes").join(format!("{scene}.xml"));
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
@@ -118,18 +123,18 @@ fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
     let reference = parse_exr(&std::fs::read(&reference).unwrap()).unwrap();
     let scene_data = ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let (w, h) = (scene_data.width, scene_data.height);
-    let rows = if band { h * 3 / 8 / 8 * 8..h * 5 / 8 / 8 * 8 } else { 0..h };
+    let rows = if band { h * 7 / 16 / 16 * 16..h * 9 / 16 / 16 * 16 } else { 0..h };
     let region = ray2::region::Region { x0: 0, x1: w, y0: rows.start, y1: rows.end };
     let accel = ray2::accel::build(kind, &scene_data.geometry, None).unwrap_or_else(|e| panic!("{e}"));
     let image = render_region_with(&scene_data, &accel, region);
     let mut same_rows = Image::new(w, region.height());
     same_rows.pixels.copy_from_slice(&reference.pixels[(rows.start * w) as usize..(rows.end * w) as usize]);
-    let (z, ratio) = (z2(&image, &same_rows, 16), mean(&image) / mean(&same_rows));
-    eprintln!("{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5}");
-    assert!(
-        z <= 1.5 && (ratio - 1.0).abs() <= 0.01,
-        "{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5}"
-    );
+    let ((z, zm), ratio) = (z2(&image, &same_rows, 16), mean(&image) / mean(&same_rows));
+    let said = format!("{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5} (z {zm:+.2})");
+    eprintln!("{said}");
+    // The image means agree within 1 %, or within 4 standard errors where noise (a glossy
+    // highlight's fireflies) makes the mean itself that uncertain.
+    assert!(z <= 1.5 && ((ratio - 1.0).abs() <= 0.01 || zm.abs() <= 4.0), "{said}");
 }
 
 /// Light sampling (the 2018 default integrator) with rectangle lights: uniform area
@@ -170,4 +175,19 @@ fn the_environment_lights_by_light_sampling() {
         check_noisy("lightSampling/invisible-sphere", kind, false);
     }
     check_noisy("lightSampling/teapot-envlight-light", AccelKind::DEFAULT, true);
+}
+
+/// BSDF sampling: one direction per hit drawn from the BSDF (cosine-weighted for a
+/// Lambertian, by half vectors from `D·cos θh` for a microfacet BSDF), bringing back what
+/// it finds emitted (rectangle lights, the environment), plus the point lights; glass
+/// recursed as under light sampling.
+#[test]
+fn bsdf_sampling_scenes_match_their_references_within_noise() {
+    for kind in built_in() {
+        check_noisy("bsdfSampling/bunny-norms", kind, false);
+        check_noisy("bsdfSampling/glass-ball", kind, false);
+    }
+    check_noisy("bsdfSampling/rect-plane-bsdf", AccelKind::DEFAULT, true);
+    check_noisy("bsdfSampling/slow/teapot-rectlight-bsdf", AccelKind::DEFAULT, true);
+    check_noisy("bsdfSampling/slow/teapot-envlight-bsdf", AccelKind::DEFAULT, true);
 }

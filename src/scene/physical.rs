@@ -75,14 +75,17 @@ impl<'a> Loader<'a> {
     }
 
     /// `<integrator type="…">`: the estimators of the 2018 model. ray2 renders its
-    /// point-light and light-sampling integrators so far; the others are refused by name.
+    /// point-light, light-sampling and BSDF-sampling integrators so far; the others are
+    /// refused by name.
     pub(super) fn integrator(&mut self, e: &'a Element) -> Result<()> {
         self.style(e, Style::Physical)?;
         if let Some(c) = e.children.first() {
             return Err(self.error(c, "<integrator> takes no children"));
         }
         match self.kind::<IntegratorType>(e, "integrator")? {
-            kind @ (IntegratorType::PointLight | IntegratorType::LightSampling) => {
+            kind @ (IntegratorType::PointLight
+            | IntegratorType::LightSampling
+            | IntegratorType::BsdfSampling) => {
                 self.integrator = Some(kind);
                 Ok(())
             }
@@ -194,6 +197,20 @@ impl<'a> Loader<'a> {
                 self.emitter(centre, half_u, half_v, normal, intensity)?;
             }
         }
+        if self.integrator == Some(IntegratorType::BsdfSampling) {
+            // Area lights and the environment are found by the BSDF's rays, point lights
+            // sampled as ever.
+            self.lights.retain(|l| matches!(l, Light::Point { .. }));
+            for k in 0..self.shaders.len() {
+                if let Model::Bsdf(b) = &self.shaders[k].model {
+                    if matches!(b, Bsdf::Glazed { .. }) {
+                        let what = "GlazedBSDF under BSDFSamplingIntegrator";
+                        return Err(LoadError::file(self.path, unsupported(what)));
+                    }
+                    self.shaders[k].model = Model::SampledBsdf(b.clone());
+                }
+            }
+        }
         if self.integrator == Some(IntegratorType::PointLight) {
             for shader in &mut self.shaders {
                 shader.model = without_recursion(&shader.model);
@@ -266,6 +283,6 @@ fn without_recursion(model: &Model) -> Model {
 /// The message for a part of the 2018 model ray2 does not render yet.
 fn unsupported(what: &str) -> String {
     format!(
-        "{what} is not rendered by this ray2 yet (of the 2018 model it renders the PointLight and LightSampling integrators over point and rectangle lights)"
+        "{what} is not rendered by this ray2 yet (of the 2018 model it renders the PointLight, LightSampling and BSDFSampling integrators)"
     )
 }

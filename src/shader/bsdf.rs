@@ -76,6 +76,54 @@ impl Bsdf {
     }
 }
 
+impl Bsdf {
+    /// A direction drawn from the BSDF for viewer direction `v` with `u ∈ [0, 1)²`, its
+    /// `f(ω, v)` and its density `p(ω)` per steradian, as the framework samples: a
+    /// LambertianBSDF cosine-weighted (`p = n·ω/π`); a MicrofacetBSDF, diffuse part
+    /// included, by a half vector `h` drawn from `D(h)·(n·h)` and `ω` its mirror of `v`
+    /// (`p = D·(n·h)/(4|v·h|)`); `None` where the draw gives no usable direction. (A
+    /// GlazedBSDF is not drawn from: the loader refuses it under BSDF sampling.)
+    pub fn sample(&self, diffuse: Rgb, n: Vec3, v: Vec3, u: crate::math::Vec2) -> Option<(Vec3, Rgb, f32)> {
+        let (t, b) = n.any_orthonormal_pair();
+        let phi = 2.0 * PI * u.y;
+        let local =
+            |sin: f32, cos: f32| (t * (sin * phi.cos()) + b * (sin * phi.sin()) + n * cos).normalize();
+        let dir = match self {
+            Bsdf::Lambertian { .. } => local(u.x.sqrt(), (1.0 - u.x).max(0.0).sqrt()),
+            Bsdf::Microfacet { lobe, .. } => {
+                let a2 = lobe.alpha * lobe.alpha;
+                let tan2 = match lobe.distribution {
+                    Distribution::Beckmann => -a2 * (1.0 - u.x).ln(),
+                    Distribution::Ggx => a2 * u.x / (1.0 - u.x),
+                };
+                let cos2 = 1.0 / (1.0 + tan2);
+                let h = local((1.0 - cos2).max(0.0).sqrt(), cos2.sqrt());
+                (h * (2.0 * v.dot(h)) - v).normalize()
+            }
+            Bsdf::Glazed { .. } => return None,
+        };
+        let pdf = self.pdf(n, dir, v);
+        (pdf > 0.0 && pdf.is_finite()).then(|| (dir, self.eval(diffuse, n, dir, v), pdf))
+    }
+
+    /// The density [`Bsdf::sample`] draws `l` with for viewer direction `v`.
+    pub fn pdf(&self, n: Vec3, l: Vec3, v: Vec3) -> f32 {
+        let (nl, nv) = (n.dot(l), n.dot(v));
+        match self {
+            Bsdf::Lambertian { .. } => nl.max(0.0) / PI,
+            Bsdf::Microfacet { lobe, .. } if nl > 0.0 && nv > 0.0 => {
+                let h = (l + v).normalize();
+                let (vh, lh) = (v.dot(h), l.dot(h));
+                if lh == 0.0 || vh / nv <= 0.0 || lh / nl <= 0.0 {
+                    return 0.0;
+                }
+                lobe.d(h.dot(n)) * h.dot(n).abs() / (4.0 * lh.abs())
+            }
+            _ => 0.0,
+        }
+    }
+}
+
 impl Microfacet {
     /// `F·D·G/(4|n·l||n·v|)` for `n·l > 0`, `n·v > 0` (see the module docs).
     pub fn eval(&self, n: Vec3, l: Vec3, v: Vec3) -> f32 {
@@ -165,8 +213,27 @@ mod tests {
             }
             sum * (2.0 * PI / (steps * steps) as f32)
         };
+        // The same integral estimated by sampling the BSDF (mean of f·cos/p over a grid of
+        // u): `sample` and `pdf` agree with `eval` only if this matches.
+        let sampled = |bsdf: &Bsdf, v: Vec3| {
+            let (steps, mut sum) = (300, 0.0f64);
+            for i in 0..steps {
+                for j in 0..steps {
+                    let u = crate::math::Vec2::new(
+                        (i as f32 + 0.5) / steps as f32,
+                        (j as f32 + 0.5) / steps as f32,
+                    );
+                    if let Some((l, f, pdf)) = bsdf.sample(bsdf.diffuse(), n, v, u) {
+                        assert_relative_eq!(pdf, bsdf.pdf(n, l, v), max_relative = 1e-3);
+                        sum += (f.r * n.dot(l).abs() / pdf) as f64;
+                    }
+                }
+            }
+            sum / (steps * steps) as f64
+        };
         let white = Bsdf::Lambertian { diffuse: Rgb::splat(0.5) };
         assert_relative_eq!(integral(&white, Vec3::Z).r, 0.5, epsilon = 1e-3);
+        assert_relative_eq!(sampled(&white, Vec3::Z), 0.5, epsilon = 1e-3);
         for distribution in [Distribution::Beckmann, Distribution::Ggx] {
             for alpha in [0.1, 0.5] {
                 let lobe = Microfacet { distribution, alpha, eta: 1.5 };
@@ -174,6 +241,8 @@ mod tests {
                 let v = Vec3::new(0.6, 0.0, 0.8);
                 let r = integral(&glossy, v).r;
                 assert!(r > 0.02 && r <= 1.0, "{distribution:?} α {alpha}: {r}");
+                let by_sampling = sampled(&glossy, v) as f32;
+                assert_relative_eq!(by_sampling, r, max_relative = 0.03);
             }
         }
     }

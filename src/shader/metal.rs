@@ -105,7 +105,8 @@ impl Metal {
         }
         let g = shadowing(cos_h, nv, nl, vh);
         let pdf = Some(self.pdf(cos_h, vh));
-        out(Continuation { dir: l, weight: self.reflectance(vh) * (g * vh / (nv * cos_h)), pdf });
+        let weight = self.reflectance(vh) * (g * vh / (nv * cos_h));
+        out(Continuation { dir: l, weight, pdf, emission_only: false });
     }
 
     /// The rough lobe towards `l`: `f(v, l)·nl` and the density per steradian

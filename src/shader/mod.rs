@@ -48,12 +48,15 @@ pub struct Continuation {
     /// glossy lobe (the integrator weighs what such a ray finds in the environment by
     /// multiple importance sampling); `None` for a mirror or refraction ray.
     pub pdf: Option<f32>,
+    /// Whether the ray brings back only what its hit emits (or the environment where it
+    /// misses): a direction a 2018 BSDF drew under BSDF sampling, which does not recurse.
+    pub emission_only: bool,
 }
 
 impl Continuation {
     /// A mirror or refraction ray.
     pub fn delta(dir: Vec3, weight: Rgb) -> Continuation {
-        Continuation { dir, weight, pdf: None }
+        Continuation { dir, weight, pdf: None, emission_only: false }
     }
 }
 
@@ -85,6 +88,10 @@ pub enum Model {
     RgbNormals,
     /// A 2018 `<bsdf>`: light `f(l, v)·(n·l)·E` from each light.
     Bsdf(Bsdf),
+    /// A 2018 `<bsdf>` under BSDF sampling: light from each (point) light as `Bsdf`, and
+    /// one direction drawn from the BSDF whose ray brings back what it finds emitted,
+    /// weighted `f·|n·ω|/p(ω)`.
+    SampledBsdf(Bsdf),
     /// The surface of a 2018 RectangleLight: `radiance` seen from the side its unit
     /// `normal` faces, black from behind, reflecting nothing.
     Emitter {
@@ -129,6 +136,7 @@ impl Shader {
     pub fn samples_directions(&self) -> bool {
         match &self.model {
             Model::Metal(m) => m.samples_directions(),
+            Model::SampledBsdf(_) => true,
             Model::Glazed(g) => g.substrate.samples_directions(),
             _ => false,
         }
@@ -138,13 +146,18 @@ impl Shader {
     /// lobe's (with multiple importance sampling against the lobe) or a 2018 BSDF's (light
     /// sampling alone: [`Shader::glossy`] gives it density 0).
     pub fn lit_by_environment(&self) -> bool {
-        self.samples_directions() || matches!(self.model, Model::Bsdf(_))
+        match self.model {
+            Model::Bsdf(_) => true,
+            Model::SampledBsdf(_) => false,
+            _ => self.samples_directions(),
+        }
     }
 
     /// Whether the shader responds to lights (so shadow rays are worth tracing).
     pub fn uses_lights(&self) -> bool {
         match &self.model {
-            Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) | Model::Bsdf(_) => true,
+            Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
+            Model::Bsdf(_) | Model::SampledBsdf(_) => true,
             Model::Metal(m) => m.roughness > 0.0,
             Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
@@ -161,7 +174,9 @@ impl Shader {
             Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
             Model::Metal(m) => m.direct(n, wo, wi, e),
-            Model::Bsdf(b) => b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi),
+            Model::Bsdf(b) | Model::SampledBsdf(b) => {
+                b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi)
+            }
             Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } => Rgb::BLACK,
         }
     }
@@ -204,6 +219,14 @@ impl Shader {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
+            Model::SampledBsdf(b) => {
+                if let Some((dir, f, pdf)) =
+                    b.sample(self.diffuse(b.diffuse(), local), local.n, local.wo, local.sample)
+                {
+                    let weight = f * (local.n.dot(dir).abs() / pdf);
+                    out.push(Continuation { dir, weight, pdf: None, emission_only: true });
+                }
+            }
             Model::Bsdf(Bsdf::Glazed { ior, .. }) => {
                 let r = fresnel(local.n, local.wo, *ior);
                 if r > 0.0 {
