@@ -34,16 +34,21 @@ fn difference(image: &Image, reference: &Image) -> (f64, f64) {
     ((err / norm).sqrt(), off as f64 / image.pixels.len() as f64)
 }
 
-/// Renders `data/scenes/<scene>.xml` with `kind` and compares it with
-/// `data/scenes/<folder>/reference/<name>.xml.exr` (the `slow/` scenes' references sit
-/// in their parent's `reference/`).
-fn check(scene: &str, kind: AccelKind, max_rmse: f64, max_off: f64) {
+/// The path of `data/scenes/<scene>.xml` and its reference image,
+/// `data/scenes/<folder>/reference/<name>.xml.exr` (the `slow/` scenes' references sit in
+/// their parent's `reference/`).
+fn scene_and_reference(scene: &str) -> (PathBuf, Image) {
     let path = root().join("data/scenes").join(format!("{scene}.xml"));
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
     let set = Path::new(scene).iter().next().unwrap();
     let reference = root().join("data/scenes").join(set).join("reference").join(format!("{name}.exr"));
+    (path, parse_exr(&std::fs::read(&reference).unwrap()).unwrap())
+}
+
+/// Renders `data/scenes/<scene>.xml` with `kind` and compares it with its reference.
+fn check(scene: &str, kind: AccelKind, max_rmse: f64, max_off: f64) {
+    let (path, reference) = scene_and_reference(scene);
     let image = render_file(&path, kind);
-    let reference = parse_exr(&std::fs::read(&reference).unwrap()).unwrap();
     let (rmse, off) = difference(&image, &reference);
     eprintln!("{scene} {kind:?}: relative RMSE {rmse:.2e}, {:.3} % of pixels off by > 1 %", off * 100.0);
     assert!(rmse <= max_rmse && off <= max_off, "{scene} {kind:?}: relative RMSE {rmse:.2e}, {off:.4} off");
@@ -116,11 +121,7 @@ fn mean(image: &Image) -> f64 {
 /// reference by noise: mean `z²` over 16×16 blocks at most 1.5 and the means within 1 %
 /// (or 4 standard errors of their difference).
 fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
-    let path = root().join("data/scenes").join(format!("{scene}.xml"));
-    let name = path.file_name().unwrap().to_string_lossy().into_owned();
-    let set = Path::new(scene).iter().next().unwrap();
-    let reference = root().join("data/scenes").join(set).join("reference").join(format!("{name}.exr"));
-    let reference = parse_exr(&std::fs::read(&reference).unwrap()).unwrap();
+    let (path, reference) = scene_and_reference(scene);
     let scene_data = ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let (w, h) = (scene_data.width, scene_data.height);
     let rows = if band { h * 7 / 16 / 16 * 16..h * 9 / 16 / 16 * 16 } else { 0..h };
