@@ -179,7 +179,8 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         (None, None) => Ok(Region::full(w, h)),
     }
     .map_err(|m| bad_input(format!("{}: {m}", args.scene.display())))?;
-    let info = if part {
+    // (A dry run checks nothing more by hashing every file the scene read again.)
+    let info = if part && !args.dry_run {
         // The scene's files were read once already: failing to read them again is I/O.
         let scene_hash = scene.fingerprint().map_err(load_failure)?;
         Some(PartInfo {

@@ -2,7 +2,6 @@
 //! and `<bsdf>`, and the rule that a scene is either the 2015 model (`<shader>`s) or the
 //! 2018 one, never both.
 
-use super::error::echo;
 use super::loader::{Loader, Named, Result};
 use super::names::{names, Names};
 use super::xml::Element;
@@ -21,6 +20,12 @@ names! {
         Mis = "MISIntegrator",
         RgbNormals = "RGBNormals",
         Reflectance = "ReflectanceIntegrator",
+    }
+}
+
+names! {
+    enum EnvironmentType {
+        Cubemap = "Cubemap",
     }
 }
 
@@ -97,12 +102,8 @@ impl<'a> Loader<'a> {
     /// sampling also a light, sampled by its brightness once per hit.
     pub(super) fn environment_light(&mut self, e: &'a Element) -> Result<Environment> {
         self.style(e, Style::Physical)?;
-        match e.attr("type") {
-            Some("Cubemap") => self.cubemap(e),
-            Some(other) => {
-                Err(self.error(e, format!("unknown environment type \"{}\" (expected Cubemap)", echo(other))))
-            }
-            None => Err(self.error(e, "<environment> needs type=\"Cubemap\"")),
+        match self.kind::<EnvironmentType>(e, "environment")? {
+            EnvironmentType::Cubemap => self.cubemap(e),
         }
     }
 

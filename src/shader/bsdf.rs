@@ -5,12 +5,13 @@
 //! - `LambertianBSDF`: `f = kd/π` where `n·l ≥ 0` and `n·v ≥ 0`, else 0.
 //! - `MicrofacetBSDF`: `f = kd/π + ks·F·D·G/(4|n·l||n·v|)` where `n·l > 0` and `n·v > 0`,
 //!   with `h = normalize(l + v)`, `F` the exact dielectric Fresnel factor of `|l·h|` for
-//!   relative index `η` (air outside), `D` Beckmann `exp(−tan²θh/α²)/(π α² cos⁴θh)` or GGX
-//!   `α²/(π cos⁴θh (α² + tan²θh)²)`, and `G = G₁(l)·G₁(v)` separable Smith: for Beckmann
-//!   Walter et al. 2007's rational fit in `a = 1/(α tan θ)`, for GGX
-//!   `2/(1 + √(1 + α² tan²θ))`; each `G₁` is 0 where the direction's side of `h` and of
-//!   `n` differ.
+//!   relative index `η` (air outside; [`fresnel_of_cos`]), `D` Beckmann
+//!   `exp(−tan²θh/α²)/(π α² cos⁴θh)` or GGX `α²/(π cos⁴θh (α² + tan²θh)²)`, and
+//!   `G = G₁(l)·G₁(v)` separable Smith: for Beckmann Walter et al. 2007's rational fit in
+//!   `a = 1/(α tan θ)`, for GGX `2/(1 + √(1 + α² tan²θ))`; each `G₁` is 0 where the
+//!   direction's side of `h` and of `n` differ.
 
+use super::fresnel_of_cos;
 use crate::math::{Rgb, Vec3};
 use std::f32::consts::PI;
 
@@ -74,9 +75,7 @@ impl Bsdf {
             Bsdf::Glazed { substrate, .. } => substrate.diffuse(),
         }
     }
-}
 
-impl Bsdf {
     /// A direction drawn from the BSDF for viewer direction `v` with `u ∈ [0, 1)²`, its
     /// `f(ω, v)` and its density `p(ω)` per steradian, as the framework samples: a
     /// LambertianBSDF cosine-weighted (`p = n·ω/π`); a MicrofacetBSDF, diffuse part
@@ -129,7 +128,8 @@ impl Microfacet {
     pub fn eval(&self, n: Vec3, l: Vec3, v: Vec3) -> f32 {
         let h = (l + v).normalize();
         let g = self.g1(l, h, n) * self.g1(v, h, n);
-        fresnel(l.dot(h).abs(), self.eta) * self.d(h.dot(n)) * g / (4.0 * n.dot(l).abs() * n.dot(v).abs())
+        fresnel_of_cos(l.dot(h).abs(), self.eta) * self.d(h.dot(n)) * g
+            / (4.0 * n.dot(l).abs() * n.dot(v).abs())
     }
 
     /// The distribution `D` at `cos θh = c`.
@@ -168,19 +168,6 @@ impl Microfacet {
     }
 }
 
-/// The exact unpolarized Fresnel reflectance of a dielectric interface of relative index
-/// `eta` for `c = |cos|` of the incidence angle: with `g² = η² − 1 + c²` (1 when `g² ≤ 0`:
-/// total internal reflection), `F = ½ (g − c)²/(g + c)² · (1 + ((c(g + c) − 1)/(c(g − c) + 1))²)`.
-pub fn fresnel(c: f32, eta: f32) -> f32 {
-    let g2 = eta * eta - 1.0 + c * c;
-    if g2 <= 0.0 {
-        return 1.0;
-    }
-    let g = g2.sqrt();
-    let k = (c * (g + c) - 1.0) / (c * (g - c) + 1.0);
-    0.5 * (g - c) * (g - c) / ((g + c) * (g + c)) * (1.0 + k * k)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -189,8 +176,8 @@ mod tests {
     #[test]
     fn fresnel_matches_known_values() {
         // Normal incidence: ((η − 1)/(η + 1))², 0.04 for glass.
-        assert_relative_eq!(fresnel(1.0, 1.5), 0.04, epsilon = 1e-6);
-        assert_relative_eq!(fresnel(0.0, 1.5), 1.0, epsilon = 1e-6);
+        assert_relative_eq!(fresnel_of_cos(1.0, 1.5), 0.04, epsilon = 1e-6);
+        assert_relative_eq!(fresnel_of_cos(0.0, 1.5), 1.0, epsilon = 1e-6);
     }
 
     /// A Lambertian BSDF of albedo ρ reflects ρ of uniform incident light, and a

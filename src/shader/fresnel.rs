@@ -15,7 +15,13 @@ use crate::math::Vec3;
 /// ```
 /// An `eta` of 0 (a Glazed shader without an index) gives 1: a perfect mirror.
 pub fn fresnel(n: Vec3, v: Vec3, eta: f32) -> f32 {
-    let c = n.dot(v);
+    fresnel_of_cos(n.dot(v), eta)
+}
+
+/// [`fresnel`] for `c = n·v` given: the same formula (for the 2018 microfacet lobe, whose
+/// factor is of `|l·h|`, and for which the form `g² = η² − 1 + c²` of Walter et al. 2007
+/// is this one with `g = η·c2`).
+pub fn fresnel_of_cos(c: f32, eta: f32) -> f32 {
     if c < 0.0 {
         return 0.0;
     }

@@ -21,7 +21,7 @@ mod phong;
 
 pub use bsdf::{Bsdf, Distribution, Microfacet};
 pub use cook_torrance::CookTorrance;
-pub use fresnel::fresnel;
+pub use fresnel::{fresnel, fresnel_of_cos};
 pub use glass::Glass;
 pub use glazed::Glazed;
 pub use lambertian::Lambertian;
