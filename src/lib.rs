@@ -10,7 +10,8 @@
 //!
 //! Two rules keep the modules apart: accelerators know geometry only, and shaders never
 //! trace rays. `unsafe` code lives only in [`embree`] (and the `embree3-sys` crate), in
-//! [`mapped`] (memory-mapped input), and in one `_exit` call of the binary's signal thread.
+//! [`mapped`] (memory-mapped input), in the in-house BVH's cache hint (one prefetch
+//! intrinsic) and in one `_exit` call of the binary's signal thread.
 
 #![deny(unsafe_code)]
 

@@ -3,7 +3,9 @@
 //! plan counts every subtree's nodes and triangle leaves, then the arrays are allocated
 //! once at exactly that size (zeroed: pages are touched once, when written) and filled,
 //! large subtrees in parallel, each into its own part of them. Nothing is copied or grown,
-//! and each leaf is written once, in place.
+//! and each leaf is written once, in place. The plan records each small subtree's
+//! children as it finds them (8 bytes a part with either builder, about 3 bytes a
+//! triangle), so the fill asks the builder for them only at the few parallel levels.
 //!
 //! Layout: a planned (large) node first, then its own triangle leaves, then each interior
 //! child's subtree in lane order; below that, depth first. Node references are indices
@@ -11,7 +13,7 @@
 
 use super::wide::{Node, LEAF, QUADRICS, WIDTH};
 use crate::geometry::Aabb;
-use crate::memory::try_zeroed;
+use crate::memory::{try_grow, try_push, try_zeroed};
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 
@@ -37,19 +39,32 @@ pub trait Source: Sync {
 /// memory cannot be had.
 pub fn emit<S: Source>(source: &S, root: S::Part) -> Result<(Vec<Node>, Vec<S::Leaf>), String> {
     let emitter = Emitter { source };
-    let plan = emitter.plan(root);
+    let plan = emitter.plan(root)?;
     let mut nodes = try_zeroed(plan.nodes as usize, "the BVH's nodes")?;
     let mut leaves = try_zeroed(plan.leaves as usize, "the BVH's leaves")?;
-    emitter.fill(root, &plan, Out { nodes: &mut nodes, leaves: &mut leaves, base: (0, 0) });
+    emitter.fill(root, plan, Out { nodes: &mut nodes, leaves: &mut leaves, base: (0, 0) });
     Ok((nodes, leaves))
 }
 
-/// How many nodes and triangle leaves a subtree has, and, for a part built in parallel,
-/// the same of each of its interior children (lane order).
-struct Plan {
+/// How many nodes and triangle leaves a subtree has, and what lies below its root.
+struct Plan<P> {
     nodes: u32,
     leaves: u32,
-    kids: Vec<Plan>,
+    below: Below<P>,
+}
+
+enum Below<P> {
+    /// A part built in parallel: the plan of each interior child (lane order).
+    Parallel(Vec<Plan<P>>),
+    /// A subtree built depth first: each node's children, node after node in the order
+    /// [`Emitter::depth_first`] writes them.
+    Recorded(Recorded<P>),
+}
+
+/// Nodes' children, node after node: `counts[i]` children of node `i`, in `parts`.
+struct Recorded<P> {
+    counts: Vec<u8>,
+    parts: Vec<P>,
 }
 
 /// The part of the node and leaf arrays a subtree fills; `base` is where both start in the
@@ -70,29 +85,52 @@ impl<S: Source> Emitter<'_, S> {
     }
 
     /// The plan of the subtree from `part` (counted in parallel where large).
-    fn plan(&self, part: S::Part) -> Plan {
+    fn plan(&self, part: S::Part) -> Result<Plan<S::Part>, String> {
+        if !self.source.parallel(part) {
+            let mut recorded = Recorded { counts: Vec::new(), parts: Vec::new() };
+            let (nodes, leaves) = self.record(part, &mut recorded)?;
+            return Ok(Plan { nodes, leaves, below: Below::Recorded(recorded) });
+        }
         let kids = self.source.kids(part);
         let direct = kids.iter().filter(|&&k| self.is_triangle_leaf(k)).count() as u32;
-        let interior = kids.iter().copied().filter(|&k| !self.source.is_leaf(k));
-        if !self.source.parallel(part) {
-            let (nodes, leaves) = interior.fold((1, direct), |(n, l), k| {
-                let p = self.plan(k);
-                (n + p.nodes, l + p.leaves)
-            });
-            return Plan { nodes, leaves, kids: Vec::new() };
-        }
-        let kids: Vec<Plan> = interior.collect::<Vec<_>>().into_par_iter().map(|k| self.plan(k)).collect();
+        let interior: Vec<_> = kids.iter().copied().filter(|&k| !self.source.is_leaf(k)).collect();
+        let kids = interior.into_par_iter().map(|k| self.plan(k)).collect::<Result<Vec<_>, _>>()?;
         let nodes = 1 + kids.iter().map(|p| p.nodes).sum::<u32>();
         let leaves = direct + kids.iter().map(|p| p.leaves).sum::<u32>();
-        Plan { nodes, leaves, kids }
+        Ok(Plan { nodes, leaves, below: Below::Parallel(kids) })
+    }
+
+    /// Appends the children of every node of the subtree from `part` to `recorded`, depth
+    /// first; returns the subtree's node and triangle leaf counts.
+    fn record(&self, part: S::Part, recorded: &mut Recorded<S::Part>) -> Result<(u32, u32), String> {
+        let kids = self.source.kids(part);
+        if !try_push(&mut recorded.counts, kids.len() as u8) {
+            return Err("out of memory: the BVH's plan".to_string());
+        }
+        try_grow(&mut recorded.parts, kids.len(), "the BVH's plan")?;
+        recorded.parts.extend(kids.iter().copied());
+        let (mut nodes, mut leaves) = (1, 0);
+        for &k in &kids {
+            if !self.source.is_leaf(k) {
+                let (n, l) = self.record(k, recorded)?;
+                (nodes, leaves) = (nodes + n, leaves + l);
+            } else if self.source.quadric(k).is_none() {
+                leaves += 1;
+            }
+        }
+        Ok((nodes, leaves))
     }
 
     /// Writes the subtree from `part`, planned by `plan`, into `out` (exactly its size);
     /// returns its bounds.
-    fn fill(&self, part: S::Part, plan: &Plan, out: Out<S::Leaf>) -> Aabb {
-        if plan.kids.is_empty() {
-            return self.depth_first(part, out.nodes, out.leaves, &mut (0, 0), out.base);
-        }
+    fn fill(&self, part: S::Part, plan: Plan<S::Part>, out: Out<S::Leaf>) -> Aabb {
+        let planned = match plan.below {
+            Below::Recorded(recorded) => {
+                let mut reader = Reader { recorded: &recorded, at: (0, 0) };
+                return self.depth_first(&mut reader, out.nodes, out.leaves, &mut (0, 0), out.base);
+            }
+            Below::Parallel(planned) => planned,
+        };
         let kids = self.source.kids(part);
         let (node, mut nodes) = out.nodes.split_first_mut().expect("a subtree has a node");
         let (mut node_at, mut leaf_at) = (out.base.0 + 1, out.base.1);
@@ -104,8 +142,8 @@ impl<S: Source> Emitter<'_, S> {
                 (refs[lane], boxes[lane]) = self.leaf(k, &mut leaves, &mut leaf_at);
             }
         }
-        let mut parts = Vec::with_capacity(plan.kids.len());
-        let mut planned = plan.kids.iter();
+        let mut parts = Vec::with_capacity(planned.len());
+        let mut planned = planned.into_iter();
         for (lane, &k) in kids.iter().enumerate() {
             if !self.source.is_leaf(k) {
                 let p = planned.next().expect("a plan per interior child");
@@ -113,8 +151,9 @@ impl<S: Source> Emitter<'_, S> {
                 let (l, rest_leaves) = std::mem::take(&mut leaves).split_at_mut(p.leaves as usize);
                 (nodes, leaves) = (rest, rest_leaves);
                 refs[lane] = node_at;
-                parts.push((lane, k, p, Out { nodes: n, leaves: l, base: (node_at, leaf_at) }));
+                let base = (node_at, leaf_at);
                 (node_at, leaf_at) = (node_at + p.nodes, leaf_at + p.leaves);
+                parts.push((lane, k, p, Out { nodes: n, leaves: l, base }));
             }
         }
         let built: Vec<(usize, Aabb)> =
@@ -125,18 +164,18 @@ impl<S: Source> Emitter<'_, S> {
         write(node, kids.len(), &refs, &boxes)
     }
 
-    /// Writes the subtree from `part` depth first: its node at `nodes[at.0]`, its leaves
+    /// Writes the next recorded subtree depth first: its node at `nodes[at.0]`, its leaves
     /// from `leaves[at.1]` on, advancing `at`; `base` is where `nodes` and `leaves` start
     /// in the whole arrays. Returns its bounds.
     fn depth_first(
         &self,
-        part: S::Part,
+        reader: &mut Reader<S::Part>,
         nodes: &mut [Node],
         leaves: &mut [S::Leaf],
         at: &mut (usize, usize),
         base: (u32, u32),
     ) -> Aabb {
-        let kids = self.source.kids(part);
+        let kids = reader.next();
         let here = at.0;
         at.0 += 1;
         let mut refs = [0u32; WIDTH];
@@ -148,7 +187,7 @@ impl<S: Source> Emitter<'_, S> {
                 at.1 = (leaf_at - base.1) as usize;
             } else {
                 refs[lane] = base.0 + at.0 as u32;
-                boxes[lane] = self.depth_first(k, nodes, leaves, at, base);
+                boxes[lane] = self.depth_first(reader, nodes, leaves, at, base);
             }
         }
         write(&mut nodes[here], kids.len(), &refs, &boxes)
@@ -165,6 +204,23 @@ impl<S: Source> Emitter<'_, S> {
         *leaves = rest;
         *at += 1;
         (LEAF | (*at - 1), bounds)
+    }
+}
+
+/// Reads [`Recorded`] children node after node.
+struct Reader<'a, P> {
+    recorded: &'a Recorded<P>,
+    /// The next node's count and its first part.
+    at: (usize, usize),
+}
+
+impl<'a, P> Reader<'a, P> {
+    /// The next node's children.
+    fn next(&mut self) -> &'a [P] {
+        let (c, p) = self.at;
+        let count = self.recorded.counts[c] as usize;
+        self.at = (c + 1, p + count);
+        &self.recorded.parts[p..p + count]
     }
 }
 

@@ -17,6 +17,7 @@
 mod build;
 mod emit;
 mod morton;
+mod prefetch;
 #[cfg(test)]
 mod tests;
 mod traverse;
@@ -32,6 +33,7 @@ use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 use std::marker::PhantomData;
+use std::ops::Range;
 use std::sync::Arc;
 use wide::Node;
 
@@ -188,12 +190,41 @@ impl<L: Layout> morton::Prims for Making<'_, L> {
         self.input.bounds(id)
     }
 
+    fn centres(&self, ids: Range<u32>, mut f: impl FnMut(Vec3)) {
+        let input = self.input;
+        if ids.start >= input.triangles {
+            ids.for_each(|id| f(input.bounds(id).centre()));
+            return;
+        }
+        let s = span_of(&input.spans, ids.start);
+        let (positions, range) =
+            (&s.positions[..], (ids.start - s.start) as usize..(ids.end - s.start) as usize);
+        for t in &s.triangles[range] {
+            let [a, b, c] = t.map(|k| positions[k as usize]);
+            f((a.min(b).min(c) + a.max(b).max(c)) * 0.5);
+        }
+    }
+
     fn quadric(&self, id: u32) -> Option<u32> {
         self.input.quadric(id)
     }
 
     fn leaf(&self, ids: &[u32], leaf: &mut L) -> Aabb {
         L::make(self.input, ids, leaf)
+    }
+
+    fn prefetch(&self, id: u32, corners: bool) {
+        let input = self.input;
+        if id >= input.triangles {
+            return;
+        }
+        let s = span_of(&input.spans, id);
+        let t = &s.triangles[(id - s.start) as usize];
+        if corners {
+            t.iter().for_each(|&k| prefetch::prefetch(&s.positions[k as usize]));
+        } else {
+            prefetch::prefetch(t);
+        }
     }
 }
 

@@ -20,8 +20,11 @@
 //! needs a leaf of its own); boxes come bottom up from the primitives. Ranges of at least
 //! [`PARALLEL_MIN`] primitives build their children's subtrees in parallel.
 //!
-//! Each split within a group clears one code bit or halves a range of equal codes, so no
-//! path is deeper than `30 + 32` binary levels below its group; above the groups, ranges of
+//! Each split within a group of more than [`FULL_LEAVES`] primitives clears one code bit
+//! or halves a range of equal codes, and a range of at most [`FULL_LEAVES`] reaches its
+//! leaves within 10 levels (its children are whole leaves' worths, or smaller by at least
+//! [`MAX_LEAF`]), so no path is deeper than `30 + 27 + 10` binary levels below its group
+//! (27 halvings bring any range below 2³² to [`FULL_LEAVES`]); above the groups, ranges of
 //! more than [`SAH_GROUPS`] groups split the same way over the groups' codes (`30 + 32`
 //! levels at most), smaller ones by SAH (at most `SAH_GROUPS − 1` levels): within
 //! [`super::wide::MAX_DEPTH`].
@@ -39,6 +42,14 @@ use std::ops::Range;
 
 /// Ranges with at least this many primitives build their children in parallel.
 const PARALLEL_MIN: usize = 1 << 15;
+
+/// A range of at most this many primitives of one group splits at a multiple of
+/// [`MAX_LEAF`] (the one nearest its Morton split: at most three primitives move across
+/// it), so its leaves are full but the last, `⌈n/4⌉` of them: splitting at the code bit
+/// alone left the 16 dragons' leaves at 2.8 triangles on average (5.06 M leaves, 1.51 M
+/// nodes), this at 3.7 (3.75 M, 1.15 M), a fifth fewer bytes to write; the traversal's
+/// speed stayed within its noise (BENCHMARKS.md, "Huge meshes").
+pub const FULL_LEAVES: usize = 8 * MAX_LEAF;
 
 /// A range of at most this many groups splits by the surface area heuristic; a larger one
 /// at the highest differing bit of the groups' codes (a sweep over its groups would cost
@@ -59,12 +70,17 @@ pub trait Prims: Sync {
     fn groups(&self) -> Result<Vec<Group>, String>;
     /// Primitive `id`'s bounds.
     fn bounds(&self, id: u32) -> Aabb;
+    /// Calls `f` with the centre of each primitive's bounds, `ids` (within one group) in order.
+    fn centres(&self, ids: Range<u32>, f: impl FnMut(Vec3));
     /// For a primitive that needs a leaf of its own, its quadric index.
     fn quadric(&self, id: u32) -> Option<u32>;
     /// Writes the leaf of triangles `ids` (1 to [`MAX_LEAF`]) into `leaf`; returns its
     /// bounds, from the same read of each triangle (they are read in Morton order, not
     /// the mesh's: once is what pays).
     fn leaf(&self, ids: &[u32], leaf: &mut Self::Leaf) -> Aabb;
+    /// Hints that triangle `id`'s vertex indices (`corners: false`) or its corners (whose
+    /// indices should be cached by then) will soon be read; nothing for other primitives.
+    fn prefetch(&self, id: u32, corners: bool);
 }
 
 /// Builds the tree over the primitives: its 8-wide nodes, root first, and its triangle
@@ -95,7 +111,7 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
     }
     parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
     let builder = Builder { keys: &keys, prims, groups: &groups, starts, codes };
-    super::emit::emit(&builder, (0, keys.len()))
+    super::emit::emit(&builder, (0, keys.len() as u32))
 }
 
 /// Fills `keys` with group `g`'s primitives, sorted: by code (a parallel radix sort over
@@ -105,16 +121,18 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
 /// large part of the build time: not done; BENCHMARKS.md, "Huge meshes".)
 fn sort_group<P: Prims>(g: &Group, keys: &mut [Key], prims: &P) {
     let lattice = Lattice::new(g.bounds);
-    keys.par_iter_mut().zip(g.ids.clone().into_par_iter()).for_each(|(k, id)| {
-        *k = Key((lattice.code(centre(prims, id)) as u64) << 32 | id as u64);
+    const CHUNK: usize = 1 << 12;
+    keys.par_chunks_mut(CHUNK).enumerate().for_each(|(c, chunk)| {
+        let first = g.ids.start + (c * CHUNK) as u32;
+        let ids = first..first + chunk.len() as u32;
+        let mut slots = chunk.iter_mut().zip(first..);
+        prims.centres(ids, |p| {
+            let (k, id) = slots.next().expect("a key per primitive");
+            *k = Key((lattice.code(p) as u64) << 32 | id as u64);
+        });
     });
     keys.radix_sort_unstable();
     keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| run.sort_unstable_by_key(|k| k.0));
-}
-
-/// Primitive `id`'s centroid.
-fn centre<P: Prims>(prims: &P, id: u32) -> Vec3 {
-    prims.bounds(id).centre()
 }
 
 /// A lattice of 2¹⁰ cells per axis over a box, and the 30-bit Morton code of the cell a
@@ -198,9 +216,16 @@ impl<P: Prims> Builder<'_, P> {
         }
     }
 
-    /// Within one group, by its keys' codes ([`split_sorted`]).
+    /// Within one group, by its keys' codes ([`split_sorted`]); in a range of at most
+    /// [`FULL_LEAVES`], at the multiple of [`MAX_LEAF`] nearest that split (at least one
+    /// leaf's worth on the left, something on the right).
     fn split_group(&self, first: usize, end: usize) -> usize {
-        first + split_sorted(&self.keys[first..end], |k| k.code())
+        let (n, at) = (end - first, split_sorted(&self.keys[first..end], |k| k.code()));
+        if n > FULL_LEAVES || n <= MAX_LEAF {
+            return first + at;
+        }
+        let whole = |k: usize| k / MAX_LEAF * MAX_LEAF;
+        first + whole(at + MAX_LEAF / 2).clamp(MAX_LEAF, whole(n - 1))
     }
 
     /// Between groups `a..b` (2 to [`SAH_GROUPS`] of them): after the group `k` that
@@ -237,22 +262,23 @@ fn split_sorted<T>(items: &[T], code: impl Fn(&T) -> u32) -> usize {
 }
 
 impl<P: Prims> Source for Builder<'_, P> {
-    /// A range of the sorted keys.
-    type Part = (usize, usize);
+    /// A range of the sorted keys (fewer than 2³² of them: `MAX_PRIMITIVES`).
+    type Part = (u32, u32);
     type Leaf = P::Leaf;
 
     /// At most [`MAX_LEAF`] triangles, or one primitive that needs a leaf of its own.
-    fn is_leaf(&self, (first, end): (usize, usize)) -> bool {
+    fn is_leaf(&self, (first, end): (u32, u32)) -> bool {
+        let (first, end) = (first as usize, end as usize);
         end - first == 1
             || end - first <= MAX_LEAF && (first..end).all(|i| self.prims.quadric(self.id(i)).is_none())
     }
 
     /// The range split, then its largest child that is no leaf, until there are eight or
     /// only leaves.
-    fn kids(&self, range: (usize, usize)) -> ArrayVec<(usize, usize), WIDTH> {
+    fn kids(&self, range: (u32, u32)) -> ArrayVec<(u32, u32), WIDTH> {
         // Each child with its size, 0 for a leaf (known once it is made).
-        let open = |(a, b): (usize, usize)| if self.is_leaf((a, b)) { 0 } else { b - a };
-        let mut kids: ArrayVec<((usize, usize), usize), WIDTH> = ArrayVec::new();
+        let open = |(a, b): (u32, u32)| if self.is_leaf((a, b)) { 0 } else { b - a };
+        let mut kids: ArrayVec<((u32, u32), u32), WIDTH> = ArrayVec::new();
         kids.push((range, open(range)));
         while !kids.is_full() {
             let (k, &(_, size)) =
@@ -261,19 +287,32 @@ impl<P: Prims> Source for Builder<'_, P> {
                 break;
             }
             let (a, b) = kids[k].0;
-            let mid = self.split(a, b);
+            let mid = self.split(a as usize, b as usize) as u32;
             kids[k] = ((a, mid), open((a, mid)));
             kids.insert(k + 1, ((mid, b), open((mid, b))));
         }
         kids.into_iter().map(|(range, _)| range).collect()
     }
 
-    fn quadric(&self, (first, _): (usize, usize)) -> Option<(u32, Aabb)> {
-        let id = self.id(first);
+    fn quadric(&self, (first, _): (u32, u32)) -> Option<(u32, Aabb)> {
+        let id = self.id(first as usize);
         self.prims.quadric(id).map(|q| (q, self.prims.bounds(id)))
     }
 
-    fn leaf(&self, (first, end): (usize, usize), leaf: &mut P::Leaf) -> Aabb {
+    fn leaf(&self, (first, end): (u32, u32), leaf: &mut P::Leaf) -> Aabb {
+        let (first, end) = (first as usize, end as usize);
+        // Leaves are made in key order: the triangles `INDICES_AHEAD` keys on will need
+        // their indices, those `CORNERS_AHEAD` on their corners.
+        const INDICES_AHEAD: usize = 64;
+        const CORNERS_AHEAD: usize = 24;
+        for i in first..end {
+            if let Some(k) = self.keys.get(i + INDICES_AHEAD) {
+                self.prims.prefetch(k.id(), false);
+            }
+            if let Some(k) = self.keys.get(i + CORNERS_AHEAD) {
+                self.prims.prefetch(k.id(), true);
+            }
+        }
         let mut ids = [0; MAX_LEAF];
         for (k, i) in (first..end).enumerate() {
             ids[k] = self.id(i);
@@ -281,8 +320,8 @@ impl<P: Prims> Source for Builder<'_, P> {
         self.prims.leaf(&ids[..end - first], leaf)
     }
 
-    fn parallel(&self, (first, end): (usize, usize)) -> bool {
-        end - first >= PARALLEL_MIN
+    fn parallel(&self, (first, end): (u32, u32)) -> bool {
+        (end - first) as usize >= PARALLEL_MIN
     }
 }
 
