@@ -42,6 +42,9 @@ pub struct LightSample {
     pub distance: f32,
     /// `I/r²` (point) or `I` (directional); see the variants for the others.
     pub irradiance: Rgb,
+    /// For an area light, the density per steradian its point was drawn with,
+    /// `r²/(A·cos θ_l)` (`+∞` edge-on); `None` for a light that is a point or a direction.
+    pub pdf: Option<f32>,
 }
 
 /// The spotlight's share of its intensity at angle `θ` from its direction: 1 within the
@@ -63,7 +66,7 @@ pub fn spot_factor(theta: f32, beam: f32, falloff: f32) -> f32 {
 fn point(d: Vec3, intensity: Rgb) -> LightSample {
     let r2 = d.length_squared();
     let r = r2.sqrt();
-    LightSample { wi: d / r, distance: r, irradiance: intensity * (1.0 / r2) }
+    LightSample { wi: d / r, distance: r, irradiance: intensity * (1.0 / r2), pdf: None }
 }
 
 impl Light {
@@ -79,7 +82,8 @@ impl Light {
         match *self {
             Light::Point { position, intensity } => point(position - p, intensity),
             Light::Directional { direction, intensity } => {
-                LightSample { wi: direction.normalize(), distance: f32::INFINITY, irradiance: intensity }
+                let wi = direction.normalize();
+                LightSample { wi, distance: f32::INFINITY, irradiance: intensity, pdf: None }
             }
             Light::Spot { position, direction, intensity, beam, falloff } => {
                 let s = point(position - p, intensity);
@@ -91,7 +95,8 @@ impl Light {
                 let s = point(q - p, intensity);
                 let area = 4.0 * half_u.length() * half_v.length();
                 let cos_light = (-s.wi).dot(normal).max(0.0);
-                LightSample { irradiance: s.irradiance * (cos_light * area), ..s }
+                let pdf = Some(s.distance * s.distance / (area * cos_light));
+                LightSample { irradiance: s.irradiance * (cos_light * area), pdf, ..s }
             }
         }
     }

@@ -36,7 +36,7 @@ use crate::light::LightSample;
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
 use crate::region::Region;
-use crate::sampler::{power_heuristic, Sampler};
+use crate::sampler::{balance, power_heuristic, Sampler};
 use crate::scene::{Scene, SurfacePoint};
 use crate::shader::{Continuation, Local, Shader};
 use rayon::prelude::*;
@@ -121,8 +121,12 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// the power heuristic `p²/(p² + (n·p_env(dir))²)` when a glossy lobe drew `dir` with
     /// density `p` and the environment is importance-sampled too (`n` =
     /// [`ENV_SAMPLES`]).
-    fn escaped(&self, dir: Vec3, pdf: Option<f32>) -> Rgb {
+    ///
+    /// A 2018 BSDF's direction under MIS (`emission_only`, with its `pdf`) is weighed by
+    /// the balance heuristic against the environment's one sample, `p/(p + p_env(dir))`.
+    fn escaped(&self, dir: Vec3, pdf: Option<f32>, emission_only: bool) -> Rgb {
         match (pdf, &self.scene.env_sampling) {
+            (Some(p), Some(env)) if emission_only => self.scene.miss(dir) * balance(p, env.pdf(dir)),
             (Some(p), Some(env)) => {
                 self.scene.miss(dir) * power_heuristic(p, ENV_SAMPLES as f32 * env.pdf(dir))
             }
@@ -203,9 +207,15 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 Some(hit) => {
                     let (sp, shader, local) = self.local(q, ray, hit);
                     let point = (!emission_only).then_some((sp, shader, local));
-                    (shader.emitted(&local), point)
+                    // A 2018 BSDF's direction under MIS that finds an emitter: the balance
+                    // heuristic against the emitter's light sample.
+                    let weight = match (pdf, shader.emission_pdf(&local, hit.t * ray.dir.length())) {
+                        (Some(p), Some(p_light)) if emission_only => balance(p, p_light),
+                        _ => 1.0,
+                    };
+                    (shader.emitted(&local) * weight, point)
                 }
-                None => (self.escaped(ray.dir, pdf), None),
+                None => (self.escaped(ray.dir, pdf, emission_only), None),
             };
             b.colors.push(color);
             b.points.push(point);
@@ -225,7 +235,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             self.occluded(b);
             for (&(r, s), _) in b.lit.iter().zip(&b.blocked).filter(|(_, &blocked)| !blocked) {
                 if let Some((_, shader, local)) = &b.points[r] {
-                    b.colors[r] += shader.direct(local, s.wi, s.irradiance);
+                    b.colors[r] += shader.direct(local, s.wi, s.irradiance) * shader.light_weight(local, &s);
                 }
             }
         }
@@ -274,8 +284,10 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             else {
                 continue;
             };
-            // A shader without a glossy lobe (a 2018 BSDF under light sampling) takes one.
-            let side = if shader.samples_directions() { ENV_SAMPLES_SIDE } else { 1 };
+            // A shader without a glossy lobe (a 2018 BSDF under light sampling) takes one,
+            // as does a 2018 BSDF under MIS (weighed by the balance heuristic).
+            let balanced = shader.balanced();
+            let side = if shader.samples_directions() && !balanced { ENV_SAMPLES_SIDE } else { 1 };
             let n = (side * side) as f32;
             let sampler = &mut self.samplers[b.paths[r].0];
             let dimension = sampler.next_dimension();
@@ -285,7 +297,9 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 match shader.glossy(local, wi) {
                     Some((f, p_lobe)) if !f.is_black() => {
                         b.shadows.push(shadow_ray(sp, wi, f32::INFINITY));
-                        b.open.push(f * self.scene.miss(wi) * (power_heuristic(n * p_env, p_lobe) / p_env));
+                        let weight =
+                            if balanced { balance(p_env, p_lobe) } else { power_heuristic(n * p_env, p_lobe) };
+                        b.open.push(f * self.scene.miss(wi) * (weight / p_env));
                     }
                     _ => {}
                 }

@@ -139,6 +139,18 @@ pub fn power_heuristic(p_a: f32, p_b: f32) -> f32 {
     }
 }
 
+/// The balance heuristic for two strategies taking one sample each: the weight
+/// `p_a/(p_a + p_b)` (computed as `1/(1 + p_b/p_a)`) of a sample strategy `a` drew with
+/// density `p_a` where strategy `b` has density `p_b` (Veach and Guibas 1995; the 2018
+/// framework's MISIntegrator); 0 when `p_a` is 0, and 0 when `p_b` is infinite.
+pub fn balance(p_a: f32, p_b: f32) -> f32 {
+    if p_a > 0.0 {
+        1.0 / (1.0 + p_b / p_a)
+    } else {
+        0.0
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

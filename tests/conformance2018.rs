@@ -121,8 +121,20 @@ fn mean(image: &Image) -> f64 {
 /// reference by noise: mean `z²` over 16×16 blocks at most 1.5 and the means within 1 %
 /// (or 4 standard errors of their difference).
 fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
+    check_noisy_by(scene, None, kind, band);
+}
+
+/// [`check_noisy`], the scene rendered with its `<integrator>` of type `integrator`
+/// instead of its own, when given.
+fn check_noisy_by(scene: &str, integrator: Option<&str>, kind: AccelKind, band: bool) {
     let (path, reference) = scene_and_reference(scene);
-    let scene_data = ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut source = std::fs::read_to_string(&path).unwrap();
+    if let Some(integrator) = integrator {
+        let own = source.find("<integrator type=\"").expect("the scene names its integrator");
+        let end = own + source[own..].find("/>").unwrap();
+        source.replace_range(own..end, &format!("<integrator type=\"{integrator}\" "));
+    }
+    let scene_data = ray2::scene::Scene::parse(&source, &path).unwrap_or_else(|e| panic!("{e}"));
     let (w, h) = (scene_data.width, scene_data.height);
     let rows = if band { h * 7 / 16 / 16 * 16..h * 9 / 16 / 16 * 16 } else { 0..h };
     let region = ray2::region::Region { x0: 0, x1: w, y0: rows.start, y1: rows.end };
@@ -131,7 +143,8 @@ fn check_noisy(scene: &str, kind: AccelKind, band: bool) {
     let mut same_rows = Image::new(w, region.height());
     same_rows.pixels.copy_from_slice(&reference.pixels[(rows.start * w) as usize..(rows.end * w) as usize]);
     let ((z, zm), ratio) = (z2(&image, &same_rows, 16), mean(&image) / mean(&same_rows));
-    let said = format!("{scene} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5} (z {zm:+.2})");
+    let by = integrator.map(|i| format!(" by {i}")).unwrap_or_default();
+    let said = format!("{scene}{by} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5} (z {zm:+.2})");
     eprintln!("{said}");
     // The image means agree within 1 %, or within 4 standard errors where noise (a glossy
     // highlight's fireflies) makes the mean itself that uncertain.
@@ -191,4 +204,19 @@ fn bsdf_sampling_scenes_match_their_references_within_noise() {
     check_noisy("bsdfSampling/rect-plane-bsdf", AccelKind::DEFAULT, true);
     check_noisy("bsdfSampling/slow/teapot-rectlight-bsdf", AccelKind::DEFAULT, true);
     check_noisy("bsdfSampling/slow/teapot-envlight-bsdf", AccelKind::DEFAULT, true);
+}
+
+/// Multiple importance sampling (the balance heuristic between each light's or the
+/// environment's one sample and the BSDF's one direction) estimates the same image as
+/// light sampling: the light-sampling scenes, their integrator made MISIntegrator, against
+/// their references (the framework ships no MIS reference).
+#[test]
+fn mis_matches_the_light_sampling_references_within_noise() {
+    let mis = Some("MISIntegrator");
+    for kind in built_in() {
+        check_noisy_by("lightSampling/two-boxes-1light", mis, kind, false);
+    }
+    check_noisy_by("lightSampling/rect-plane-light", mis, AccelKind::DEFAULT, true);
+    check_noisy_by("lightSampling/teapot-rectlight-light", mis, AccelKind::DEFAULT, true);
+    check_noisy_by("lightSampling/teapot-envlight-light", mis, AccelKind::DEFAULT, true);
 }

@@ -3,7 +3,7 @@
 //! 2018 one, never both.
 
 use super::loader::{Loader, Named, Result};
-use super::names::{names, Names};
+use super::names::names;
 use super::xml::Element;
 use super::LoadError;
 use crate::environment::Environment;
@@ -79,23 +79,14 @@ impl<'a> Loader<'a> {
         Ok(())
     }
 
-    /// `<integrator type="…">`: the estimators of the 2018 model. ray2 renders its
-    /// point-light, light-sampling and BSDF-sampling integrators so far; the others are
-    /// refused by name.
+    /// `<integrator type="…">`: the estimators of the 2018 model ([`Loader::finish_physical`]).
     pub(super) fn integrator(&mut self, e: &'a Element) -> Result<()> {
         self.style(e, Style::Physical)?;
         if let Some(c) = e.children.first() {
             return Err(self.error(c, "<integrator> takes no children"));
         }
-        match self.kind::<IntegratorType>(e, "integrator")? {
-            kind @ (IntegratorType::PointLight
-            | IntegratorType::LightSampling
-            | IntegratorType::BsdfSampling) => {
-                self.integrator = Some(kind);
-                Ok(())
-            }
-            other => Err(self.error(e, unsupported(other.name()))),
-        }
+        self.integrator = Some(self.kind::<IntegratorType>(e, "integrator")?);
+        Ok(())
     }
 
     /// `<environment type="Cubemap">` (the fields of `<cubemap>`, §8): under light
@@ -178,9 +169,14 @@ impl<'a> Loader<'a> {
 
     /// What the 2018 model changes once the scene is read: its default BSDF is a white
     /// LambertianBSDF (with its 1/π); its default integrator is LightSamplingIntegrator;
-    /// each RectangleLight is geometry too (an emitter, [`Loader::emitter`]); and the
+    /// each RectangleLight is geometry too (an emitter, [`Loader::emitter`]); the
     /// point-light integrator sees point lights only (the others are dropped, a warning)
-    /// and traces no mirror or refraction rays ([`without_recursion`]).
+    /// and traces no mirror or refraction rays ([`without_recursion`]); BSDF sampling and
+    /// MIS draw a direction from each BSDF ([`Model::SampledBsdf`], [`Model::MisBsdf`]);
+    /// the diagnostic integrators colour every surface by its normal, `(n + 1)/2`
+    /// (`RGBNormals`), or by its BSDF's diffuse reflectance (`ReflectanceIntegrator`: a
+    /// GlassBSDF's is black, a GlazedBSDF's its substrate's, an emitter's black, as the
+    /// framework's black LambertianBSDF on a light's surface).
     ///
     /// For these BSDFs (no mirror or refraction lobes) and lights, light sampling is what
     /// ray2's renderer does for every scene: each light sampled once per eye sample (a
@@ -198,19 +194,37 @@ impl<'a> Loader<'a> {
                 self.emitter(centre, half_u, half_v, normal, intensity)?;
             }
         }
-        if self.integrator == Some(IntegratorType::BsdfSampling) {
-            // Area lights and the environment are found by the BSDF's rays, point lights
-            // sampled as ever.
-            self.lights.retain(|l| matches!(l, Light::Point { .. }));
+        let sampled = match self.integrator {
+            Some(IntegratorType::BsdfSampling) => {
+                // Area lights and the environment are found by the BSDF's rays, point
+                // lights sampled as ever.
+                self.lights.retain(|l| matches!(l, Light::Point { .. }));
+                Some(("BSDFSamplingIntegrator", Model::SampledBsdf as fn(Bsdf) -> Model))
+            }
+            Some(IntegratorType::Mis) => Some(("MISIntegrator", Model::MisBsdf as fn(Bsdf) -> Model)),
+            _ => None,
+        };
+        if let Some((integrator, model)) = sampled {
             for k in 0..self.shaders.len() {
                 if let Model::Bsdf(b) = &self.shaders[k].model {
                     if matches!(b, Bsdf::Glazed { .. }) {
-                        let what = "GlazedBSDF under BSDFSamplingIntegrator";
-                        return Err(LoadError::file(self.path, unsupported(what)));
+                        let what = format!("GlazedBSDF under {integrator}");
+                        return Err(LoadError::file(self.path, unsupported(&what)));
                     }
-                    self.shaders[k].model = Model::SampledBsdf(b.clone());
+                    self.shaders[k].model = model(b.clone());
                 }
             }
+        }
+        if let Some(kind @ (IntegratorType::RgbNormals | IntegratorType::Reflectance)) = self.integrator {
+            for shader in &mut self.shaders {
+                shader.model = match (kind, &shader.model) {
+                    (IntegratorType::RgbNormals, _) => Model::RgbNormals,
+                    (_, Model::Bsdf(b)) => Model::Flat(b.diffuse()),
+                    _ => Model::Flat(Rgb::BLACK),
+                };
+                shader.texture = None;
+            }
+            self.lights.clear();
         }
         if self.integrator == Some(IntegratorType::PointLight) {
             for shader in &mut self.shaders {
@@ -250,7 +264,8 @@ impl<'a> Loader<'a> {
             MeshArrays { positions, triangles: vec![[0, 1, 2], [0, 2, 3]], normals: None, uvs: None };
         let mesh = arrays.finish().map_err(|m| LoadError::file(self.path, m))?;
         let id = ShaderId(self.shaders.len() as u32);
-        self.shaders.push(Shader::new(Model::Emitter { radiance: intensity, normal }));
+        let area = 4.0 * half_u.length() * half_v.length();
+        self.shaders.push(Shader::new(Model::Emitter { radiance: intensity, normal, area }));
         self.meshes.push((Shape::Mesh(mesh), id));
         Ok(())
     }
@@ -283,7 +298,5 @@ fn without_recursion(model: &Model) -> Model {
 
 /// The message for a part of the 2018 model ray2 does not render yet.
 fn unsupported(what: &str) -> String {
-    format!(
-        "{what} is not rendered by this ray2 yet (of the 2018 model it renders the PointLight, LightSampling and BSDFSampling integrators)"
-    )
+    format!("{what} is not rendered by this ray2 yet (its delta mirror lobe is not sampled with the others)")
 }

@@ -49,7 +49,8 @@ pub struct Continuation {
     /// multiple importance sampling); `None` for a mirror or refraction ray.
     pub pdf: Option<f32>,
     /// Whether the ray brings back only what its hit emits (or the environment where it
-    /// misses): a direction a 2018 BSDF drew under BSDF sampling, which does not recurse.
+    /// misses): a direction a 2018 BSDF drew under BSDF sampling or MIS (then with its
+    /// `pdf`, for the balance heuristic), which does not recurse.
     pub emission_only: bool,
 }
 
@@ -92,12 +93,21 @@ pub enum Model {
     /// one direction drawn from the BSDF whose ray brings back what it finds emitted,
     /// weighted `f·|n·ω|/p(ω)`.
     SampledBsdf(Bsdf),
+    /// A 2018 `<bsdf>` under multiple importance sampling ([`Shader::balanced`]): one
+    /// sample of each light and of the environment as `Bsdf`, and one direction drawn
+    /// from the BSDF as `SampledBsdf`, each weighted by the balance heuristic against
+    /// the other strategy's density for its direction (point lights' samples weigh 1).
+    MisBsdf(Bsdf),
     /// The surface of a 2018 RectangleLight: `radiance` seen from the side its unit
-    /// `normal` faces, black from behind, reflecting nothing.
+    /// `normal` faces, black from behind, reflecting nothing; `area` its size.
     Emitter {
         radiance: Rgb,
         normal: Vec3,
+        area: f32,
     },
+    /// A colour independent of lights and view: the 2018 `ReflectanceIntegrator`'s
+    /// diffuse reflectance.
+    Flat(Rgb),
 }
 
 /// A reflection model and the texture that replaces its diffuse colour.
@@ -136,9 +146,36 @@ impl Shader {
     pub fn samples_directions(&self) -> bool {
         match &self.model {
             Model::Metal(m) => m.samples_directions(),
-            Model::SampledBsdf(_) => true,
+            Model::SampledBsdf(_) | Model::MisBsdf(_) => true,
             Model::Glazed(g) => g.substrate.samples_directions(),
             _ => false,
+        }
+    }
+
+    /// Whether the shader's light samples and its BSDF's directions share the light they
+    /// both can find by the balance heuristic ([`Model::MisBsdf`]): one sample each.
+    pub fn balanced(&self) -> bool {
+        matches!(self.model, Model::MisBsdf(_))
+    }
+
+    /// The weight of light sample `s` (towards `s.wi`): the balance heuristic against the
+    /// BSDF's density for `s.wi` under MIS for an area light's sample, else 1.
+    pub fn light_weight(&self, local: &Local, s: &crate::light::LightSample) -> f32 {
+        match (&self.model, s.pdf) {
+            (Model::MisBsdf(b), Some(p)) => crate::sampler::balance(p, b.pdf(local.n, s.wi, local.wo)),
+            _ => 1.0,
+        }
+    }
+
+    /// For an emitter seen at `distance`, the density per steradian its light's samples
+    /// give the direction it is seen in, `r²/(A·|cos θ_l|)` (which a BSDF-drawn ray that
+    /// finds it weighs itself against); `None` for other shaders.
+    pub fn emission_pdf(&self, local: &Local, distance: f32) -> Option<f32> {
+        match self.model {
+            Model::Emitter { normal, area, .. } => {
+                Some(distance * distance / (area * local.wo.dot(normal).abs()))
+            }
+            _ => None,
         }
     }
 
@@ -157,9 +194,9 @@ impl Shader {
     pub fn uses_lights(&self) -> bool {
         match &self.model {
             Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
-            Model::Bsdf(_) | Model::SampledBsdf(_) => true,
+            Model::Bsdf(_) | Model::SampledBsdf(_) | Model::MisBsdf(_) => true,
             Model::Metal(m) => m.roughness > 0.0,
-            Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } => false,
+            Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } | Model::Flat(_) => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
         }
     }
@@ -174,23 +211,24 @@ impl Shader {
             Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
             Model::Metal(m) => m.direct(n, wo, wi, e),
-            Model::Bsdf(b) | Model::SampledBsdf(b) => {
+            Model::Bsdf(b) | Model::SampledBsdf(b) | Model::MisBsdf(b) => {
                 b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi)
             }
-            Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } => Rgb::BLACK,
+            Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } | Model::Flat(_) => Rgb::BLACK,
         }
     }
 
     /// The glossy lobe of a shader that samples directions, seen towards `wi`: the
     /// reflected share of light arriving from `wi`, `f(wo, wi)·(n·wi)` (times `1 − F` under
     /// each Glazed coat), and the density its [`Shader::continuations`] draw `wi` with; for
-    /// a 2018 BSDF its whole `f·|n·wi|` and density 0 (no continuation draws `wi`). `None`
-    /// for shaders without one.
+    /// a 2018 BSDF its whole `f·|n·wi|` and density 0 (no continuation draws `wi`), or
+    /// under MIS the BSDF's density. `None` for shaders without one.
     pub fn glossy(&self, local: &Local, wi: Vec3) -> Option<(Rgb, f32)> {
         match &self.model {
-            Model::Bsdf(b) => {
+            Model::Bsdf(b) | Model::MisBsdf(b) => {
                 let f = b.eval(self.diffuse(b.diffuse(), local), local.n, wi, local.wo);
-                Some((f * local.n.dot(wi).abs(), 0.0))
+                let pdf = if self.balanced() { b.pdf(local.n, wi, local.wo) } else { 0.0 };
+                Some((f * local.n.dot(wi).abs(), pdf))
             }
             Model::Metal(m) if m.samples_directions() => Some(m.lobe(local.n, local.wo, wi)),
             Model::Glazed(g) => {
@@ -206,7 +244,8 @@ impl Shader {
         let n = local.n;
         match &self.model {
             Model::RgbNormals => Rgb::new(n.x + 1.0, n.y + 1.0, n.z + 1.0) * 0.5,
-            Model::Emitter { radiance, normal } if local.wo.dot(*normal) > 0.0 => *radiance,
+            Model::Emitter { radiance, normal, .. } if local.wo.dot(*normal) > 0.0 => *radiance,
+            Model::Flat(c) => *c,
             Model::Glazed(g) => g.substrate.emitted(local) * (1.0 - fresnel(n, local.wo, g.ior)),
             _ => Rgb::BLACK,
         }
@@ -219,12 +258,13 @@ impl Shader {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
-            Model::SampledBsdf(b) => {
+            Model::SampledBsdf(b) | Model::MisBsdf(b) => {
                 if let Some((dir, f, pdf)) =
                     b.sample(self.diffuse(b.diffuse(), local), local.n, local.wo, local.sample)
                 {
                     let weight = f * (local.n.dot(dir).abs() / pdf);
-                    out.push(Continuation { dir, weight, pdf: None, emission_only: true });
+                    let pdf = self.balanced().then_some(pdf);
+                    out.push(Continuation { dir, weight, pdf, emission_only: true });
                 }
             }
             Model::Bsdf(Bsdf::Glazed { ior, .. }) => {
