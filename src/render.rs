@@ -297,8 +297,11 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 match shader.glossy(local, wi) {
                     Some((f, p_lobe)) if !f.is_black() => {
                         b.shadows.push(shadow_ray(sp, wi, f32::INFINITY));
-                        let weight =
-                            if balanced { balance(p_env, p_lobe) } else { power_heuristic(n * p_env, p_lobe) };
+                        let weight = if balanced {
+                            balance(p_env, p_lobe)
+                        } else {
+                            power_heuristic(n * p_env, p_lobe)
+                        };
                         b.open.push(f * self.scene.miss(wi) * (weight / p_env));
                     }
                     _ => {}

@@ -220,3 +220,46 @@ fn mis_matches_the_light_sampling_references_within_noise() {
     check_noisy_by("lightSampling/teapot-rectlight-light", mis, AccelKind::DEFAULT, true);
     check_noisy_by("lightSampling/teapot-envlight-light", mis, AccelKind::DEFAULT, true);
 }
+
+/// The white furnace: a white LambertianBSDF sphere (albedo 1) in a constant environment
+/// of radiance 0.8 reflects exactly what arrives (a convex surface sees the whole
+/// environment above it), so every pixel's expected value is 0.8, under each estimator:
+/// light sampling (the environment by brightness: `3.2·cos θ` per sample, noisy), BSDF
+/// sampling (cosine-weighted: 0.8 exactly) and MIS (their balance). The sphere's mean is
+/// within 4 standard errors (its pixels' spread over √count, at least 10⁻⁴) of 0.8 and
+/// the background 0.8 (up to rounding).
+#[test]
+fn a_white_sphere_in_a_white_furnace_vanishes_under_every_estimator() {
+    for integrator in ["LightSamplingIntegrator", "BSDFSamplingIntegrator", "MISIntegrator"] {
+        let source = format!(
+            "<scene><samples>16</samples><integrator type=\"{integrator}\"/>\
+             <camera type=\"PerspectiveCamera\"><viewPoint>0 0 5</viewPoint><viewDir>0 0 -1</viewDir>\
+             <projDistance>5</projDistance><viewWidth>2.5</viewWidth><viewHeight>2.5</viewHeight></camera>\
+             <image>64 64</image><bsdf name=\"white\" type=\"LambertianBSDF\"><diffuseColor>1 1 1</diffuseColor></bsdf>\
+             <surface type=\"Sphere\"><bsdf ref=\"white\"/><radius>1</radius></surface>\
+             <environment type=\"Cubemap\"><filename>data/textures/cubemaps/all_white.pfm</filename>\
+             <scaleFactor>0.8</scaleFactor></environment></scene>"
+        );
+        let path = root().join("data/scenes/furnace.xml");
+        let scene = ray2::scene::Scene::parse(&source, &path).unwrap_or_else(|e| panic!("{e}"));
+        let image = crate::support::render_scene(&scene, AccelKind::DEFAULT);
+        // The sphere's silhouette lies at 0.8 of the image's half width (its radius over
+        // 1.25); the corners beyond 0.85 see only the environment.
+        let mut sphere = Vec::new();
+        for (i, p) in image.pixels.iter().enumerate() {
+            let (x, y) = ((i % 64) as f32 - 31.5, (i / 64) as f32 - 31.5);
+            let r = (x * x + y * y).sqrt() / 32.0;
+            if r < 0.75 {
+                sphere.push(p.to_array().iter().map(|&c| c as f64).sum::<f64>() / 3.0);
+            } else if r > 0.85 {
+                let off = p.to_array().iter().map(|c| (c - 0.8).abs()).fold(0.0, f32::max);
+                assert!(off <= 1e-6, "{integrator}: background pixel {i} is {p:?}");
+            }
+        }
+        let n = sphere.len() as f64;
+        let mean = sphere.iter().sum::<f64>() / n;
+        let se = (sphere.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        eprintln!("furnace {integrator}: the sphere's mean {mean:.5} ± {se:.5} over {n} pixels");
+        assert!((mean - 0.8).abs() <= 4.0 * se.max(1e-4), "{integrator}: the sphere's mean {mean} ± {se}");
+    }
+}

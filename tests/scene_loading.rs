@@ -267,11 +267,24 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
     let e = physical("<shader type=\"Phong\"/>").expect_err("mixed").to_string();
     assert!(e.contains("t.xml:4:42: <shader> in a scene that uses <integrator> (line 4)"), "{e}");
     assert!(e.contains("either the 2015 model (<shader>s) or the 2018 one"), "{e}");
-    let e = Scene::parse(&scene_with("<integrator type=\"MISIntegrator\"/>"), Path::new("t.xml"));
-    assert!(e
-        .expect_err("unsupported")
-        .to_string()
-        .contains("MISIntegrator is not rendered by this ray2 yet"));
+    let by = |integrator: &str, body: &str| {
+        Scene::parse(&scene_with(&format!("<integrator type=\"{integrator}\"/>{body}")), Path::new("t.xml"))
+    };
+    let e = by("MISIntegrator", "<bsdf type=\"GlazedBSDF\"><substrate type=\"LambertianBSDF\"/></bsdf>");
+    let e = e.expect_err("unsupported").to_string();
+    assert!(e.contains("GlazedBSDF under MISIntegrator is not rendered by this ray2 yet"), "{e}");
+    // MIS draws from each BSDF; the diagnostic integrators colour by the normal or by the
+    // diffuse reflectance (glass's black) and need no lights.
+    let light = "<light><position>0 0 5</position></light>";
+    let two = format!("<bsdf type=\"LambertianBSDF\"><diffuseColor>0.2 0.4 0.6</diffuseColor></bsdf><bsdf type=\"GlassBSDF\"/>{light}");
+    let s = by("MISIntegrator", &two).unwrap();
+    assert!(matches!(&s.shaders[0].model, Model::MisBsdf(Bsdf::Lambertian { .. })));
+    assert!(s.shaders[0].balanced() && s.lights.len() == 1);
+    let s = by("RGBNormals", &two).unwrap();
+    assert!(s.shaders.iter().all(|sh| sh.model == Model::RgbNormals) && s.lights.is_empty());
+    let s = by("ReflectanceIntegrator", &two).unwrap();
+    assert_eq!(s.shaders[0].model, Model::Flat(ray2::math::Rgb::new(0.2, 0.4, 0.6)));
+    assert_eq!(s.shaders[1].model, Model::Flat(ray2::math::Rgb::BLACK));
     // Without an <integrator>: light sampling, the framework's default, and a
     // RectangleLight is geometry too (two triangles emitting its intensity).
     let rect =
