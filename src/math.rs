@@ -45,6 +45,11 @@ impl Rgb {
     pub fn is_finite(self) -> bool {
         self.r.is_finite() && self.g.is_finite() && self.b.is_finite()
     }
+
+    /// The largest channel.
+    pub fn max_channel(self) -> f32 {
+        self.r.max(self.g).max(self.b)
+    }
 }
 
 impl std::ops::Add for Rgb {

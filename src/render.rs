@@ -38,11 +38,15 @@ use crate::ray::{Hit, Ray, T_MIN};
 use crate::region::Region;
 use crate::sampler::{balance, power_heuristic, Sampler};
 use crate::scene::{Scene, SurfacePoint};
-use crate::shader::{Continuation, Local, Shader};
+use crate::shader::{Continuation, Drawn, Local, Shader};
 use rayon::prelude::*;
 
 /// A ray of depth greater than this returns black (primary rays have depth 1).
 pub const MAX_DEPTH: u32 = 12;
+
+/// The depth from which the path tracer's BSDF directions play Russian roulette (the
+/// camera ray is depth 1: from the third bounce on).
+const ROULETTE_DEPTH: usize = 3;
 
 /// The environment samples a glossy hit takes, as a square grid's side: 4×4 = 16 shadow
 /// rays per hit. One sample leaves a studio map's lamps noisy where they fall outside the
@@ -97,10 +101,10 @@ struct Tracer<'a, A: Accel + ?Sized> {
 #[derive(Default)]
 struct Level<'a> {
     rays: Vec<Ray>,
-    /// For each ray: the eye sample it serves (its sampler), the density its direction
-    /// was drawn with when a glossy lobe drew it ([`Tracer::escaped`]), and whether it
-    /// brings back only what it finds emitted ([`Continuation::emission_only`]).
-    paths: Vec<(usize, Option<f32>, bool)>,
+    /// For each ray: the eye sample it serves (its sampler), how its direction was drawn
+    /// ([`Drawn`]: what the light it finds is weighed against), and whether it brings back
+    /// only what it finds emitted ([`Continuation::emission_only`]).
+    paths: Vec<(usize, Drawn, bool)>,
     hits: Vec<Option<Hit>>,
     /// What each ray brings back (the result).
     colors: Vec<Rgb>,
@@ -117,17 +121,15 @@ struct Level<'a> {
 }
 
 impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
-    /// What a ray that hits nothing brings back along `dir`: the environment, weighted by
-    /// the power heuristic `p²/(p² + (n·p_env(dir))²)` when a glossy lobe drew `dir` with
-    /// density `p` and the environment is importance-sampled too (`n` =
-    /// [`ENV_SAMPLES`]).
-    ///
-    /// A 2018 BSDF's direction under MIS (`emission_only`, with its `pdf`) is weighed by
-    /// the balance heuristic against the environment's one sample, `p/(p + p_env(dir))`.
-    fn escaped(&self, dir: Vec3, pdf: Option<f32>, emission_only: bool) -> Rgb {
-        match (pdf, &self.scene.env_sampling) {
-            (Some(p), Some(env)) if emission_only => self.scene.miss(dir) * balance(p, env.pdf(dir)),
-            (Some(p), Some(env)) => {
+    /// What a ray that hits nothing brings back along `dir`: the environment, weighted,
+    /// when the environment is importance-sampled too, by the power heuristic
+    /// `p²/(p² + (n·p_env(dir))²)` when a glossy lobe drew `dir` with density `p` (`n` =
+    /// [`ENV_SAMPLES`]), or by the balance heuristic `p/(p + p_env(dir))` when a 2018
+    /// BSDF did (against the environment's one sample).
+    fn escaped(&self, dir: Vec3, drawn: Drawn) -> Rgb {
+        match (drawn, &self.scene.env_sampling) {
+            (Drawn::Balance(p), Some(env)) => self.scene.miss(dir) * balance(p, env.pdf(dir)),
+            (Drawn::Power(p), Some(env)) => {
                 self.scene.miss(dir) * power_heuristic(p, ENV_SAMPLES as f32 * env.pdf(dir))
             }
             _ => self.scene.miss(dir),
@@ -153,17 +155,25 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             self.samplers.clear();
             for g in first..(first + BATCH).min(total) {
                 let (x, k) = (x0 + (g / n as usize) as u32, (g % n as usize) as u32);
-                let (u, v) = self.sample_position(x, y, k);
                 let ray = if self.random {
                     let mut sampler = Sampler::new(self.scene.seed, x, y, s);
                     sampler.start(k);
+                    let (u, v) = if self.scene.jittered {
+                        // The sampler's first dimension: the pixel's strata, jittered.
+                        let p = sampler.next_2d();
+                        let (w, h) = (self.scene.width as f32, self.scene.height as f32);
+                        ((x as f32 + p.x) / w, (y as f32 + p.y) / h)
+                    } else {
+                        self.sample_position(x, y, k)
+                    };
                     let lens = sampler.next_2d();
                     self.samplers.push(sampler);
                     self.scene.camera.ray_through_lens(u, v, lens)
                 } else {
+                    let (u, v) = self.sample_position(x, y, k);
                     self.scene.camera.ray(u, v)
                 };
-                b.paths.push((b.rays.len(), None, false));
+                b.paths.push((b.rays.len(), Drawn::Alone, false));
                 b.rays.push(ray);
             }
             self.radiance(levels);
@@ -196,26 +206,27 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// order whatever rays share its depth, so the parts of an image equal the whole's.
     fn radiance(&mut self, levels: &mut [Level<'a>]) {
         let (b, deeper) = levels.split_first_mut().expect("a level per depth");
+        let depth = MAX_DEPTH as usize - deeper.len();
         b.colors.clear();
         b.points.clear();
         b.hits.clear();
         b.hits.resize(b.rays.len(), None);
         self.accel.intersect_all(&b.rays, &mut b.hits);
         self.traced += b.rays.len() as u64;
-        for ((ray, hit), &(q, pdf, emission_only)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
+        for ((ray, hit), &(q, drawn, emission_only)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
             let (color, point) = match hit {
                 Some(hit) => {
                     let (sp, shader, local) = self.local(q, ray, hit);
                     let point = (!emission_only).then_some((sp, shader, local));
-                    // A 2018 BSDF's direction under MIS that finds an emitter: the balance
-                    // heuristic against the emitter's light sample.
-                    let weight = match (pdf, shader.emission_pdf(&local, hit.t * ray.dir.length())) {
-                        (Some(p), Some(p_light)) if emission_only => balance(p, p_light),
+                    // A 2018 BSDF's direction that finds an emitter: the balance heuristic
+                    // against the emitter's light sample.
+                    let weight = match (drawn, shader.emission_pdf(&local, hit.t * ray.dir.length())) {
+                        (Drawn::Balance(p), Some(p_light)) => balance(p, p_light),
                         _ => 1.0,
                     };
                     (shader.emitted(&local) * weight, point)
                 }
-                None => (self.escaped(ray.dir, pdf, emission_only), None),
+                None => (self.escaped(ray.dir, drawn), None),
             };
             b.colors.push(color);
             b.points.push(point);
@@ -256,13 +267,31 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             };
             next.rays.clear();
             next.paths.clear();
-            for c in traced.clone() {
+            let q = b.paths[r].0;
+            // Russian roulette from the path tracer's `ROULETTE_DEPTH`-th bounce on: a
+            // direction a 2018 BSDF drew goes on with probability `s = min(1, max weight)`,
+            // weighted `1/s` (its mean unchanged).
+            b.continuations.retain_mut(|c| {
+                if c.weight.is_black() {
+                    return false;
+                }
+                let roulette =
+                    depth >= ROULETTE_DEPTH && !c.emission_only && matches!(c.drawn, Drawn::Balance(_));
+                let survive = c.weight.max_channel().min(1.0);
+                if !roulette || survive >= 1.0 {
+                    return true;
+                }
+                let alive = self.samplers[q].next_2d().x < survive;
+                c.weight = c.weight * (1.0 / survive);
+                alive
+            });
+            for c in &b.continuations {
                 next.rays.push(Ray::new(sp.spawn_origin(c.dir), c.dir));
-                next.paths.push((b.paths[r].0, c.pdf, c.emission_only));
+                next.paths.push((q, c.drawn, c.emission_only));
             }
             if !next.rays.is_empty() {
                 self.radiance(deeper);
-                for (c, &l) in traced.zip(&deeper[0].colors) {
+                for (c, &l) in b.continuations.iter().zip(&deeper[0].colors) {
                     b.colors[r] += l * c.weight;
                 }
             }

@@ -33,6 +33,10 @@ pub(crate) struct RenderArgs {
     /// brightness (for comparisons; not with --tile or --crop).
     #[arg(long, conflicts_with_all = ["tile", "crop"])]
     pub(crate) no_env_sampling: bool,
+    /// The random numbers' seed (default 0): renders with different seeds have independent
+    /// noise, for measuring it (not with --tile or --crop, whose parts must share theirs).
+    #[arg(long, conflicts_with_all = ["tile", "crop"])]
+    pub(crate) seed: Option<u64>,
     /// Embree's build: fast (a Morton BVH per mesh) or full (SAH); default: fast when the
     /// image has fewer than 2 camera rays per primitive (not with --tile or --crop).
     #[arg(long, value_name = "fast|full", value_parser = parse_quality, conflicts_with_all = ["tile", "crop"])]
@@ -171,6 +175,9 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     }
     if args.no_env_sampling {
         scene.env_sampling = None;
+    }
+    if let Some(seed) = args.seed {
+        scene.seed = seed;
     }
     let (w, h) = (scene.width, scene.height);
     let region = match (args.tile, &args.crop) {

@@ -454,6 +454,7 @@ impl<'a> Loader<'a> {
             environment: self.environment,
             env_sampling,
             seed: 0,
+            jittered: self.integrator == Some(IntegratorType::PathTracer),
             lights: self.lights,
             shaders: self.shaders,
             textures: self.textures,

@@ -73,6 +73,11 @@ pub struct Scene {
     /// different seeds have independent noise (a reference for a noise measurement must
     /// not share the measured render's random numbers).
     pub seed: u64,
+    /// Whether eye samples lie jittered in their strata of the pixel (the path tracer's:
+    /// an unbiased estimate of the pixel's integral, as pbrt's and Mitsuba's samplers)
+    /// rather than at their centres (the courses' regular supersampling, whose grid biases
+    /// a sharp edge's coverage by up to half a stratum).
+    pub jittered: bool,
     pub lights: Vec<Light>,
     pub shaders: Vec<Shader>,
     pub textures: Vec<Texture>,

@@ -20,6 +20,7 @@ names! {
         Mis = "MISIntegrator",
         RgbNormals = "RGBNormals",
         Reflectance = "ReflectanceIntegrator",
+        PathTracer = "PathTracer",
     }
 }
 
@@ -202,6 +203,7 @@ impl<'a> Loader<'a> {
                 Some(("BSDFSamplingIntegrator", Model::SampledBsdf as fn(Bsdf) -> Model))
             }
             Some(IntegratorType::Mis) => Some(("MISIntegrator", Model::MisBsdf as fn(Bsdf) -> Model)),
+            Some(IntegratorType::PathTracer) => Some(("PathTracer", Model::PathBsdf as fn(Bsdf) -> Model)),
             _ => None,
         };
         if let Some((integrator, model)) = sampled {

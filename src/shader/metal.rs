@@ -16,7 +16,7 @@
 //! `<samples>` grows).
 
 use super::cook_torrance::{beckmann, shadowing};
-use super::Continuation;
+use super::{Continuation, Drawn};
 use crate::math::{reflect, Rgb, Vec2, Vec3};
 
 #[derive(Clone, Debug, PartialEq)]
@@ -104,9 +104,9 @@ impl Metal {
             return;
         }
         let g = shadowing(cos_h, nv, nl, vh);
-        let pdf = Some(self.pdf(cos_h, vh));
+        let drawn = Drawn::Power(self.pdf(cos_h, vh));
         let weight = self.reflectance(vh) * (g * vh / (nv * cos_h));
-        out(Continuation { dir: l, weight, pdf, emission_only: false });
+        out(Continuation { dir: l, weight, drawn, emission_only: false });
     }
 
     /// The rough lobe towards `l`: `f(v, l)·nl` and the density per steradian

@@ -44,20 +44,33 @@ pub struct ShaderId(pub u32);
 pub struct Continuation {
     pub dir: Vec3,
     pub weight: Rgb,
-    /// The density per steradian `dir` was drawn with, for a direction sampled from a
-    /// glossy lobe (the integrator weighs what such a ray finds in the environment by
-    /// multiple importance sampling); `None` for a mirror or refraction ray.
-    pub pdf: Option<f32>,
+    /// How `dir` was drawn: what the integrator weighs the light it finds against.
+    pub drawn: Drawn,
     /// Whether the ray brings back only what its hit emits (or the environment where it
-    /// misses): a direction a 2018 BSDF drew under BSDF sampling or MIS (then with its
-    /// `pdf`, for the balance heuristic), which does not recurse.
+    /// misses): a direction a 2018 BSDF drew under BSDF sampling or MIS, which does not
+    /// recurse.
     pub emission_only: bool,
+}
+
+/// How a continuation's direction was drawn, with its density per steradian where the
+/// light it finds is shared, by multiple importance sampling, with the strategies that
+/// sample lights and the environment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drawn {
+    /// Fixed (a mirror or refraction ray) or drawn with nothing to share (BSDF sampling).
+    Alone,
+    /// From a glossy lobe of the 2015 model: the environment it finds weighed by the
+    /// power heuristic against the environment's samples.
+    Power(f32),
+    /// From a 2018 BSDF under MIS or path tracing: the emitter or environment it finds
+    /// weighed by the balance heuristic against that light's one sample.
+    Balance(f32),
 }
 
 impl Continuation {
     /// A mirror or refraction ray.
     pub fn delta(dir: Vec3, weight: Rgb) -> Continuation {
-        Continuation { dir, weight, pdf: None, emission_only: false }
+        Continuation { dir, weight, drawn: Drawn::Alone, emission_only: false }
     }
 }
 
@@ -98,6 +111,9 @@ pub enum Model {
     /// from the BSDF as `SampledBsdf`, each weighted by the balance heuristic against
     /// the other strategy's density for its direction (point lights' samples weigh 1).
     MisBsdf(Bsdf),
+    /// A 2018 `<bsdf>` under path tracing: as `MisBsdf`, the BSDF's direction traced on
+    /// (its hit shaded in full: emission weighed as above, lights, a direction of its own).
+    PathBsdf(Bsdf),
     /// The surface of a 2018 RectangleLight: `radiance` seen from the side its unit
     /// `normal` faces, black from behind, reflecting nothing; `area` its size.
     Emitter {
@@ -146,23 +162,26 @@ impl Shader {
     pub fn samples_directions(&self) -> bool {
         match &self.model {
             Model::Metal(m) => m.samples_directions(),
-            Model::SampledBsdf(_) | Model::MisBsdf(_) => true,
+            Model::SampledBsdf(_) | Model::MisBsdf(_) | Model::PathBsdf(_) => true,
             Model::Glazed(g) => g.substrate.samples_directions(),
             _ => false,
         }
     }
 
     /// Whether the shader's light samples and its BSDF's directions share the light they
-    /// both can find by the balance heuristic ([`Model::MisBsdf`]): one sample each.
+    /// both can find by the balance heuristic ([`Model::MisBsdf`], [`Model::PathBsdf`]):
+    /// one sample each.
     pub fn balanced(&self) -> bool {
-        matches!(self.model, Model::MisBsdf(_))
+        matches!(self.model, Model::MisBsdf(_) | Model::PathBsdf(_))
     }
 
     /// The weight of light sample `s` (towards `s.wi`): the balance heuristic against the
     /// BSDF's density for `s.wi` under MIS for an area light's sample, else 1.
     pub fn light_weight(&self, local: &Local, s: &crate::light::LightSample) -> f32 {
         match (&self.model, s.pdf) {
-            (Model::MisBsdf(b), Some(p)) => crate::sampler::balance(p, b.pdf(local.n, s.wi, local.wo)),
+            (Model::MisBsdf(b) | Model::PathBsdf(b), Some(p)) => {
+                crate::sampler::balance(p, b.pdf(local.n, s.wi, local.wo))
+            }
             _ => 1.0,
         }
     }
@@ -194,7 +213,7 @@ impl Shader {
     pub fn uses_lights(&self) -> bool {
         match &self.model {
             Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
-            Model::Bsdf(_) | Model::SampledBsdf(_) | Model::MisBsdf(_) => true,
+            Model::Bsdf(_) | Model::SampledBsdf(_) | Model::MisBsdf(_) | Model::PathBsdf(_) => true,
             Model::Metal(m) => m.roughness > 0.0,
             Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } | Model::Flat(_) => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
@@ -211,7 +230,7 @@ impl Shader {
             Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
             Model::Metal(m) => m.direct(n, wo, wi, e),
-            Model::Bsdf(b) | Model::SampledBsdf(b) | Model::MisBsdf(b) => {
+            Model::Bsdf(b) | Model::SampledBsdf(b) | Model::MisBsdf(b) | Model::PathBsdf(b) => {
                 b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi)
             }
             Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } | Model::Flat(_) => Rgb::BLACK,
@@ -225,7 +244,7 @@ impl Shader {
     /// under MIS the BSDF's density. `None` for shaders without one.
     pub fn glossy(&self, local: &Local, wi: Vec3) -> Option<(Rgb, f32)> {
         match &self.model {
-            Model::Bsdf(b) | Model::MisBsdf(b) => {
+            Model::Bsdf(b) | Model::MisBsdf(b) | Model::PathBsdf(b) => {
                 let f = b.eval(self.diffuse(b.diffuse(), local), local.n, wi, local.wo);
                 let pdf = if self.balanced() { b.pdf(local.n, wi, local.wo) } else { 0.0 };
                 Some((f * local.n.dot(wi).abs(), pdf))
@@ -258,13 +277,14 @@ impl Shader {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
-            Model::SampledBsdf(b) | Model::MisBsdf(b) => {
+            Model::SampledBsdf(b) | Model::MisBsdf(b) | Model::PathBsdf(b) => {
                 if let Some((dir, f, pdf)) =
                     b.sample(self.diffuse(b.diffuse(), local), local.n, local.wo, local.sample)
                 {
                     let weight = f * (local.n.dot(dir).abs() / pdf);
-                    let pdf = self.balanced().then_some(pdf);
-                    out.push(Continuation { dir, weight, pdf, emission_only: true });
+                    let drawn = if self.balanced() { Drawn::Balance(pdf) } else { Drawn::Alone };
+                    let emission_only = !matches!(self.model, Model::PathBsdf(_));
+                    out.push(Continuation { dir, weight, drawn, emission_only });
                 }
             }
             Model::Bsdf(Bsdf::Glazed { ior, .. }) => {
