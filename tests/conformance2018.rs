@@ -221,45 +221,94 @@ fn mis_matches_the_light_sampling_references_within_noise() {
     check_noisy_by("lightSampling/teapot-envlight-light", mis, AccelKind::DEFAULT, true);
 }
 
-/// The white furnace: a white LambertianBSDF sphere (albedo 1) in a constant environment
-/// of radiance 0.8 reflects exactly what arrives (a convex surface sees the whole
-/// environment above it), so every pixel's expected value is 0.8, under each estimator:
-/// light sampling (the environment by brightness: `3.2·cos θ` per sample, noisy), BSDF
-/// sampling (cosine-weighted: 0.8 exactly) and MIS (their balance). The sphere's mean is
-/// within 4 standard errors (its pixels' spread over √count, at least 10⁻⁴) of 0.8 and
-/// the background 0.8 (up to rounding).
+/// Renders a white furnace: white LambertianBSDF surfaces (albedo 1; a sphere of radius
+/// 1 at the origin, plus `more`) in a constant environment of radiance 0.8, 64×64 at 16
+/// samples, by `integrator`; returns the mean with its standard error over the sphere's
+/// pixels (within 0.75 of the image's half width; its silhouette is at 0.8) and over the
+/// pixels beyond 0.85 of it (the background, where nothing else is).
+fn furnace(integrator: &str, more: &str) -> [(f64, f64); 2] {
+    let source = format!(
+        "<scene><samples>16</samples><integrator type=\"{integrator}\"/>\
+         <camera type=\"PerspectiveCamera\"><viewPoint>0 0 5</viewPoint><viewDir>0 0 -1</viewDir>\
+         <projDistance>5</projDistance><viewWidth>2.5</viewWidth><viewHeight>2.5</viewHeight></camera>\
+         <image>64 64</image><bsdf name=\"white\" type=\"LambertianBSDF\"><diffuseColor>1 1 1</diffuseColor></bsdf>\
+         <surface type=\"Sphere\"><bsdf ref=\"white\"/><radius>1</radius></surface>{more}\
+         <environment type=\"Cubemap\"><filename>data/textures/cubemaps/all_white.pfm</filename>\
+         <scaleFactor>0.8</scaleFactor></environment></scene>"
+    );
+    let path = root().join("data/scenes/furnace.xml");
+    let scene = ray2::scene::Scene::parse(&source, &path).unwrap_or_else(|e| panic!("{e}"));
+    let image = crate::support::render_scene(&scene, AccelKind::DEFAULT);
+    let (mut sphere, mut outside) = (Vec::new(), Vec::new());
+    for (i, p) in image.pixels.iter().enumerate() {
+        let (x, y) = ((i % 64) as f32 - 31.5, (i / 64) as f32 - 31.5);
+        let r = (x * x + y * y).sqrt() / 32.0;
+        let value = p.to_array().iter().map(|&c| c as f64).sum::<f64>() / 3.0;
+        if r < 0.75 {
+            sphere.push(value);
+        } else if r > 0.85 {
+            outside.push(value);
+        }
+    }
+    let stats = |v: &[f64]| {
+        let n = v.len() as f64;
+        let mean = v.iter().sum::<f64>() / n;
+        (mean, (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt())
+    };
+    let [(a, sa), (b, sb)] = [stats(&sphere), stats(&outside)];
+    eprintln!("furnace {integrator}{more}: the sphere's mean {a:.5} ± {sa:.5}, the rest's {b:.5} ± {sb:.5}");
+    [(a, sa), (b, sb)]
+}
+
+/// The white furnace: a white sphere in a constant environment reflects exactly what
+/// arrives (a convex surface sees the whole environment above it), so every pixel's
+/// expected value is the environment's 0.8, under each estimator: light sampling (the
+/// environment by brightness: `3.2·cos θ` per sample, noisy), BSDF sampling
+/// (cosine-weighted: 0.8 exactly), MIS (their balance) and path tracing. The sphere's mean
+/// is within 4 standard errors (at least 10⁻⁴) of 0.8, the background 0.8 (up to
+/// rounding).
 #[test]
 fn a_white_sphere_in_a_white_furnace_vanishes_under_every_estimator() {
-    for integrator in ["LightSamplingIntegrator", "BSDFSamplingIntegrator", "MISIntegrator"] {
-        let source = format!(
-            "<scene><samples>16</samples><integrator type=\"{integrator}\"/>\
-             <camera type=\"PerspectiveCamera\"><viewPoint>0 0 5</viewPoint><viewDir>0 0 -1</viewDir>\
-             <projDistance>5</projDistance><viewWidth>2.5</viewWidth><viewHeight>2.5</viewHeight></camera>\
-             <image>64 64</image><bsdf name=\"white\" type=\"LambertianBSDF\"><diffuseColor>1 1 1</diffuseColor></bsdf>\
-             <surface type=\"Sphere\"><bsdf ref=\"white\"/><radius>1</radius></surface>\
-             <environment type=\"Cubemap\"><filename>data/textures/cubemaps/all_white.pfm</filename>\
-             <scaleFactor>0.8</scaleFactor></environment></scene>"
-        );
-        let path = root().join("data/scenes/furnace.xml");
-        let scene = ray2::scene::Scene::parse(&source, &path).unwrap_or_else(|e| panic!("{e}"));
-        let image = crate::support::render_scene(&scene, AccelKind::DEFAULT);
-        // The sphere's silhouette lies at 0.8 of the image's half width (its radius over
-        // 1.25); the corners beyond 0.85 see only the environment.
-        let mut sphere = Vec::new();
-        for (i, p) in image.pixels.iter().enumerate() {
-            let (x, y) = ((i % 64) as f32 - 31.5, (i / 64) as f32 - 31.5);
-            let r = (x * x + y * y).sqrt() / 32.0;
-            if r < 0.75 {
-                sphere.push(p.to_array().iter().map(|&c| c as f64).sum::<f64>() / 3.0);
-            } else if r > 0.85 {
-                let off = p.to_array().iter().map(|c| (c - 0.8).abs()).fold(0.0, f32::max);
-                assert!(off <= 1e-6, "{integrator}: background pixel {i} is {p:?}");
-            }
-        }
-        let n = sphere.len() as f64;
-        let mean = sphere.iter().sum::<f64>() / n;
-        let se = (sphere.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
-        eprintln!("furnace {integrator}: the sphere's mean {mean:.5} ± {se:.5} over {n} pixels");
+    for integrator in ["LightSamplingIntegrator", "BSDFSamplingIntegrator", "MISIntegrator", "PathTracer"] {
+        let [(mean, se), (outside, spread)] = furnace(integrator, "");
         assert!((mean - 0.8).abs() <= 4.0 * se.max(1e-4), "{integrator}: the sphere's mean {mean} ± {se}");
+        assert!((outside - 0.8).abs() <= 1e-6 && spread <= 1e-7, "{integrator}: background {outside} ± {spread}");
+    }
+}
+
+/// With a white floor under the sphere (touching it: a box from y = −3 to −1, wider than
+/// the view) light bounces between them, and only the path tracer carries it: everything
+/// still shows the environment's 0.8 (nothing absorbs; paths beyond depth 12 are all that
+/// is lost), where light sampling leaves the sphere's underside and the floor around it
+/// darker.
+#[test]
+fn the_path_tracer_carries_light_between_surfaces_in_the_furnace() {
+    let floor = "<surface type=\"Box\"><bsdf ref=\"white\"/><minPt>-20 -3 -20</minPt><maxPt>20 -1 20</maxPt></surface>";
+    for [(mean, se), (outside, spread)] in [furnace("PathTracer", floor)] {
+        assert!((mean - 0.8).abs() <= 4.0 * se + 2e-3, "path traced: the sphere's mean {mean} ± {se}");
+        assert!((outside - 0.8).abs() <= 4.0 * spread + 2e-3, "path traced: the rest's mean {outside} ± {spread}");
+    }
+    let [(direct, se), _] = furnace("LightSamplingIntegrator", floor);
+    assert!(direct < 0.8 - 4.0 * se - 0.01, "light sampling: the sphere's mean {direct} ± {se}");
+}
+
+/// The path tracer against an independent renderer: `scenes/cornell-path.xml` (the Cornell
+/// box, diffuse walls, one rectangle light, indirect light throughout) at 16 samples
+/// against Mitsuba 3's path tracer on the same scene at 2 × 1024 samples
+/// (`tests/mitsuba/`, made by `scripts/mitsuba-check`, which also compares the two at
+/// equal sample counts), by the noise rule of [`check_noisy`]. A render without indirect
+/// light (MISIntegrator: direct light only) scores 12,000 (mean ratio 0.64).
+#[test]
+fn the_path_tracer_matches_mitsuba_on_the_cornell_box() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let reference = parse_exr(&std::fs::read(dir.join("tests/mitsuba/cornell-path.exr")).unwrap()).unwrap();
+    let mut scene = ray2::scene::Scene::load(&dir.join("scenes/cornell-path.xml")).unwrap_or_else(|e| panic!("{e}"));
+    scene.samples = 4;
+    for kind in built_in() {
+        let image = crate::support::render_scene(&scene, kind);
+        let ((z, zm), ratio) = (z2(&image, &reference, 16), mean(&image) / mean(&reference));
+        let said = format!("cornell-path {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5} (z {zm:+.2})");
+        eprintln!("{said}");
+        assert!(z <= 1.5 && (ratio - 1.0).abs() <= 0.01, "{said}");
     }
 }

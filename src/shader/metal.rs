@@ -289,7 +289,8 @@ mod tests {
             let u = Vec2::new((k % 20) as f32 / 20.0 + 0.01, (k / 20) as f32 / 10.0 + 0.03);
             m.continuations(Vec3::Y, v, u, &mut |c| {
                 let (f, pdf) = m.lobe(Vec3::Y, v, c.dir);
-                assert!((c.pdf.unwrap() - pdf).abs() <= 1e-4 * pdf, "{u}: {:?} vs {pdf}", c.pdf);
+                let Drawn::Power(drawn) = c.drawn else { panic!("{u}: {:?}", c.drawn) };
+                assert!((drawn - pdf).abs() <= 1e-4 * pdf, "{u}: {drawn} vs {pdf}");
                 // The sample's weight is f·nl/pdf.
                 assert!((c.weight.g - f.g / pdf).abs() <= 1e-4 * c.weight.g, "{u}");
             });
