@@ -272,7 +272,10 @@ fn a_white_sphere_in_a_white_furnace_vanishes_under_every_estimator() {
     for integrator in ["LightSamplingIntegrator", "BSDFSamplingIntegrator", "MISIntegrator", "PathTracer"] {
         let [(mean, se), (outside, spread)] = furnace(integrator, "");
         assert!((mean - 0.8).abs() <= 4.0 * se.max(1e-4), "{integrator}: the sphere's mean {mean} ± {se}");
-        assert!((outside - 0.8).abs() <= 1e-6 && spread <= 1e-7, "{integrator}: background {outside} ± {spread}");
+        assert!(
+            (outside - 0.8).abs() <= 1e-6 && spread <= 1e-7,
+            "{integrator}: background {outside} ± {spread}"
+        );
     }
 }
 
@@ -286,7 +289,10 @@ fn the_path_tracer_carries_light_between_surfaces_in_the_furnace() {
     let floor = "<surface type=\"Box\"><bsdf ref=\"white\"/><minPt>-20 -3 -20</minPt><maxPt>20 -1 20</maxPt></surface>";
     for [(mean, se), (outside, spread)] in [furnace("PathTracer", floor)] {
         assert!((mean - 0.8).abs() <= 4.0 * se + 2e-3, "path traced: the sphere's mean {mean} ± {se}");
-        assert!((outside - 0.8).abs() <= 4.0 * spread + 2e-3, "path traced: the rest's mean {outside} ± {spread}");
+        assert!(
+            (outside - 0.8).abs() <= 4.0 * spread + 2e-3,
+            "path traced: the rest's mean {outside} ± {spread}"
+        );
     }
     let [(direct, se), _] = furnace("LightSamplingIntegrator", floor);
     assert!(direct < 0.8 - 4.0 * se - 0.01, "light sampling: the sphere's mean {direct} ± {se}");
@@ -302,7 +308,8 @@ fn the_path_tracer_carries_light_between_surfaces_in_the_furnace() {
 fn the_path_tracer_matches_mitsuba_on_the_cornell_box() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
     let reference = parse_exr(&std::fs::read(dir.join("tests/mitsuba/cornell-path.exr")).unwrap()).unwrap();
-    let mut scene = ray2::scene::Scene::load(&dir.join("scenes/cornell-path.xml")).unwrap_or_else(|e| panic!("{e}"));
+    let mut scene =
+        ray2::scene::Scene::load(&dir.join("scenes/cornell-path.xml")).unwrap_or_else(|e| panic!("{e}"));
     scene.samples = 4;
     for kind in built_in() {
         let image = crate::support::render_scene(&scene, kind);
