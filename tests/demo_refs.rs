@@ -77,9 +77,11 @@ macro_rules! demos {
 demos! {
     bunny: "bunny",
     cornell: "cornell",
+    cornell_path: "cornell-path",
     depth_of_field: "depth-of-field",
     dragon_studio: "dragon-studio",
     dragon: "dragon",
+    dragon_path: "dragon-path",
     dragons: "dragons",
     glass_and_copper: "glass-and-copper",
     glossy_studio: "glossy-studio",

@@ -83,7 +83,7 @@ impl Bsdf {
     /// (`p = D·(n·h)/(4|v·h|)`); `None` where the draw gives no usable direction. (A
     /// GlazedBSDF is not drawn from: the loader refuses it under BSDF sampling.)
     pub fn sample(&self, diffuse: Rgb, n: Vec3, v: Vec3, u: crate::math::Vec2) -> Option<(Vec3, Rgb, f32)> {
-        let (t, b) = n.any_orthonormal_pair();
+        let (t, b) = tangents(n);
         let phi = 2.0 * PI * u.y;
         let local =
             |sin: f32, cos: f32| (t * (sin * phi.cos()) + b * (sin * phi.sin()) + n * cos).normalize();
@@ -121,6 +121,25 @@ impl Bsdf {
             _ => 0.0,
         }
     }
+}
+
+/// Two unit tangents completing unit `n` to an orthonormal frame: `t = normalize(e × n)`,
+/// `b = n × t`, with `e` the axis after the one of `n`'s largest component. The frame turns
+/// continuously with `n` except where two components tie for largest, never near an axis:
+/// glam's `any_orthonormal_pair` switches where `n.z` changes sign, so a wall's normal whose
+/// `z` is ± a rounding error got either of two frames, and one path traced through two
+/// accelerators drew different directions from the same random numbers.
+fn tangents(n: Vec3) -> (Vec3, Vec3) {
+    let a = n.abs();
+    let e = if a.x >= a.y && a.x >= a.z {
+        Vec3::Y
+    } else if a.y >= a.z {
+        Vec3::Z
+    } else {
+        Vec3::X
+    };
+    let t = e.cross(n).normalize();
+    (t, n.cross(t))
 }
 
 impl Microfacet {
