@@ -287,13 +287,10 @@ fn a_white_sphere_in_a_white_furnace_vanishes_under_every_estimator() {
 #[test]
 fn the_path_tracer_carries_light_between_surfaces_in_the_furnace() {
     let floor = "<surface type=\"Box\"><bsdf ref=\"white\"/><minPt>-20 -3 -20</minPt><maxPt>20 -1 20</maxPt></surface>";
-    for [(mean, se), (outside, spread)] in [furnace("PathTracer", floor)] {
-        assert!((mean - 0.8).abs() <= 4.0 * se + 2e-3, "path traced: the sphere's mean {mean} ± {se}");
-        assert!(
-            (outside - 0.8).abs() <= 4.0 * spread + 2e-3,
-            "path traced: the rest's mean {outside} ± {spread}"
-        );
-    }
+    let [(mean, se), (outside, spread)] = furnace("PathTracer", floor);
+    assert!((mean - 0.8).abs() <= 4.0 * se + 2e-3, "path traced: the sphere's mean {mean} ± {se}");
+    let rest = format!("path traced: the rest's mean {outside} ± {spread}");
+    assert!((outside - 0.8).abs() <= 4.0 * spread + 2e-3, "{rest}");
     let [(direct, se), _] = furnace("LightSamplingIntegrator", floor);
     assert!(direct < 0.8 - 4.0 * se - 0.01, "light sampling: the sphere's mean {direct} ± {se}");
 }
