@@ -118,6 +118,8 @@ struct Level<'a> {
     blocked: Vec<bool>,
     /// One hit's continuation rays.
     continuations: Vec<Continuation>,
+    /// For each ray gathered into the next depth: the hit it continues and its weight.
+    owners: Vec<(usize, Rgb)>,
 }
 
 impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
@@ -201,9 +203,10 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// found together; each hit takes what it emits, then each light's light (the shadow
     /// rays of one light traced together, lights in order), then for a glossy shader in
     /// an importance-sampled environment the environment's ([`Tracer::environment`]),
-    /// then its shader's continuation rays, in the shader's order, each weighted, traced
-    /// together as the next depth. A ray's value takes the same operations in the same
-    /// order whatever rays share its depth, so the parts of an image equal the whole's.
+    /// then its shader's continuation rays, in the shader's order, each weighted: all
+    /// hits' continuations traced together as the next depth (in batches that never split
+    /// an eye sample's). A ray's value takes the same operations in the same order
+    /// whatever rays share its depth, so the parts of an image equal the whole's.
     fn radiance(&mut self, levels: &mut [Level<'a>]) {
         let (b, deeper) = levels.split_first_mut().expect("a level per depth");
         let depth = MAX_DEPTH as usize - deeper.len();
@@ -253,21 +256,31 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         if let Some(env) = self.scene.env_sampling.as_ref().filter(|_| self.random) {
             self.environment(env, b);
         }
+        // The hits' continuation rays are gathered into the next depth and traced
+        // together, at most about `BATCH` at a time: a batch is traced before another
+        // eye sample's rays join it, so each eye sample's rays of one depth are always
+        // traced together (its random numbers go in the same order whatever shares
+        // the batch: the parts of an image equal the whole).
+        if let Some(next) = deeper.first_mut() {
+            next.rays.clear();
+            next.paths.clear();
+        }
+        b.owners.clear();
         for r in 0..b.points.len() {
+            let q = b.paths[r].0;
+            if r > 0 && q != b.paths[r - 1].0 && deeper.first().is_some_and(|n| n.rays.len() >= BATCH) {
+                self.trace_continuations(b, deeper);
+            }
             let Some((sp, shader, local)) = &b.points[r] else { continue };
             b.continuations.clear();
             shader.continuations(local, &mut b.continuations);
-            let traced = b.continuations.iter().filter(|c| !c.weight.is_black());
             let Some(next) = deeper.first_mut() else {
                 // Beyond MAX_DEPTH: the next depth returns black.
-                for c in traced {
+                for c in b.continuations.iter().filter(|c| !c.weight.is_black()) {
                     b.colors[r] += Rgb::BLACK * c.weight;
                 }
                 continue;
             };
-            next.rays.clear();
-            next.paths.clear();
-            let q = b.paths[r].0;
             // Russian roulette from the path tracer's `ROULETTE_DEPTH`-th bounce on: a
             // direction a 2018 BSDF drew goes on with probability `s = min(1, max weight)`,
             // weighted `1/s` (its mean unchanged).
@@ -288,14 +301,26 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             for c in &b.continuations {
                 next.rays.push(Ray::new(sp.spawn_origin(c.dir), c.dir));
                 next.paths.push((q, c.drawn, c.emission_only));
-            }
-            if !next.rays.is_empty() {
-                self.radiance(deeper);
-                for (c, &l) in b.continuations.iter().zip(&deeper[0].colors) {
-                    b.colors[r] += l * c.weight;
-                }
+                b.owners.push((r, c.weight));
             }
         }
+        self.trace_continuations(b, deeper);
+    }
+
+    /// Traces the continuation rays gathered in `deeper[0]` (none when `deeper` is empty)
+    /// and adds what each brings back, times its weight, to the colour of the hit it
+    /// continues; leaves the gathering empty.
+    fn trace_continuations(&mut self, b: &mut Level<'a>, deeper: &mut [Level<'a>]) {
+        let Some(next) = deeper.first_mut() else { return };
+        if !next.rays.is_empty() {
+            self.radiance(deeper);
+            for (&(r, weight), &l) in b.owners.iter().zip(&deeper[0].colors) {
+                b.colors[r] += l * weight;
+            }
+            deeper[0].rays.clear();
+            deeper[0].paths.clear();
+        }
+        b.owners.clear();
     }
 
     /// The environment's light reflected by the glossy lobes of `b`'s hits (and by 2018
