@@ -260,12 +260,8 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         // together, at most about `BATCH` at a time: a batch is traced before another
         // eye sample's rays join it, so each eye sample's rays of one depth are always
         // traced together (its random numbers go in the same order whatever shares
-        // the batch: the parts of an image equal the whole).
-        if let Some(next) = deeper.first_mut() {
-            next.rays.clear();
-            next.paths.clear();
-        }
-        b.owners.clear();
+        // the batch: the parts of an image equal the whole). (`deeper[0]` and `owners`
+        // are empty here: each gathering ends in `trace_continuations`.)
         for r in 0..b.points.len() {
             let q = b.paths[r].0;
             if r > 0 && q != b.paths[r - 1].0 && deeper.first().is_some_and(|n| n.rays.len() >= BATCH) {

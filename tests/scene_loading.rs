@@ -214,7 +214,7 @@ fn a_fingerprint_that_cannot_reread_a_file_is_retryable() {
 /// the framework; a surface without a BSDF is a white LambertianBSDF.
 #[test]
 fn the_2018_model_loads_by_the_frameworks_rules() {
-    use ray2::shader::{Bsdf, Distribution, Microfacet};
+    use ray2::shader::{Bsdf, Distribution, Estimator, Microfacet};
     let physical = |body: &str| {
         Scene::parse(
             &scene_with(&format!("<integrator type=\"PointLightIntegrator\"/>{body}")),
@@ -222,7 +222,7 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
         )
     };
     let bsdf = |s: &Scene, i: usize| match &s.shaders[i].model {
-        Model::Bsdf(b) => b.clone(),
+        Model::Bsdf(b, _) => b.clone(),
         other => panic!("not a BSDF: {other:?}"),
     };
     let lobe = |d, alpha, eta| Microfacet { distribution: d, alpha, eta };
@@ -251,7 +251,7 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
     )
     .unwrap();
     assert!(
-        matches!(&s.shaders[0].model, Model::Bsdf(Bsdf::Lambertian { diffuse }) if *diffuse == ray2::math::Rgb::BLACK)
+        matches!(&s.shaders[0].model, Model::Bsdf(Bsdf::Lambertian { diffuse }, _) if *diffuse == ray2::math::Rgb::BLACK)
     );
     assert_eq!(bsdf(&s, 2), Bsdf::Lambertian { diffuse: ray2::math::Rgb::WHITE });
     let light_sampling = |body: &str| Scene::parse(&scene_with(body), Path::new("t.xml"));
@@ -278,7 +278,7 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
     let light = "<light><position>0 0 5</position></light>";
     let two = format!("<bsdf type=\"LambertianBSDF\"><diffuseColor>0.2 0.4 0.6</diffuseColor></bsdf><bsdf type=\"GlassBSDF\"/>{light}");
     let s = by("MISIntegrator", &two).unwrap();
-    assert!(matches!(&s.shaders[0].model, Model::MisBsdf(Bsdf::Lambertian { .. })));
+    assert!(matches!(&s.shaders[0].model, Model::Bsdf(Bsdf::Lambertian { .. }, Estimator::Mis)));
     assert!(s.shaders[0].balanced() && s.lights.len() == 1);
     let s = by("RGBNormals", &two).unwrap();
     assert!(s.shaders.iter().all(|sh| sh.model == Model::RgbNormals) && s.lights.is_empty());

@@ -10,6 +10,7 @@ use crate::environment::Environment;
 use crate::geometry::{MeshArrays, Shape};
 use crate::light::Light;
 use crate::math::{Rgb, Vec3};
+use crate::shader::Estimator::{BsdfSampling, LightSampling, Mis, PathTracing};
 use crate::shader::{Bsdf, Distribution, Glass, Microfacet, Model, Shader, ShaderId, MAX_COATS};
 
 names! {
@@ -142,13 +143,13 @@ impl<'a> Loader<'a> {
             }
         }
         let model = match kind {
-            BsdfType::Lambertian => Model::Bsdf(Bsdf::Lambertian { diffuse }),
-            BsdfType::Microfacet => Model::Bsdf(Bsdf::Microfacet { diffuse, specular, lobe }),
+            BsdfType::Lambertian => Model::Bsdf(Bsdf::Lambertian { diffuse }, LightSampling),
+            BsdfType::Microfacet => Model::Bsdf(Bsdf::Microfacet { diffuse, specular, lobe }, LightSampling),
             // Both default to index 1.5, the framework's.
             BsdfType::Glass => Model::Glass(Glass { ior: eta }),
             BsdfType::Glazed => {
                 let (at, id) = substrate.ok_or_else(|| self.error(e, "a GlazedBSDF needs a <substrate>"))?;
-                let Model::Bsdf(substrate) = self.shaders[id.0 as usize].model.clone() else {
+                let Model::Bsdf(substrate, _) = self.shaders[id.0 as usize].model.clone() else {
                     return Err(self.error(
                         at,
                         "a GlazedBSDF's substrate must be a Lambertian, Microfacet or Glazed BSDF",
@@ -157,7 +158,7 @@ impl<'a> Loader<'a> {
                 if coats(&substrate) >= MAX_COATS {
                     return Err(self.error(e, format!("GlazedBSDF coats stacked deeper than {MAX_COATS}")));
                 }
-                Model::Bsdf(Bsdf::Glazed { ior: eta, substrate: Box::new(substrate) })
+                Model::Bsdf(Bsdf::Glazed { ior: eta, substrate: Box::new(substrate) }, LightSampling)
             }
         };
         let id = ShaderId(self.shaders.len() as u32);
@@ -172,8 +173,8 @@ impl<'a> Loader<'a> {
     /// LambertianBSDF (with its 1/π); its default integrator is LightSamplingIntegrator;
     /// each RectangleLight is geometry too (an emitter, [`Loader::emitter`]); the
     /// point-light integrator sees point lights only (the others are dropped, a warning)
-    /// and traces no mirror or refraction rays ([`without_recursion`]); BSDF sampling and
-    /// MIS draw a direction from each BSDF ([`Model::SampledBsdf`], [`Model::MisBsdf`]);
+    /// and traces no mirror or refraction rays ([`without_recursion`]); BSDF sampling,
+    /// MIS and path tracing draw a direction from each BSDF ([`crate::shader::Estimator`]);
     /// the diagnostic integrators colour every surface by its normal, `(n + 1)/2`
     /// (`RGBNormals`), or by its BSDF's diffuse reflectance (`ReflectanceIntegrator`: a
     /// GlassBSDF's is black, a GlazedBSDF's its substrate's, an emitter's black, as the
@@ -188,7 +189,8 @@ impl<'a> Loader<'a> {
             return Ok(());
         }
         if let Some(id) = self.default_shader {
-            self.shaders[id.0 as usize] = Shader::new(Model::Bsdf(Bsdf::Lambertian { diffuse: Rgb::WHITE }));
+            let white = Bsdf::Lambertian { diffuse: Rgb::WHITE };
+            self.shaders[id.0 as usize] = Shader::new(Model::Bsdf(white, LightSampling));
         }
         for light in self.lights.clone() {
             if let Light::Rectangle { centre, half_u, half_v, normal, intensity } = light {
@@ -200,20 +202,20 @@ impl<'a> Loader<'a> {
                 // Area lights and the environment are found by the BSDF's rays, point
                 // lights sampled as ever.
                 self.lights.retain(|l| matches!(l, Light::Point { .. }));
-                Some(("BSDFSamplingIntegrator", Model::SampledBsdf as fn(Bsdf) -> Model))
+                Some(("BSDFSamplingIntegrator", BsdfSampling))
             }
-            Some(IntegratorType::Mis) => Some(("MISIntegrator", Model::MisBsdf as fn(Bsdf) -> Model)),
-            Some(IntegratorType::PathTracer) => Some(("PathTracer", Model::PathBsdf as fn(Bsdf) -> Model)),
+            Some(IntegratorType::Mis) => Some(("MISIntegrator", Mis)),
+            Some(IntegratorType::PathTracer) => Some(("PathTracer", PathTracing)),
             _ => None,
         };
-        if let Some((integrator, model)) = sampled {
-            for k in 0..self.shaders.len() {
-                if let Model::Bsdf(b) = &self.shaders[k].model {
+        if let Some((integrator, sampling)) = sampled {
+            for shader in &mut self.shaders {
+                if let Model::Bsdf(b, estimator) = &mut shader.model {
                     if matches!(b, Bsdf::Glazed { .. }) {
                         let what = format!("GlazedBSDF under {integrator}");
                         return Err(LoadError::file(self.path, unsupported(&what)));
                     }
-                    self.shaders[k].model = model(b.clone());
+                    *estimator = sampling;
                 }
             }
         }
@@ -221,7 +223,7 @@ impl<'a> Loader<'a> {
             for shader in &mut self.shaders {
                 shader.model = match (kind, &shader.model) {
                     (IntegratorType::RgbNormals, _) => Model::RgbNormals,
-                    (_, Model::Bsdf(b)) => Model::Flat(b.diffuse()),
+                    (_, Model::Bsdf(b, _)) => Model::Flat(b.diffuse()),
                     _ => Model::Flat(Rgb::BLACK),
                 };
                 shader.texture = None;
@@ -286,13 +288,13 @@ fn coats(mut b: &Bsdf) -> usize {
 /// reflects nothing it is lit by (black), a GlazedBSDF is its substrate.
 fn without_recursion(model: &Model) -> Model {
     match model {
-        Model::Glass(_) => Model::Bsdf(Bsdf::Lambertian { diffuse: Rgb::BLACK }),
-        Model::Bsdf(b) => {
+        Model::Glass(_) => Model::Bsdf(Bsdf::Lambertian { diffuse: Rgb::BLACK }, LightSampling),
+        Model::Bsdf(b, _) => {
             let mut b = b;
             while let Bsdf::Glazed { substrate, .. } = b {
                 b = substrate;
             }
-            Model::Bsdf(b.clone())
+            Model::Bsdf(b.clone(), LightSampling)
         }
         other => other.clone(),
     }

@@ -100,20 +100,9 @@ pub enum Model {
     Metal(Metal),
     /// `RGBNormals`: colour `(n + 1)/2`, independent of the lights.
     RgbNormals,
-    /// A 2018 `<bsdf>`: light `f(l, v)·(n·l)·E` from each light.
-    Bsdf(Bsdf),
-    /// A 2018 `<bsdf>` under BSDF sampling: light from each (point) light as `Bsdf`, and
-    /// one direction drawn from the BSDF whose ray brings back what it finds emitted,
-    /// weighted `f·|n·ω|/p(ω)`.
-    SampledBsdf(Bsdf),
-    /// A 2018 `<bsdf>` under multiple importance sampling ([`Shader::balanced`]): one
-    /// sample of each light and of the environment as `Bsdf`, and one direction drawn
-    /// from the BSDF as `SampledBsdf`, each weighted by the balance heuristic against
-    /// the other strategy's density for its direction (point lights' samples weigh 1).
-    MisBsdf(Bsdf),
-    /// A 2018 `<bsdf>` under path tracing: as `MisBsdf`, the BSDF's direction traced on
-    /// (its hit shaded in full: emission weighed as above, lights, a direction of its own).
-    PathBsdf(Bsdf),
+    /// A 2018 `<bsdf>`: light `f(l, v)·(n·l)·E` from each light it samples, and what else
+    /// its integrator's estimator adds.
+    Bsdf(Bsdf, Estimator),
     /// The surface of a 2018 RectangleLight: `radiance` seen from the side its unit
     /// `normal` faces, black from behind, reflecting nothing; `area` its size.
     Emitter {
@@ -124,6 +113,22 @@ pub enum Model {
     /// A colour independent of lights and view: the 2018 `ReflectanceIntegrator`'s
     /// diffuse reflectance.
     Flat(Rgb),
+}
+
+/// How the 2018 model's integrator estimates the light a BSDF reflects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Estimator {
+    /// Each light (and the environment) sampled once per hit.
+    LightSampling,
+    /// Point lights as under light sampling, and one direction drawn from the BSDF whose
+    /// ray brings back what it finds emitted, weighted `f·|n·ω|/p(ω)`.
+    BsdfSampling,
+    /// Both, each weighted by the balance heuristic against the other strategy's density
+    /// for its direction ([`Shader::balanced`]; point lights' samples weigh 1).
+    Mis,
+    /// As `Mis`, the BSDF's direction traced on (its hit shaded in full: emission weighed
+    /// as above, lights, a direction of its own).
+    PathTracing,
 }
 
 /// A reflection model and the texture that replaces its diffuse colour.
@@ -162,24 +167,24 @@ impl Shader {
     pub fn samples_directions(&self) -> bool {
         match &self.model {
             Model::Metal(m) => m.samples_directions(),
-            Model::SampledBsdf(_) | Model::MisBsdf(_) | Model::PathBsdf(_) => true,
+            Model::Bsdf(_, estimator) => *estimator != Estimator::LightSampling,
             Model::Glazed(g) => g.substrate.samples_directions(),
             _ => false,
         }
     }
 
     /// Whether the shader's light samples and its BSDF's directions share the light they
-    /// both can find by the balance heuristic ([`Model::MisBsdf`], [`Model::PathBsdf`]):
-    /// one sample each.
+    /// both can find by the balance heuristic ([`Estimator::Mis`],
+    /// [`Estimator::PathTracing`]): one sample each.
     pub fn balanced(&self) -> bool {
-        matches!(self.model, Model::MisBsdf(_) | Model::PathBsdf(_))
+        matches!(self.model, Model::Bsdf(_, Estimator::Mis | Estimator::PathTracing))
     }
 
     /// The weight of light sample `s` (towards `s.wi`): the balance heuristic against the
     /// BSDF's density for `s.wi` under MIS for an area light's sample, else 1.
     pub fn light_weight(&self, local: &Local, s: &crate::light::LightSample) -> f32 {
         match (&self.model, s.pdf) {
-            (Model::MisBsdf(b) | Model::PathBsdf(b), Some(p)) => {
+            (Model::Bsdf(b, _), Some(p)) if self.balanced() => {
                 crate::sampler::balance(p, b.pdf(local.n, s.wi, local.wo))
             }
             _ => 1.0,
@@ -203,8 +208,7 @@ impl Shader {
     /// sampling alone: [`Shader::glossy`] gives it density 0).
     pub fn lit_by_environment(&self) -> bool {
         match self.model {
-            Model::Bsdf(_) => true,
-            Model::SampledBsdf(_) => false,
+            Model::Bsdf(_, estimator) => estimator != Estimator::BsdfSampling,
             _ => self.samples_directions(),
         }
     }
@@ -213,7 +217,7 @@ impl Shader {
     pub fn uses_lights(&self) -> bool {
         match &self.model {
             Model::Lambertian(_) | Model::Phong(_) | Model::CookTorrance(_) => true,
-            Model::Bsdf(_) | Model::SampledBsdf(_) | Model::MisBsdf(_) | Model::PathBsdf(_) => true,
+            Model::Bsdf(..) => true,
             Model::Metal(m) => m.roughness > 0.0,
             Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } | Model::Flat(_) => false,
             Model::Glazed(g) => g.substrate.uses_lights(),
@@ -230,9 +234,7 @@ impl Shader {
             Model::CookTorrance(s) => s.direct(self.diffuse(s.diffuse, local), n, wo, wi, e),
             Model::Glazed(g) => g.substrate.direct(local, wi, e) * (1.0 - fresnel(n, wo, g.ior)),
             Model::Metal(m) => m.direct(n, wo, wi, e),
-            Model::Bsdf(b) | Model::SampledBsdf(b) | Model::MisBsdf(b) | Model::PathBsdf(b) => {
-                b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi)
-            }
+            Model::Bsdf(b, _) => b.eval(self.diffuse(b.diffuse(), local), n, wi, wo) * e * n.dot(wi),
             Model::Glass(_) | Model::RgbNormals | Model::Emitter { .. } | Model::Flat(_) => Rgb::BLACK,
         }
     }
@@ -244,7 +246,7 @@ impl Shader {
     /// under MIS the BSDF's density. `None` for shaders without one.
     pub fn glossy(&self, local: &Local, wi: Vec3) -> Option<(Rgb, f32)> {
         match &self.model {
-            Model::Bsdf(b) | Model::MisBsdf(b) | Model::PathBsdf(b) => {
+            Model::Bsdf(b, estimator) if *estimator != Estimator::BsdfSampling => {
                 let f = b.eval(self.diffuse(b.diffuse(), local), local.n, wi, local.wo);
                 let pdf = if self.balanced() { b.pdf(local.n, wi, local.wo) } else { 0.0 };
                 Some((f * local.n.dot(wi).abs(), pdf))
@@ -277,20 +279,21 @@ impl Shader {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
-            Model::SampledBsdf(b) | Model::MisBsdf(b) | Model::PathBsdf(b) => {
+            // (The loader refuses a GlazedBSDF under the estimators that draw directions.)
+            Model::Bsdf(Bsdf::Glazed { ior, .. }, _) => {
+                let r = fresnel(local.n, local.wo, *ior);
+                if r > 0.0 {
+                    out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
+                }
+            }
+            Model::Bsdf(b, estimator) if *estimator != Estimator::LightSampling => {
                 if let Some((dir, f, pdf)) =
                     b.sample(self.diffuse(b.diffuse(), local), local.n, local.wo, local.sample)
                 {
                     let weight = f * (local.n.dot(dir).abs() / pdf);
                     let drawn = if self.balanced() { Drawn::Balance(pdf) } else { Drawn::Alone };
-                    let emission_only = !matches!(self.model, Model::PathBsdf(_));
+                    let emission_only = *estimator != Estimator::PathTracing;
                     out.push(Continuation { dir, weight, drawn, emission_only });
-                }
-            }
-            Model::Bsdf(Bsdf::Glazed { ior, .. }) => {
-                let r = fresnel(local.n, local.wo, *ior);
-                if r > 0.0 {
-                    out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
                 }
             }
             Model::Glazed(g) => {

@@ -13,7 +13,7 @@
 
 use super::wide::{Node, LEAF, QUADRICS, WIDTH};
 use crate::geometry::Aabb;
-use crate::memory::{try_grow, try_push, try_zeroed};
+use crate::memory::{try_push, try_zeroed};
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 
@@ -104,11 +104,12 @@ impl<S: Source> Emitter<'_, S> {
     /// first; returns the subtree's node and triangle leaf counts.
     fn record(&self, part: S::Part, recorded: &mut Recorded<S::Part>) -> Result<(u32, u32), String> {
         let kids = self.source.kids(part);
-        if !try_push(&mut recorded.counts, kids.len() as u8) {
+        // Grown as pushes grow (amortized), fallibly.
+        let room = try_push(&mut recorded.counts, kids.len() as u8)
+            && kids.iter().all(|&k| try_push(&mut recorded.parts, k));
+        if !room {
             return Err("out of memory: the BVH's plan".to_string());
         }
-        try_grow(&mut recorded.parts, kids.len(), "the BVH's plan")?;
-        recorded.parts.extend(kids.iter().copied());
         let (mut nodes, mut leaves) = (1, 0);
         for &k in &kids {
             if !self.source.is_leaf(k) {
