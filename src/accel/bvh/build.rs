@@ -11,11 +11,13 @@
 //! place, so every pass over a node reads memory in order: one pass bins all three axes,
 //! one pass partitions and gathers the children's centroid bounds; the children's boxes
 //! come from the bins. The two halves of a large node are built in parallel
-//! (rayon::join) into disjoint parts of one preallocated node array; [`super::emit`]
-//! then collapses the binary tree into 8-wide nodes ([`super::wide::open`]).
+//! (rayon::join) into disjoint parts of one preallocated node array, smaller subtrees
+//! node after node; [`super::emit`] then collapses the binary tree into 8-wide nodes
+//! ([`super::wide::open`]).
 
 use crate::geometry::Aabb;
-use crate::math::{Vec3, Vec4};
+use crate::math::{BVec4A, Vec3, Vec4};
+use glam::IVec4;
 
 /// Bins per axis (small nodes use as many bins as they have primitives, at least 4).
 const BINS: usize = 32;
@@ -77,12 +79,13 @@ impl Box4 {
         Box4 { min: self.min.min(p), max: self.max.max(p) }
     }
 
-    fn aabb(self) -> Aabb {
-        Aabb::new(self.min.truncate(), self.max.truncate())
+    /// `a` in the lanes where `mask` holds, `b` in the others.
+    fn select(mask: BVec4A, a: Box4, b: Box4) -> Box4 {
+        Box4 { min: Vec4::select(mask, a.min, b.min), max: Vec4::select(mask, a.max, b.max) }
     }
 
-    fn area(self) -> f32 {
-        area(&self.aabb())
+    fn aabb(self) -> Aabb {
+        Aabb::new(self.min.truncate(), self.max.truncate())
     }
 }
 
@@ -126,11 +129,6 @@ impl PrimRef {
     }
 }
 
-/// Blocks of [`MAX_LEAF`] that `n` primitives fill: `⌈n/4⌉`.
-fn blocks(n: u32) -> f32 {
-    n.div_ceil(MAX_LEAF as u32) as f32
-}
-
 /// Half the surface area of `b`.
 pub fn area(b: &Aabb) -> f32 {
     let d = (b.max - b.min).max(Vec3::ZERO);
@@ -166,8 +164,8 @@ pub struct Tree {
 pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     let n = refs.len();
     // A subtree over k primitives uses at most 2k − 1 nodes (leaves of up to four make it
-    // about 2k/3 in practice). Zeroed memory needs no fill pass; the used slots lie spread
-    // over the whole array, so nearly all of its pages are touched all the same.
+    // about 2k/3 in practice). Zeroed memory needs no fill pass, and the pages of slots
+    // never used are never touched (see `subtree`).
     let mut nodes = crate::memory::try_zeroed((2 * n).max(2) - 1, "the BVH's build nodes")?;
     let extent = Extent::of(&refs);
     subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
@@ -177,8 +175,12 @@ pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
 }
 
 /// Builds the subtree over `refs` (whose first element is primitive position `offset`)
-/// into `nodes[0]` and the following slots; `base` is `nodes[0]`'s index in the whole
-/// build array.
+/// into `nodes[0]` and the following slots (at most `2·refs.len() − 1` of them); `base` is
+/// `nodes[0]`'s index in the whole build array. Returns how many slots it used: a subtree
+/// built on one thread takes its slots one after the other, so the slots reserved for it
+/// but not needed (about two thirds: leaves hold some four primitives) stay untouched, and
+/// their pages are never faulted in. Only the halves of a node built in parallel start at
+/// a reserved place.
 fn subtree(
     refs: &mut [PrimRef],
     extent: Extent,
@@ -186,9 +188,8 @@ fn subtree(
     nodes: &mut [BuildNode],
     base: u32,
     depth: usize,
-) {
+) -> u32 {
     let bounds = extent.bounds.aabb();
-    let leaf = BuildNode::leaf(bounds, offset, refs.len() as u32);
     let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
     let split = split.or_else(|| {
         (!is_leaf(refs)).then(|| {
@@ -198,26 +199,30 @@ fn subtree(
         })
     });
     let Some((mid, left_extent, right_extent)) = split else {
-        nodes[0] = leaf;
-        return;
+        nodes[0] = BuildNode::leaf(bounds, offset, refs.len() as u32);
+        return 1;
     };
     let (left, right) = refs.split_at_mut(mid);
-    let left_slots = 2 * left.len() - 1;
     let (head, rest) = nodes.split_at_mut(1);
-    let (left_nodes, right_nodes) = rest.split_at_mut(left_slots);
-    let (left_base, right_base) = (base + 1, base + 1 + left_slots as u32);
-    head[0] = BuildNode { bounds, a: left_base, b: right_base };
     let right_offset = offset + mid as u32;
-    let parallel = left.len() + right.len() >= PARALLEL_MIN;
-    let mut build_left = move || subtree(left, left_extent, offset, left_nodes, left_base, depth + 1);
-    let mut build_right =
-        move || subtree(right, right_extent, right_offset, right_nodes, right_base, depth + 1);
-    if parallel {
-        rayon::join(build_left, build_right);
+    let left_base = base + 1;
+    let (left_slots, right_slots) = if left.len() + right.len() >= PARALLEL_MIN {
+        let reserved = 2 * left.len() - 1;
+        let (left_nodes, right_nodes) = rest.split_at_mut(reserved);
+        let right_base = left_base + reserved as u32;
+        let (_, right_slots) = rayon::join(
+            || subtree(left, left_extent, offset, left_nodes, left_base, depth + 1),
+            || subtree(right, right_extent, right_offset, right_nodes, right_base, depth + 1),
+        );
+        (reserved as u32, right_slots)
     } else {
-        build_left();
-        build_right();
-    }
+        let left_slots = subtree(left, left_extent, offset, rest, left_base, depth + 1);
+        let right_nodes = &mut rest[left_slots as usize..];
+        let right_base = left_base + left_slots;
+        (left_slots, subtree(right, right_extent, right_offset, right_nodes, right_base, depth + 1))
+    };
+    head[0] = BuildNode { bounds, a: left_base, b: left_base + left_slots };
+    1 + left_slots + right_slots
 }
 
 /// Whether `refs` make one leaf: at most [`MAX_LEAF`] triangles, or one primitive that
@@ -241,6 +246,59 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
     }
 }
 
+/// The lowest-cost split of `n` references binned into the first `bins` of `B` bins per
+/// axis (`counts[bin][axis]`, `boxes[axis][bin]`): its axis and the first bin of its right
+/// side (`None` when every split leaves a side empty). Both sweeps over the bins take the
+/// three axes at once, one per SIMD lane: right to left, each bin's right-side area `A_R`;
+/// left to right, the whole cost and the best bin so far. The first lowest cost wins, on
+/// the lowest axis.
+fn best_split<const B: usize>(
+    bins: usize,
+    n: i32,
+    counts: &[[i32; 4]; B],
+    boxes: &[[Box4; B]; 3],
+) -> Option<(usize, usize)> {
+    let grow = |acc: &mut [Box4; 3], b: usize| {
+        for (axis, a) in acc.iter_mut().enumerate() {
+            *a = a.union(boxes[axis][b]);
+        }
+    };
+    let mut right = [Vec4::ZERO; B];
+    let mut acc = [Box4::EMPTY; 3];
+    for b in (1..bins).rev() {
+        grow(&mut acc, b);
+        right[b] = areas(&acc);
+    }
+    let (mut best, mut best_bin) = (Vec4::INFINITY, Vec4::ZERO);
+    let (mut acc, mut in_left) = ([Box4::EMPTY; 3], IVec4::ZERO);
+    for (b, right) in right.iter().enumerate().take(bins).skip(1) {
+        grow(&mut acc, b - 1);
+        in_left += IVec4::from_array(counts[b - 1]);
+        let (left_blocks, right_blocks) = (blocks4(in_left), blocks4(IVec4::splat(n) - in_left));
+        let cost = areas(&acc) * left_blocks + *right * right_blocks;
+        let split = left_blocks.cmpgt(Vec4::ZERO) & right_blocks.cmpgt(Vec4::ZERO);
+        let better = split & cost.cmplt(best);
+        best = Vec4::select(better, cost, best);
+        best_bin = Vec4::select(better, Vec4::splat(b as f32), best_bin);
+    }
+    let axis = (0..3).filter(|&a| best[a] < f32::INFINITY).min_by(|&x, &y| best[x].total_cmp(&best[y]))?;
+    Some((axis, best_bin[axis] as usize))
+}
+
+/// The half areas of three boxes, one per lane (the `w` lane is 0): each
+/// `d.x·d.y + d.y·d.z + d.z·d.x` of its extent `d`, as [`area`] computes it.
+fn areas(b: &[Box4; 3]) -> Vec4 {
+    let d = |k: usize| (b[k].max - b[k].min).max(Vec4::ZERO);
+    let t = glam::Mat4::from_cols(d(0), d(1), d(2), Vec4::ZERO).transpose();
+    let (x, y, z) = (t.x_axis, t.y_axis, t.z_axis);
+    x * y + y * z + z * x
+}
+
+/// The blocks of [`MAX_LEAF`] that `n` primitives fill, `⌈n/4⌉`, per lane.
+fn blocks4(n: IVec4) -> Vec4 {
+    ((n + IVec4::splat(3)) >> 2i32).as_vec4()
+}
+
 /// [`sah_split`] with arrays of `B ≥ min(n, BINS)` bins.
 fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
     let n = refs.len();
@@ -249,61 +307,45 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
     let size = extent.centres.max - lo;
     let scale = Vec4::select(size.cmpgt(Vec4::ZERO), Vec4::splat(bins as f32 * 0.9999) / size, Vec4::ZERO);
     // The bin of a centroid per axis, `x = (c − lo)·scale ∈ [0, 0.9999·bins]` rounded down:
-    // `x − ½` rounded to nearest by adding 1.5·2²³ (where floats are spaced 1 apart),
-    // which leaves the integer in the low 22 mantissa bits: four lanes at once, without
-    // saturating float-to-int conversions.
-    let round = Vec4::splat((3 << 22) as f32);
+    // `x − ½` (clamped to the bins) rounded to nearest by adding 1.5·2²³ (where floats are
+    // spaced 1 apart), which leaves the integer in the low 22 mantissa bits: four lanes at
+    // once, without saturating float-to-int conversions.
+    let (last, round) = (Vec4::splat(bins as f32 - 1.0), Vec4::splat((3 << 22) as f32));
+    let half = Vec4::splat(0.5);
     let bin = |r: &PrimRef| -> [usize; 4] {
-        let x = (r.centre2() - lo) * scale - Vec4::splat(0.5) + round;
-        x.to_array().map(|x| ((x.to_bits() & 0x3f_ffff) as usize).min(bins - 1))
+        let x = ((r.centre2() - lo) * scale - half).max(Vec4::ZERO).min(last) + round;
+        bytemuck::cast::<Vec4, [u32; 4]>(x).map(|x| (x & 0x3f_ffff) as usize)
     };
-    let mut counts = [[0u32; B]; 3];
+    let mut counts = [[0i32; 4]; B];
     let mut boxes = [[Box4::EMPTY; B]; 3];
     for r in refs.iter() {
         let b = bin(r);
         let rb = r.bounds();
         for axis in 0..3 {
-            counts[axis][b[axis]] += 1;
+            counts[b[axis]][axis] += 1;
             boxes[axis][b[axis]] = boxes[axis][b[axis]].union(rb);
         }
     }
-    // (cost, axis, first bin of the right side, left box, right box)
-    let mut best: Option<(f32, usize, usize, Box4, Box4)> = None;
-    for axis in 0..3 {
-        if size[axis] <= 0.0 {
-            continue;
-        }
-        let (counts, boxes) = (&counts[axis], &boxes[axis]);
-        let mut right = [(Box4::EMPTY, 0u32); B];
-        let mut acc = (Box4::EMPTY, 0);
-        for b in (1..bins).rev() {
-            acc = (acc.0.union(boxes[b]), acc.1 + counts[b]);
-            right[b] = acc;
-        }
-        let mut left = (Box4::EMPTY, 0);
-        for b in 1..bins {
-            left = (left.0.union(boxes[b - 1]), left.1 + counts[b - 1]);
-            if left.1 == 0 || right[b].1 == 0 {
-                continue;
-            }
-            let cost = left.0.area() * blocks(left.1) + right[b].0.area() * blocks(right[b].1);
-            if best.is_none_or(|(c, ..)| cost < c) {
-                best = Some((cost, axis, b, left.0, right[b].0));
-            }
-        }
-    }
-    let (_, axis, boundary, left_box, right_box) = best?;
-    // Partition, gathering each side's centroid bounds on the way.
+    let (axis, boundary) = best_split::<B>(bins, n as i32, &counts, &boxes)?;
+    let side = |range: std::ops::Range<usize>| range.fold(Box4::EMPTY, |a, b| a.union(boxes[axis][b]));
+    let (left_box, right_box) = (side(0..boundary), side(boundary..bins));
+    // Partition without branches (a Lomuto partition whose swap always happens: with `i`
+    // not advanced, it swaps two references of the right side), gathering each side's
+    // centroid bounds on the way. The bin on `axis` alone, as `bin` computes it.
+    let (lo, scale, last, round) = (lo[axis], scale[axis], last[axis], round[axis]);
     let (mut i, mut left_centres, mut right_centres) = (0, Box4::EMPTY, Box4::EMPTY);
     for j in 0..n {
         let r = refs[j];
-        if bin(&r)[axis] < boundary {
-            left_centres = left_centres.grow(r.centre2());
-            refs.swap(i, j);
-            i += 1;
-        } else {
-            right_centres = right_centres.grow(r.centre2());
-        }
+        let c = r.centre2();
+        let x = ((c[axis] - lo) * scale - 0.5).max(0.0).min(last) + round;
+        let left = ((x.to_bits() & 0x3f_ffff) as usize) < boundary;
+        let grown = (left_centres.grow(c), right_centres.grow(c));
+        let mask = BVec4A::splat(left);
+        left_centres = Box4::select(mask, grown.0, left_centres);
+        right_centres = Box4::select(mask, right_centres, grown.1);
+        refs[j] = refs[i];
+        refs[i] = r;
+        i += left as usize;
     }
     Some((
         i,

@@ -214,17 +214,7 @@ impl<L: Layout> morton::Prims for Making<'_, L> {
     }
 
     fn prefetch(&self, id: u32, corners: bool) {
-        let input = self.input;
-        if id >= input.triangles {
-            return;
-        }
-        let s = span_of(&input.spans, id);
-        let t = &s.triangles[(id - s.start) as usize];
-        if corners {
-            t.iter().for_each(|&k| prefetch::prefetch(&s.positions[k as usize]));
-        } else {
-            prefetch::prefetch(t);
-        }
+        self.input.prefetch(id, corners);
     }
 }
 
@@ -263,6 +253,21 @@ impl Input {
 
     fn count(&self) -> u32 {
         self.triangles + self.quadrics.len() as u32
+    }
+
+    /// Hints that triangle `id`'s vertex indices (`corners: false`) or its corners will
+    /// soon be read; nothing for other primitives.
+    fn prefetch(&self, id: u32, corners: bool) {
+        if id >= self.triangles {
+            return;
+        }
+        let s = span_of(&self.spans, id);
+        let t = &s.triangles[(id - s.start) as usize];
+        if corners {
+            t.iter().for_each(|&k| prefetch::prefetch(&s.positions[k as usize]));
+        } else {
+            prefetch::prefetch(t);
+        }
     }
 
     /// For a primitive that is no triangle (ids from `triangles` on), its quadric index.
@@ -315,11 +320,13 @@ impl Input {
     /// The binned SAH build: the binary tree, collapsed into wide nodes.
     fn sah<L: Layout>(&self) -> Result<(Vec<Node>, Vec<L>), String> {
         let mut refs = try_with_capacity(self.count() as usize, "the BVH's primitive references")?;
-        refs.par_extend(
-            (0..self.count())
-                .into_par_iter()
-                .map(|id| build::PrimRef::new(&self.bounds(id), id, self.quadric(id).is_some())),
-        );
+        let count = self.count();
+        // The corners are read in id order, at scattered places: asked for ahead.
+        let id = |i: usize| (i < count as usize).then_some(i as u32);
+        refs.par_extend((0..count).into_par_iter().map(|k| {
+            prefetch::ahead(k as usize..k as usize + 1, id, |id, corners| self.prefetch(id, corners));
+            build::PrimRef::new(&self.bounds(k), k, self.quadric(k).is_some())
+        }));
         let build::Tree { nodes: binary, order } = build::build(refs)?;
         let collapse = Collapse::<L> { binary: &binary, order: &order, input: self, layout: PhantomData };
         emit::emit(&collapse, (0, 0))
@@ -364,7 +371,12 @@ impl<L: Layout> emit::Source for Collapse<'_, L> {
 
     fn leaf(&self, (b, _): (u32, u32), leaf: &mut L) -> Aabb {
         let (first, count) = self.binary[b as usize].leaf_range().expect("a leaf");
-        L::make(self.input, &self.order[first as usize..(first + count) as usize], leaf)
+        let range = first as usize..(first + count) as usize;
+        // Leaves are made in about the order's order (each subtree's leaves hold one
+        // stretch of it).
+        let id = |i: usize| self.order.get(i).copied();
+        prefetch::ahead(range.clone(), id, |id, corners| self.input.prefetch(id, corners));
+        L::make(self.input, &self.order[range], leaf)
     }
 
     fn parallel(&self, (_, depth): (u32, u32)) -> bool {

@@ -301,18 +301,9 @@ impl<P: Prims> Source for Builder<'_, P> {
 
     fn leaf(&self, (first, end): (u32, u32), leaf: &mut P::Leaf) -> Aabb {
         let (first, end) = (first as usize, end as usize);
-        // Leaves are made in key order: the triangles `INDICES_AHEAD` keys on will need
-        // their indices, those `CORNERS_AHEAD` on their corners.
-        const INDICES_AHEAD: usize = 64;
-        const CORNERS_AHEAD: usize = 24;
-        for i in first..end {
-            if let Some(k) = self.keys.get(i + INDICES_AHEAD) {
-                self.prims.prefetch(k.id(), false);
-            }
-            if let Some(k) = self.keys.get(i + CORNERS_AHEAD) {
-                self.prims.prefetch(k.id(), true);
-            }
-        }
+        // Leaves are made in key order.
+        let id = |i: usize| self.keys.get(i).map(|k| k.id());
+        super::prefetch::ahead(first..end, id, |id, corners| self.prims.prefetch(id, corners));
         let mut ids = [0; MAX_LEAF];
         for (k, i) in (first..end).enumerate() {
             ids[k] = self.id(i);

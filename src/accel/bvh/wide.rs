@@ -127,7 +127,8 @@ impl Node {
 /// The binary nodes that become the children of binary interior node `b`'s wide node,
 /// each with how many levels below `b` it lies: its two children, then repeatedly the
 /// interior one with the largest surface area replaced by its two, until there are eight
-/// or only leaves.
+/// or only leaves. They stay in the binary tree's left-to-right order, which is the order
+/// of their primitives: leaves are then made in the order of the primitive list.
 pub fn open(build: &[BuildNode], b: usize) -> ArrayVec<(usize, u32), WIDTH> {
     let mut kids: ArrayVec<(usize, u32), WIDTH> =
         build[b].children().iter().map(|&k| (k as usize, 1)).collect();
@@ -139,7 +140,7 @@ pub fn open(build: &[BuildNode], b: usize) -> ArrayVec<(usize, u32), WIDTH> {
         let (k, levels) = kids[i];
         let [l, r] = build[k].children();
         kids[i] = (l as usize, levels + 1);
-        kids.push((r as usize, levels + 1));
+        kids.insert(i + 1, (r as usize, levels + 1));
     }
     kids
 }
