@@ -18,6 +18,7 @@
 use crate::geometry::Aabb;
 use crate::math::{BVec4A, Vec3, Vec4};
 use glam::IVec4;
+use rayon::prelude::*;
 
 /// Bins per axis (small nodes use as many bins as they have primitives, at least 4).
 const BINS: usize = 32;
@@ -25,6 +26,8 @@ const BINS: usize = 32;
 pub const MAX_LEAF: usize = 4;
 /// Nodes with fewer primitives than this are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
+/// Nodes with at least this many primitives are binned on all threads.
+const PARALLEL_BINNING: usize = 1 << 16;
 /// Nodes at this depth or deeper are split in half instead of by SAH (as are nodes without
 /// a useful SAH split), so the binary tree is never deeper than `MAX_SAH_DEPTH + 32`
 /// (halving at most 2³² primitives takes 32 levels).
@@ -143,11 +146,23 @@ struct Extent {
 }
 
 impl Extent {
+    const EMPTY: Extent = Extent { bounds: Box4::EMPTY, centres: Box4::EMPTY };
+
     fn of(refs: &[PrimRef]) -> Extent {
-        refs.iter().fold(Extent { bounds: Box4::EMPTY, centres: Box4::EMPTY }, |e, r| Extent {
-            bounds: e.bounds.union(r.bounds()),
-            centres: e.centres.grow(r.centre2()),
-        })
+        refs.iter().fold(Extent::EMPTY, |e, r| e.add(r))
+    }
+
+    /// [`Extent::of`] on all threads (for the root: a pass over every reference).
+    fn of_all(refs: &[PrimRef]) -> Extent {
+        refs.par_iter().fold(|| Extent::EMPTY, Extent::add).reduce(|| Extent::EMPTY, Extent::union)
+    }
+
+    fn add(self, r: &PrimRef) -> Extent {
+        Extent { bounds: self.bounds.union(r.bounds()), centres: self.centres.grow(r.centre2()) }
+    }
+
+    fn union(self, o: Extent) -> Extent {
+        Extent { bounds: self.bounds.union(o.bounds), centres: self.centres.union(o.centres) }
     }
 }
 
@@ -167,10 +182,10 @@ pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     // about 2k/3 in practice). Zeroed memory needs no fill pass, and the pages of slots
     // never used are never touched (see `subtree`).
     let mut nodes = crate::memory::try_zeroed((2 * n).max(2) - 1, "the BVH's build nodes")?;
-    let extent = Extent::of(&refs);
+    let extent = Extent::of_all(&refs);
     subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
     let mut order = crate::memory::try_with_capacity(n, "the BVH's order")?;
-    order.extend(refs.iter().map(PrimRef::index));
+    order.par_extend(refs.par_iter().map(PrimRef::index));
     Ok(Tree { nodes, order })
 }
 
@@ -246,6 +261,35 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
     }
 }
 
+/// Per bin: how many references it holds on each axis (`counts[bin][axis]`) and their
+/// bounds (`boxes[axis][bin]`).
+struct Bins<const B: usize> {
+    counts: [[i32; 4]; B],
+    boxes: [[Box4; B]; 3],
+}
+
+impl<const B: usize> Bins<B> {
+    const EMPTY: Bins<B> = Bins { counts: [[0; 4]; B], boxes: [[Box4::EMPTY; B]; 3] };
+
+    /// Adds a reference of bounds `bounds` in bins `bin` (one per axis).
+    fn add(&mut self, bin: [usize; 4], bounds: Box4) {
+        for (axis, &b) in bin.iter().take(3).enumerate() {
+            self.counts[b][axis] += 1;
+            self.boxes[axis][b] = self.boxes[axis][b].union(bounds);
+        }
+    }
+
+    fn merge(mut self, o: Bins<B>) -> Bins<B> {
+        for b in 0..B {
+            for axis in 0..3 {
+                self.counts[b][axis] += o.counts[b][axis];
+                self.boxes[axis][b] = self.boxes[axis][b].union(o.boxes[axis][b]);
+            }
+        }
+        self
+    }
+}
+
 /// The lowest-cost split of `n` references binned into the first `bins` of `B` bins per
 /// axis (`counts[bin][axis]`, `boxes[axis][bin]`): its axis and the first bin of its right
 /// side (`None` when every split leaves a side empty). Both sweeps over the bins take the
@@ -316,16 +360,20 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
         let x = ((r.centre2() - lo) * scale - half).max(Vec4::ZERO).min(last) + round;
         bytemuck::cast::<Vec4, [u32; 4]>(x).map(|x| (x & 0x3f_ffff) as usize)
     };
-    let mut counts = [[0i32; 4]; B];
-    let mut boxes = [[Box4::EMPTY; B]; 3];
-    for r in refs.iter() {
-        let b = bin(r);
-        let rb = r.bounds();
-        for axis in 0..3 {
-            counts[b[axis]][axis] += 1;
-            boxes[axis][b[axis]] = boxes[axis][b[axis]].union(rb);
+    let binned = |refs: &[PrimRef]| {
+        let mut bins = Bins::<B>::EMPTY;
+        for r in refs {
+            bins.add(bin(r), r.bounds());
         }
-    }
+        bins
+    };
+    // Large nodes (those near the root, where few subtrees are built side by side) are
+    // binned on all threads, in chunks whose bins are then merged.
+    let Bins { counts, boxes } = if n >= PARALLEL_BINNING {
+        refs.par_chunks(PARALLEL_BINNING / 4).map(binned).reduce(|| Bins::EMPTY, Bins::merge)
+    } else {
+        binned(refs)
+    };
     let (axis, boundary) = best_split::<B>(bins, n as i32, &counts, &boxes)?;
     let side = |range: std::ops::Range<usize>| range.fold(Box4::EMPTY, |a, b| a.union(boxes[axis][b]));
     let (left_box, right_box) = (side(0..boundary), side(boundary..bins));
