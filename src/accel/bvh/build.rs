@@ -271,11 +271,15 @@ struct Bins<const B: usize> {
 impl<const B: usize> Bins<B> {
     const EMPTY: Bins<B> = Bins { counts: [[0; 4]; B], boxes: [[Box4::EMPTY; B]; 3] };
 
-    /// Adds a reference of bounds `bounds` in bins `bin` (one per axis).
-    fn add(&mut self, bin: [usize; 4], bounds: Box4) {
-        for (axis, &b) in bin.iter().take(3).enumerate() {
-            self.counts[b][axis] += 1;
-            self.boxes[axis][b] = self.boxes[axis][b].union(bounds);
+    /// Adds `refs`, each in its bin per axis, `bin(r)`.
+    #[inline(always)]
+    fn add_all(&mut self, refs: &[PrimRef], bin: impl Fn(&PrimRef) -> [usize; 4]) {
+        for r in refs {
+            let (b, bounds) = (bin(r), r.bounds());
+            for (axis, &b) in b.iter().take(3).enumerate() {
+                self.counts[b][axis] += 1;
+                self.boxes[axis][b] = self.boxes[axis][b].union(bounds);
+            }
         }
     }
 
@@ -360,33 +364,34 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
         let x = ((r.centre2() - lo) * scale - half).max(Vec4::ZERO).min(last) + round;
         bytemuck::cast::<Vec4, [u32; 4]>(x).map(|x| (x & 0x3f_ffff) as usize)
     };
-    let binned = |refs: &[PrimRef]| {
-        let mut bins = Bins::<B>::EMPTY;
-        for r in refs {
-            bins.add(bin(r), r.bounds());
-        }
-        bins
-    };
     // Large nodes (those near the root, where few subtrees are built side by side) are
     // binned on all threads, in chunks whose bins are then merged.
-    let Bins { counts, boxes } = if n >= PARALLEL_BINNING {
-        refs.par_chunks(PARALLEL_BINNING / 4).map(binned).reduce(|| Bins::EMPTY, Bins::merge)
+    let mut binned = Bins::<B>::EMPTY;
+    if n >= PARALLEL_BINNING {
+        let chunk = |refs: &[PrimRef]| {
+            let mut binned = Bins::EMPTY;
+            binned.add_all(refs, bin);
+            binned
+        };
+        binned = refs.par_chunks(PARALLEL_BINNING / 4).map(chunk).reduce(|| Bins::EMPTY, Bins::merge);
     } else {
-        binned(refs)
-    };
-    let (axis, boundary) = best_split::<B>(bins, n as i32, &counts, &boxes)?;
+        binned.add_all(refs, bin);
+    }
+    let Bins { counts, boxes } = &binned;
+    let (axis, boundary) = best_split::<B>(bins, n as i32, counts, boxes)?;
     let side = |range: std::ops::Range<usize>| range.fold(Box4::EMPTY, |a, b| a.union(boxes[axis][b]));
     let (left_box, right_box) = (side(0..boundary), side(boundary..bins));
     // Partition without branches (a Lomuto partition whose swap always happens: with `i`
     // not advanced, it swaps two references of the right side), gathering each side's
-    // centroid bounds on the way. The bin on `axis` alone, as `bin` computes it.
-    let (lo, scale, last, round) = (lo[axis], scale[axis], last[axis], round[axis]);
+    // centroid bounds on the way. The bins as `bin` computes them, as floats (removing
+    // the rounding constant is exact), compared with the boundary on all lanes at once.
+    let boundary4 = Vec4::splat(boundary as f32);
     let (mut i, mut left_centres, mut right_centres) = (0, Box4::EMPTY, Box4::EMPTY);
     for j in 0..n {
         let r = refs[j];
         let c = r.centre2();
-        let x = ((c[axis] - lo) * scale - 0.5).max(0.0).min(last) + round;
-        let left = ((x.to_bits() & 0x3f_ffff) as usize) < boundary;
+        let k = (((c - lo) * scale - half).max(Vec4::ZERO).min(last) + round) - round;
+        let left = (k.cmplt(boundary4).bitmask() >> axis) & 1 != 0;
         let grown = (left_centres.grow(c), right_centres.grow(c));
         let mask = BVec4A::splat(left);
         left_centres = Box4::select(mask, grown.0, left_centres);

@@ -321,10 +321,10 @@ impl Input {
     fn sah<L: Layout>(&self) -> Result<(Vec<Node>, Vec<L>), String> {
         let mut refs = try_with_capacity(self.count() as usize, "the BVH's primitive references")?;
         let count = self.count();
-        // The corners are read in id order, at scattered places: asked for ahead.
-        let id = |i: usize| (i < count as usize).then_some(i as u32);
+        // The corners are read in id order, at scattered places: asked for ahead (the
+        // vertex indices are read in order, which the hardware prefetches by itself).
         refs.par_extend((0..count).into_par_iter().map(|k| {
-            prefetch::ahead(k as usize..k as usize + 1, id, |id, corners| self.prefetch(id, corners));
+            self.prefetch(k.saturating_add(prefetch::CORNERS_AHEAD as u32), true);
             build::PrimRef::new(&self.bounds(k), k, self.quadric(k).is_some())
         }));
         let build::Tree { nodes: binary, order } = build::build(refs)?;

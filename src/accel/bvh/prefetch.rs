@@ -26,7 +26,7 @@ pub fn ahead(range: Range<usize>, id: impl Fn(usize) -> Option<u32>, hint: impl 
 /// How far ahead [`ahead`] asks for indices and corners (measured on the merged dragons:
 /// nearer leaves the memory's latency exposed, farther evicts what is still to be read).
 const INDICES_AHEAD: usize = 64;
-const CORNERS_AHEAD: usize = 24;
+pub const CORNERS_AHEAD: usize = 24;
 
 /// Asks for the cache line holding `item` (a no-op off x86-64).
 #[inline]
