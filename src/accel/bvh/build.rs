@@ -396,9 +396,17 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
         let mask = BVec4A::splat(left);
         left_centres = Box4::select(mask, grown.0, left_centres);
         right_centres = Box4::select(mask, right_centres, grown.1);
-        refs[j] = refs[i];
-        refs[i] = r;
-        i += left as usize;
+        if n >= PARALLEL_BINNING {
+            // Beyond the caches, writing only what moves saves memory traffic.
+            if left {
+                refs.swap(i, j);
+                i += 1;
+            }
+        } else {
+            refs[j] = refs[i];
+            refs[i] = r;
+            i += left as usize;
+        }
     }
     Some((
         i,
