@@ -360,9 +360,9 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
     // once, without saturating float-to-int conversions.
     let (last, round) = (Vec4::splat(bins as f32 - 1.0), Vec4::splat((3 << 22) as f32));
     let half = Vec4::splat(0.5);
+    let rounded = |c: Vec4| ((c - lo) * scale - half).max(Vec4::ZERO).min(last) + round;
     let bin = |r: &PrimRef| -> [usize; 4] {
-        let x = ((r.centre2() - lo) * scale - half).max(Vec4::ZERO).min(last) + round;
-        bytemuck::cast::<Vec4, [u32; 4]>(x).map(|x| (x & 0x3f_ffff) as usize)
+        bytemuck::cast::<Vec4, [u32; 4]>(rounded(r.centre2())).map(|x| (x & 0x3f_ffff) as usize)
     };
     // Large nodes (those near the root, where few subtrees are built side by side) are
     // binned on all threads, in chunks whose bins are then merged.
@@ -381,16 +381,17 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
     let (axis, boundary) = best_split::<B>(bins, n as i32, counts, boxes)?;
     let side = |range: std::ops::Range<usize>| range.fold(Box4::EMPTY, |a, b| a.union(boxes[axis][b]));
     let (left_box, right_box) = (side(0..boundary), side(boundary..bins));
-    // Partition without branches (a Lomuto partition whose swap always happens: with `i`
-    // not advanced, it swaps two references of the right side), gathering each side's
-    // centroid bounds on the way. The bins as `bin` computes them, as floats (removing
-    // the rounding constant is exact), compared with the boundary on all lanes at once.
+    // Partition (a Lomuto partition; within the caches without branches: its swap always
+    // happens, and with `i` not advanced it swaps two references of the right side),
+    // gathering each side's centroid bounds on the way. The bins as `bin` computes them,
+    // as floats (removing the rounding constant is exact), compared with the boundary on
+    // all lanes at once.
     let boundary4 = Vec4::splat(boundary as f32);
     let (mut i, mut left_centres, mut right_centres) = (0, Box4::EMPTY, Box4::EMPTY);
     for j in 0..n {
         let r = refs[j];
         let c = r.centre2();
-        let k = (((c - lo) * scale - half).max(Vec4::ZERO).min(last) + round) - round;
+        let k = rounded(c) - round;
         let left = (k.cmplt(boundary4).bitmask() >> axis) & 1 != 0;
         let grown = (left_centres.grow(c), right_centres.grow(c));
         let mask = BVec4A::splat(left);
