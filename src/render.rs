@@ -268,15 +268,10 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 self.trace_continuations(b, deeper);
             }
             let Some((sp, shader, local)) = &b.points[r] else { continue };
+            // Beyond MAX_DEPTH the next depth returns black: nothing to trace.
+            let Some(next) = deeper.first_mut() else { continue };
             b.continuations.clear();
             shader.continuations(local, &mut b.continuations);
-            let Some(next) = deeper.first_mut() else {
-                // Beyond MAX_DEPTH: the next depth returns black.
-                for c in b.continuations.iter().filter(|c| !c.weight.is_black()) {
-                    b.colors[r] += Rgb::BLACK * c.weight;
-                }
-                continue;
-            };
             // Russian roulette from the path tracer's `ROULETTE_DEPTH`-th bounce on: a
             // direction a 2018 BSDF drew goes on with probability `s = min(1, max weight)`,
             // weighted `1/s` (its mean unchanged).

@@ -26,7 +26,8 @@ const BINS: usize = 32;
 pub const MAX_LEAF: usize = 4;
 /// Nodes with fewer primitives than this are built on the current thread.
 const PARALLEL_MIN: usize = 4096;
-/// Nodes with at least this many primitives are binned on all threads.
+/// Nodes with at least this many primitives (2 MB of references, beyond the caches) are
+/// binned on all threads, and partitioned with swaps only where a reference moves.
 const PARALLEL_BINNING: usize = 1 << 16;
 /// Nodes at this depth or deeper are split in half instead of by SAH (as are nodes without
 /// a useful SAH split), so the binary tree is never deeper than `MAX_SAH_DEPTH + 32`

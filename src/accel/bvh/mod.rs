@@ -372,8 +372,8 @@ impl<L: Layout> emit::Source for Collapse<'_, L> {
     fn leaf(&self, (b, _): (u32, u32), leaf: &mut L) -> Aabb {
         let (first, count) = self.binary[b as usize].leaf_range().expect("a leaf");
         let range = first as usize..(first + count) as usize;
-        // Leaves are made in about the order's order (each subtree's leaves hold one
-        // stretch of it).
+        // Leaves are made in the order's order ([`wide::open`] keeps a node's lanes left
+        // to right), but for the few direct leaves of the nodes built in parallel.
         let id = |i: usize| self.order.get(i).copied();
         prefetch::ahead(range.clone(), id, |id, corners| self.input.prefetch(id, corners));
         L::make(self.input, &self.order[range], leaf)
