@@ -1,5 +1,5 @@
 //! Binned SAH construction (Wald 2007): at each node the primitive centroids are binned
-//! along each axis into [`BINS`] bins, and the split with the lowest surface-area cost
+//! along each axis into up to 32 bins ([`bins`]), and the split with the lowest surface-area cost
 //! `C = C_trav + (A_L·⌈N_L/4⌉ + A_R·⌈N_R/4⌉)/A` is taken (the constant `C_trav` and the
 //! division by the node's area `A` do not change which split wins, so neither is computed).
 //! Costs count blocks of four primitives, which leaves test at once: a leaf of up to four
@@ -20,7 +20,7 @@ use crate::math::{BVec4A, Vec3, Vec4};
 use glam::IVec4;
 use rayon::prelude::*;
 
-/// Bins per axis (small nodes use as many bins as they have primitives, at least 4).
+/// The most bins per axis (see [`bins`]).
 const BINS: usize = 32;
 /// Leaves hold at most this many primitives (one SIMD block).
 pub const MAX_LEAF: usize = 4;
@@ -253,9 +253,9 @@ fn sah_split(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Ex
     if is_leaf(refs) {
         return None;
     }
-    // Small nodes use few bins: arrays sized for them (their setup and sweeps cost more
-    // than binning a handful of references).
-    match refs.len() {
+    // Small nodes use few bins: arrays sized for them (their setup costs more than binning
+    // a handful of references).
+    match bins(refs.len()) {
         0..=8 => sah_split_in::<8>(refs, extent),
         9..=16 => sah_split_in::<16>(refs, extent),
         _ => sah_split_in::<BINS>(refs, extent),
@@ -348,10 +348,20 @@ fn blocks4(n: IVec4) -> Vec4 {
     ((n + IVec4::splat(3)) >> 2i32).as_vec4()
 }
 
-/// [`sah_split`] with arrays of `B ≥ min(n, BINS)` bins.
+/// How many bins a node of `n` references uses per axis: `min(32, 4 + ⌊n/20⌋)`, as
+/// Embree's binned SAH (`BinMapping`). A small node's few references then decide among
+/// few candidate planes: the sweeps over the bins, which cost as much as binning the
+/// references when each has a bin of its own, shrink with them, and the trees come out
+/// no worse (surface-area cost of the dragon 5.910 with one bin per reference up to 32,
+/// 5.904 with these; BENCHMARKS.md).
+fn bins(n: usize) -> usize {
+    (4 + n / 20).min(BINS)
+}
+
+/// [`sah_split`] with arrays of `B ≥ bins(n)` bins.
 fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option<(usize, Extent, Extent)> {
     let n = refs.len();
-    let bins = n.clamp(4, BINS);
+    let bins = bins(n);
     let lo = extent.centres.min;
     let size = extent.centres.max - lo;
     let scale = Vec4::select(size.cmpgt(Vec4::ZERO), Vec4::splat(bins as f32 * 0.9999) / size, Vec4::ZERO);
