@@ -3,6 +3,7 @@
 //! instead of aborting the process. And the memory budget: what the process may still
 //! take, which the loader and the accelerators' layout choice are measured against.
 
+use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The budget the user set (`--memory`), in bytes; `u64::MAX` when none.
@@ -69,6 +70,41 @@ pub fn try_zeroed<T: bytemuck::Zeroable>(len: usize, what: &str) -> Result<Vec<T
     bytemuck::allocation::try_zeroed_vec(len).map_err(|_| out_of_memory::<T>(len, what))
 }
 
+/// `len` items of `B` in the memory of `v`, whose contents are lost: the pages `v` has
+/// faulted in are used again instead of being returned to the kernel and faulted in anew
+/// (a fault costs some microseconds on a virtual machine). The items are whatever `v` held,
+/// seen as `B` (the caller overwrites them all), and zeros beyond (appended on all
+/// threads). `v` is first cut to a whole number of `B`s, and its allocation shrunk or grown
+/// in place where the allocator can (glibc remaps a large block, copying nothing); where
+/// the alignments differ, the result is a fresh zeroed vector.
+pub fn recycle<A: bytemuck::Pod, B: bytemuck::Pod + Send + Sync>(
+    mut v: Vec<A>,
+    len: usize,
+    what: &str,
+) -> Result<Vec<B>, String> {
+    let (a, b) = (std::mem::size_of::<A>(), std::mem::size_of::<B>());
+    // The fewest `A`s that make a whole number of `B`s.
+    let unit = (1..=b).find(|k| k * a % b == 0).unwrap_or(b);
+    let keep = v.capacity() / unit * unit;
+    if keep == 0 {
+        return try_zeroed(len, what);
+    }
+    v.resize(keep, A::zeroed());
+    v.shrink_to(keep);
+    let Ok(mut w) = bytemuck::allocation::try_cast_vec::<A, B>(v) else {
+        return try_zeroed(len, what);
+    };
+    if len <= w.len() {
+        w.truncate(len);
+        w.shrink_to_fit();
+        return Ok(w);
+    }
+    let more = len - w.len();
+    try_grow(&mut w, more, what)?;
+    w.par_extend(rayon::iter::repeat_n(B::zeroed(), more));
+    Ok(w)
+}
+
 /// The message for `len` more items of `T` that could not be had for `what`.
 fn out_of_memory<T>(len: usize, what: &str) -> String {
     let bytes = (len as u128).saturating_mul(std::mem::size_of::<T>() as u128);
@@ -108,6 +144,22 @@ mod tests {
         assert_eq!(size(3 << 29), "1.5 GB");
         assert_eq!(size(12 << 30), "12 GB");
         assert!(check_budget(u64::MAX, "the test").unwrap_err().starts_with("out of memory: the test needs"));
+    }
+
+    #[test]
+    fn recycled_memory_holds_the_length_asked_for() {
+        // 32-byte items into 48-byte ones (a whole number at every third), shorter and
+        // longer than what the memory held; another alignment gets fresh zeros.
+        let v = || (0..10u64).map(|k| [k; 4]).collect::<Vec<[u64; 4]>>();
+        let short: Vec<[u64; 6]> = recycle(v(), 2, "x").unwrap();
+        assert_eq!(short, vec![[0, 0, 0, 0, 1, 1], [1, 1, 2, 2, 2, 2]]);
+        let long: Vec<[u64; 6]> = recycle(v(), 8, "x").unwrap();
+        assert_eq!((long.len(), long[5], long[7]), (8, [7, 7, 8, 8, 8, 8], [0; 6]));
+        let other: Vec<[u8; 48]> = recycle(v(), 3, "x").unwrap();
+        assert_eq!(other, vec![[0; 48]; 3]);
+        assert!(recycle::<[u64; 4], [u64; 6]>(v(), usize::MAX / 64, "x")
+            .unwrap_err()
+            .starts_with("out of memory"));
     }
 
     #[test]

@@ -94,7 +94,8 @@ impl Box4 {
 }
 
 /// A primitive while building: its bounds, with its index in the `w` lane of `min`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, bytemuck::Zeroable, bytemuck::Pod)]
+#[repr(C)]
 pub struct PrimRef {
     min: Vec4,
     max: Vec4,
@@ -173,6 +174,8 @@ pub struct Tree {
     pub nodes: Vec<BuildNode>,
     /// The primitive order: leaf `first..first + count` indexes into it.
     pub order: Vec<u32>,
+    /// The references, no longer needed: their memory, for the caller to use again.
+    pub refs: Vec<PrimRef>,
 }
 
 /// Builds the binary tree over `refs` (at least one). Fails only when memory cannot be
@@ -187,7 +190,7 @@ pub fn build(mut refs: Vec<PrimRef>) -> Result<Tree, String> {
     subtree(&mut refs, extent, 0, &mut nodes, 0, 0);
     let mut order = crate::memory::try_with_capacity(n, "the BVH's order")?;
     order.par_extend(refs.par_iter().map(PrimRef::index));
-    Ok(Tree { nodes, order })
+    Ok(Tree { nodes, order, refs })
 }
 
 /// Builds the subtree over `refs` (whose first element is primitive position `offset`)

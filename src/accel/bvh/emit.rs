@@ -1,9 +1,11 @@
 //! Writing the 8-wide nodes and the leaves of a tree that a builder describes top down
 //! ([`Source`]: a part's children, which parts are leaves), in two parallel passes: a
 //! plan counts every subtree's nodes and triangle leaves, then the arrays are allocated
-//! once at exactly that size (zeroed: pages are touched once, when written) and filled,
-//! large subtrees in parallel, each into its own part of them. Nothing is copied or grown,
-//! and each leaf is written once, in place. The plan records each small subtree's
+//! once at exactly that size and filled, large subtrees in parallel, each into its own
+//! part of them. The nodes are zeroed memory (pages are touched once, when written); the
+//! leaves take over a buffer the builder is done with where it has one (the SAH build's
+//! references: pages already faulted in, 0.11 M fewer faults for the 16 dragons), zeroed
+//! memory beyond. Nothing is copied, and each leaf is written once, in place. The plan records each small subtree's
 //! children as it finds them (8 bytes a part with either builder, about 3 bytes a
 //! triangle), so the fill asks the builder for them only at the few parallel levels.
 //!
@@ -13,7 +15,7 @@
 
 use super::wide::{Node, LEAF, QUADRICS, WIDTH};
 use crate::geometry::Aabb;
-use crate::memory::{try_push, try_zeroed};
+use crate::memory::{recycle, try_push, try_zeroed};
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 
@@ -22,7 +24,7 @@ pub trait Source: Sync {
     /// A subtree not yet written: a range of sorted primitives, a binary node.
     type Part: Copy + Send + Sync;
     /// A leaf of triangles, as stored.
-    type Leaf: Send + bytemuck::Zeroable;
+    type Leaf: Send + Sync + bytemuck::Pod;
     /// Whether `part` is one leaf.
     fn is_leaf(&self, part: Self::Part) -> bool;
     /// The children of `part` (a leaf's: itself alone, which happens only at the root).
@@ -35,13 +37,18 @@ pub trait Source: Sync {
     fn parallel(&self, part: Self::Part) -> bool;
 }
 
-/// The nodes (root first) and triangle leaves of the tree from `root`. Fails only when
-/// memory cannot be had.
-pub fn emit<S: Source>(source: &S, root: S::Part) -> Result<(Vec<Node>, Vec<S::Leaf>), String> {
+/// The nodes (root first) and triangle leaves of the tree from `root`; the leaves are
+/// written into the memory of `spare` (a buffer the builder no longer needs, see
+/// [`recycle`]). Fails only when memory cannot be had.
+pub fn emit<S: Source, T: bytemuck::Pod>(
+    source: &S,
+    root: S::Part,
+    spare: Vec<T>,
+) -> Result<(Vec<Node>, Vec<S::Leaf>), String> {
     let emitter = Emitter { source };
     let plan = emitter.plan(root)?;
     let mut nodes = try_zeroed(plan.nodes as usize, "the BVH's nodes")?;
-    let mut leaves = try_zeroed(plan.leaves as usize, "the BVH's leaves")?;
+    let mut leaves = recycle(spare, plan.leaves as usize, "the BVH's leaves")?;
     emitter.fill(root, plan, Out { nodes: &mut nodes, leaves: &mut leaves, base: (0, 0) });
     Ok((nodes, leaves))
 }

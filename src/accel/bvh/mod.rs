@@ -45,7 +45,7 @@ pub const MAX_PRIMITIVES: usize = 1 << 28;
 /// primitive ids (`NO_PRIM` for padding, whose NaN corners never hit), so a hit is named
 /// without reading anything else. (A leaf reference flagged `QUADRICS` names an entry of
 /// [`Bvh::quadrics`] instead.)
-#[derive(Clone, Copy, Debug, bytemuck::Zeroable)]
+#[derive(Clone, Copy, Debug, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C, align(16))]
 struct Leaf {
     corners: Triangles4,
@@ -121,7 +121,7 @@ impl Default for Input {
 }
 
 /// A leaf layout: how a leaf is made from its triangles' ids.
-trait Layout: Sized + Send + Sync + bytemuck::Zeroable {
+trait Layout: Sized + Send + Sync + bytemuck::Pod {
     /// Writes the leaf of triangles `ids` (1 to 4) into `leaf` (in place: a leaf is
     /// written once, into the final array); returns its bounds.
     fn make(input: &Input, ids: &[u32], leaf: &mut Self) -> Aabb;
@@ -327,9 +327,10 @@ impl Input {
             self.prefetch(k.saturating_add(prefetch::CORNERS_AHEAD as u32), true);
             build::PrimRef::new(&self.bounds(k), k, self.quadric(k).is_some())
         }));
-        let build::Tree { nodes: binary, order } = build::build(refs)?;
+        let build::Tree { nodes: binary, order, refs } = build::build(refs)?;
         let collapse = Collapse::<L> { binary: &binary, order: &order, input: self, layout: PhantomData };
-        emit::emit(&collapse, (0, 0))
+        // The leaves take the references' memory (at 32 bytes a primitive, most of theirs).
+        emit::emit(&collapse, (0, 0), refs)
     }
 }
 

@@ -65,7 +65,7 @@ pub struct Group {
 /// What the build needs to know of the primitives, and how it makes a leaf.
 pub trait Prims: Sync {
     /// A leaf of up to [`MAX_LEAF`] triangles.
-    type Leaf: Send + bytemuck::Zeroable;
+    type Leaf: Send + Sync + bytemuck::Pod;
     /// The groups, none empty, together the ids `0..n` (at least one).
     fn groups(&self) -> Result<Vec<Group>, String>;
     /// Primitive `id`'s bounds.
@@ -111,7 +111,8 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
     }
     parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
     let builder = Builder { keys: &keys, prims, groups: &groups, starts, codes };
-    super::emit::emit(&builder, (0, keys.len() as u32))
+    // No buffer is free for the leaves: the keys are read while they are made.
+    super::emit::emit(&builder, (0, keys.len() as u32), Vec::<u8>::new())
 }
 
 /// Fills `keys` with group `g`'s primitives, sorted: by code (a parallel radix sort over
