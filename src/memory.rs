@@ -65,9 +65,20 @@ pub fn try_vec<T: Clone>(len: usize, value: T, what: &str) -> Result<Vec<T>, Str
 }
 
 /// `len` zeros, or an error naming `what`: allocated as zeroed memory (fresh pages the kernel
-/// has zeroed already: no pass over them, and pages never written take no memory).
-pub fn try_zeroed<T: bytemuck::Zeroable>(len: usize, what: &str) -> Result<Vec<T>, String> {
-    bytemuck::allocation::try_zeroed_vec(len).map_err(|_| out_of_memory::<T>(len, what))
+/// has zeroed already: no pass over them, and pages never written take no memory). Items
+/// aligned beyond what `malloc` guarantees (16 bytes) get no such memory (the standard
+/// library then clears the block itself, on one thread: 0.3 s for the 16 dragons' 325 MB
+/// of wide nodes): they are written as zeros on all threads.
+pub fn try_zeroed<T: bytemuck::Zeroable + Clone + Send + Sync>(
+    len: usize,
+    what: &str,
+) -> Result<Vec<T>, String> {
+    if std::mem::align_of::<T>() <= 16 {
+        return bytemuck::allocation::try_zeroed_vec(len).map_err(|_| out_of_memory::<T>(len, what));
+    }
+    let mut v = try_with_capacity(len, what)?;
+    v.par_extend(rayon::iter::repeat_n(T::zeroed(), len));
+    Ok(v)
 }
 
 /// `len` items of `B` in the memory of `v`, whose contents are lost: the pages `v` has
