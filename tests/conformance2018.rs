@@ -134,17 +134,32 @@ fn check_noisy_by(scene: &str, integrator: Option<&str>, kind: AccelKind, band: 
         let end = own + source[own..].find("/>").unwrap();
         source.replace_range(own..end, &format!("<integrator type=\"{integrator}\" "));
     }
-    let scene_data = ray2::scene::Scene::parse(&source, &path).unwrap_or_else(|e| panic!("{e}"));
+    let (image, rows) = render_source(&source, &path, kind, band);
+    let w = reference.width;
+    let mut same_rows = Image::new(w, rows.len() as u32);
+    same_rows.pixels.copy_from_slice(&reference.pixels[(rows.start * w) as usize..(rows.end * w) as usize]);
+    let by = integrator.map(|i| format!(" by {i}")).unwrap_or_default();
+    agrees(&format!("{scene}{by} {kind:?}"), &image, &same_rows);
+}
+
+/// Renders scene text `source` (of the file `path`, which its paths resolve against) with
+/// `kind`: every row, or with `band` the middle eighth (whole 16-row blocks); returns the
+/// image and its rows.
+fn render_source(source: &str, path: &Path, kind: AccelKind, band: bool) -> (Image, std::ops::Range<u32>) {
+    let scene_data = ray2::scene::Scene::parse(source, path).unwrap_or_else(|e| panic!("{e}"));
     let (w, h) = (scene_data.width, scene_data.height);
     let rows = if band { h * 7 / 16 / 16 * 16..h * 9 / 16 / 16 * 16 } else { 0..h };
     let region = ray2::region::Region { x0: 0, x1: w, y0: rows.start, y1: rows.end };
     let accel = ray2::accel::build(kind, &scene_data.geometry, None).unwrap_or_else(|e| panic!("{e}"));
-    let image = render_region_with(&scene_data, &accel, region);
-    let mut same_rows = Image::new(w, region.height());
-    same_rows.pixels.copy_from_slice(&reference.pixels[(rows.start * w) as usize..(rows.end * w) as usize]);
-    let ((z, zm), ratio) = (z2(&image, &same_rows, 16), mean(&image) / mean(&same_rows));
-    let by = integrator.map(|i| format!(" by {i}")).unwrap_or_default();
-    let said = format!("{scene}{by} {kind:?}: mean z² {z:.3}, mean ratio {ratio:.5} (z {zm:+.2})");
+    (render_region_with(&scene_data, &accel, region), rows)
+}
+
+/// Checks that `image` estimates `reference` (`what` names the pair): mean `z²` over
+/// 16×16 blocks at most 1.5 and the means within 1 % (or 4 standard errors of their
+/// difference).
+fn agrees(what: &str, image: &Image, reference: &Image) {
+    let ((z, zm), ratio) = (z2(image, reference, 16), mean(image) / mean(reference));
+    let said = format!("{what}: mean z² {z:.3}, mean ratio {ratio:.5} (z {zm:+.2})");
     eprintln!("{said}");
     // The image means agree within 1 %, or within 4 standard errors where noise (a glossy
     // highlight's fireflies) makes the mean itself that uncertain.
@@ -219,6 +234,28 @@ fn mis_matches_the_light_sampling_references_within_noise() {
     check_noisy_by("lightSampling/rect-plane-light", mis, AccelKind::DEFAULT, true);
     check_noisy_by("lightSampling/teapot-rectlight-light", mis, AccelKind::DEFAULT, true);
     check_noisy_by("lightSampling/teapot-envlight-light", mis, AccelKind::DEFAULT, true);
+}
+
+/// A GlazedBSDF under the estimators that draw directions: they draw its substrate's, with
+/// its substrate's density, and trace its mirror as light sampling does, so they render
+/// the light-sampling image. No staff scene has a glaze under them: rect-plane-light's
+/// ground made a glaze over its Lambertian, each estimator against ray2's light-sampling
+/// render of the same.
+#[test]
+fn a_glaze_renders_alike_under_every_direct_light_estimator() {
+    let (path, _) = scene_and_reference("lightSampling/rect-plane-light");
+    let lambertian = "<bsdf name=\"ground\" type=\"LambertianBSDF\">\n    <diffuseColor>0.5 0.5 0.5</diffuseColor>\n  </bsdf>";
+    let glazed = "<bsdf name=\"ground\" type=\"GlazedBSDF\"><refractiveIndex>1.5</refractiveIndex>\
+        <substrate type=\"LambertianBSDF\"><diffuseColor>0.5 0.5 0.5</diffuseColor></substrate></bsdf>";
+    let source = std::fs::read_to_string(&path).unwrap();
+    assert!(source.contains(lambertian), "rect-plane-light's ground is a grey Lambertian");
+    let source = source.replace(lambertian, glazed);
+    let (light_sampling, _) = render_source(&source, &path, AccelKind::DEFAULT, true);
+    for integrator in ["BSDFSamplingIntegrator", "MISIntegrator"] {
+        let source = source.replace("LightSamplingIntegrator", integrator);
+        let (image, _) = render_source(&source, &path, AccelKind::DEFAULT, true);
+        agrees(&format!("a glazed rect-plane-light by {integrator}"), &image, &light_sampling);
+    }
 }
 
 /// Renders a white furnace: white LambertianBSDF surfaces (albedo 1; a sphere of radius

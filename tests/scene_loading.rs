@@ -263,16 +263,18 @@ fn the_2018_model_loads_by_the_frameworks_rules() {
     assert!(matches!(bsdf(&s, 2), Bsdf::Glazed { ior, .. } if ior == 1.5));
     let e = light_sampling("<bsdf type=\"GlazedBSDF\"/>").expect_err("no substrate").to_string();
     assert!(e.contains("a GlazedBSDF needs a <substrate>"), "{e}");
-    // Mixing the models, and what is not rendered yet, are refused with the reason.
+    // Mixing the models is refused with the reason.
     let e = physical("<shader type=\"Phong\"/>").expect_err("mixed").to_string();
     assert!(e.contains("t.xml:4:42: <shader> in a scene that uses <integrator> (line 4)"), "{e}");
     assert!(e.contains("either the 2015 model (<shader>s) or the 2018 one"), "{e}");
     let by = |integrator: &str, body: &str| {
         Scene::parse(&scene_with(&format!("<integrator type=\"{integrator}\"/>{body}")), Path::new("t.xml"))
     };
-    let e = by("MISIntegrator", "<bsdf type=\"GlazedBSDF\"><substrate type=\"LambertianBSDF\"/></bsdf>");
-    let e = e.expect_err("unsupported").to_string();
-    assert!(e.contains("GlazedBSDF under MISIntegrator is not rendered by this ray2 yet"), "{e}");
+    // A glaze under MIS: its substrate's directions, balanced.
+    let s =
+        by("MISIntegrator", "<bsdf type=\"GlazedBSDF\"><substrate type=\"LambertianBSDF\"/></bsdf>").unwrap();
+    let glaze = s.shaders.iter().find(|sh| matches!(sh.model, Model::Bsdf(Bsdf::Glazed { .. }, _)));
+    assert!(matches!(glaze.expect("the glaze").model, Model::Bsdf(_, Estimator::Mis)));
     // MIS draws from each BSDF; the diagnostic integrators colour by the normal or by the
     // diffuse reflectance (glass's black) and need no lights.
     let light = "<light><position>0 0 5</position></light>";

@@ -202,19 +202,15 @@ impl<'a> Loader<'a> {
                 // Area lights and the environment are found by the BSDF's rays, point
                 // lights sampled as ever.
                 self.lights.retain(|l| matches!(l, Light::Point { .. }));
-                Some(("BSDFSamplingIntegrator", BsdfSampling))
+                Some(BsdfSampling)
             }
-            Some(IntegratorType::Mis) => Some(("MISIntegrator", Mis)),
-            Some(IntegratorType::PathTracer) => Some(("PathTracer", PathTracing)),
+            Some(IntegratorType::Mis) => Some(Mis),
+            Some(IntegratorType::PathTracer) => Some(PathTracing),
             _ => None,
         };
-        if let Some((integrator, sampling)) = sampled {
+        if let Some(sampling) = sampled {
             for shader in &mut self.shaders {
-                if let Model::Bsdf(b, estimator) = &mut shader.model {
-                    if matches!(b, Bsdf::Glazed { .. }) {
-                        let what = format!("GlazedBSDF under {integrator}");
-                        return Err(LoadError::file(self.path, unsupported(&what)));
-                    }
+                if let Model::Bsdf(_, estimator) = &mut shader.model {
                     *estimator = sampling;
                 }
             }
@@ -298,9 +294,4 @@ fn without_recursion(model: &Model) -> Model {
         }
         other => other.clone(),
     }
-}
-
-/// The message for a part of the 2018 model ray2 does not render yet.
-fn unsupported(what: &str) -> String {
-    format!("{what} is not rendered by this ray2 yet (its delta mirror lobe is not sampled with the others)")
 }

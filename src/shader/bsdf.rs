@@ -46,7 +46,11 @@ pub enum Bsdf {
     /// A mirror coat of index `ior` over `substrate`: direct light sees the substrate
     /// alone (no `1 − R`), and the coat reflects `R = fresnel(n, v, ior)` of what the
     /// mirror direction brings (the framework draws that mirror with probability `R` and
-    /// weight 1; ray2 traces it with weight `R`, the same mean).
+    /// weight 1; ray2 traces it with weight `R`, the same mean). Its [`Bsdf::sample`] and
+    /// [`Bsdf::pdf`] are the substrate's: with `eval` they make every estimator's image
+    /// the light-sampling one. (The framework's own `sample` divides by the view cosine
+    /// where the drawn direction's belongs, and its `pdf` is 0; its integrators that would
+    /// use them are stubs, and no staff scene does.)
     Glazed {
         ior: f32,
         substrate: Box<Bsdf>,
@@ -80,8 +84,8 @@ impl Bsdf {
     /// `f(ω, v)` and its density `p(ω)` per steradian, as the framework samples: a
     /// LambertianBSDF cosine-weighted (`p = n·ω/π`); a MicrofacetBSDF, diffuse part
     /// included, by a half vector `h` drawn from `D(h)·(n·h)` and `ω` its mirror of `v`
-    /// (`p = D·(n·h)/(4|v·h|)`); `None` where the draw gives no usable direction. (A
-    /// GlazedBSDF is not drawn from: the loader refuses it under BSDF sampling.)
+    /// (`p = D·(n·h)/(4|v·h|)`); a GlazedBSDF as its substrate; `None` where the draw
+    /// gives no usable direction.
     pub fn sample(&self, diffuse: Rgb, n: Vec3, v: Vec3, u: crate::math::Vec2) -> Option<(Vec3, Rgb, f32)> {
         let (t, b) = tangents(n);
         let phi = 2.0 * PI * u.y;
@@ -99,7 +103,7 @@ impl Bsdf {
                 let h = local((1.0 - cos2).max(0.0).sqrt(), cos2.sqrt());
                 (h * (2.0 * v.dot(h)) - v).normalize()
             }
-            Bsdf::Glazed { .. } => return None,
+            Bsdf::Glazed { substrate, .. } => return substrate.sample(diffuse, n, v, u),
         };
         let pdf = self.pdf(n, dir, v);
         (pdf > 0.0 && pdf.is_finite()).then(|| (dir, self.eval(diffuse, n, dir, v), pdf))
@@ -118,6 +122,7 @@ impl Bsdf {
                 }
                 lobe.d(h.dot(n)) * h.dot(n).abs() / (4.0 * lh.abs())
             }
+            Bsdf::Glazed { substrate, .. } => substrate.pdf(n, l, v),
             _ => 0.0,
         }
     }
@@ -240,6 +245,9 @@ mod tests {
         let white = Bsdf::Lambertian { diffuse: Rgb::splat(0.5) };
         assert_relative_eq!(integral(&white, Vec3::Z).r, 0.5, epsilon = 1e-3);
         assert_relative_eq!(sampled(&white, Vec3::Z), 0.5, epsilon = 1e-3);
+        // A glaze's directions are its substrate's (its mirror is the shader's to trace).
+        let glazed = Bsdf::Glazed { ior: 1.5, substrate: Box::new(white.clone()) };
+        assert_relative_eq!(sampled(&glazed, Vec3::Z), 0.5, epsilon = 1e-3);
         for distribution in [Distribution::Beckmann, Distribution::Ggx] {
             for alpha in [0.1, 0.5] {
                 let lobe = Microfacet { distribution, alpha, eta: 1.5 };

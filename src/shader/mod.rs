@@ -279,14 +279,16 @@ impl Shader {
         match &self.model {
             Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
-            // (The loader refuses a GlazedBSDF under the estimators that draw directions.)
-            Model::Bsdf(Bsdf::Glazed { ior, .. }, _) => {
-                let r = fresnel(local.n, local.wo, *ior);
-                if r > 0.0 {
-                    out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
+            Model::Bsdf(b, estimator) => {
+                if let Bsdf::Glazed { ior, .. } = b {
+                    let r = fresnel(local.n, local.wo, *ior);
+                    if r > 0.0 {
+                        out.push(Continuation::delta(reflect(local.wo, local.n), Rgb::splat(r)));
+                    }
                 }
-            }
-            Model::Bsdf(b, estimator) if *estimator != Estimator::LightSampling => {
+                if *estimator == Estimator::LightSampling {
+                    return;
+                }
                 if let Some((dir, f, pdf)) =
                     b.sample(self.diffuse(b.diffuse(), local), local.n, local.wo, local.sample)
                 {
