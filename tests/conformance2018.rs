@@ -182,9 +182,9 @@ fn light_sampling_scenes_match_their_references_within_noise() {
 }
 
 /// GlassBSDF and GlazedBSDF under light sampling: mirror and refraction rays recursed to
-/// depth 12. The framework draws one of glass's two by the Fresnel factor, and a glaze's
-/// mirror with probability `R`, each with weight 1; ray2 traces them weighted `R` and
-/// `1 − R` (the same mean, less noise).
+/// depth 12. Glass draws one of its two by the Fresnel factor, weight 1, as the framework
+/// does; the framework also draws a glaze's mirror with probability `R`, which ray2 traces
+/// weighted `R` (the same mean, less noise).
 #[test]
 fn glass_under_light_sampling_matches_its_references() {
     for kind in built_in() {

@@ -136,7 +136,7 @@ impl<'a> Loader<'a> {
             ShaderType::Glass if ior == 0.0 => {
                 return Err(self.error(e, "a Glass needs a positive <refractiveIndex>"))
             }
-            ShaderType::Glass => Model::Glass(Glass { ior }),
+            ShaderType::Glass => Model::Glass(Glass { ior, drawn: false }),
             ShaderType::Glazed => {
                 let substrate =
                     substrate.ok_or_else(|| self.error(e, "a Glazed shader needs a <substrate>"))?;

@@ -146,7 +146,7 @@ impl<'a> Loader<'a> {
             BsdfType::Lambertian => Model::Bsdf(Bsdf::Lambertian { diffuse }, LightSampling),
             BsdfType::Microfacet => Model::Bsdf(Bsdf::Microfacet { diffuse, specular, lobe }, LightSampling),
             // Both default to index 1.5, the framework's.
-            BsdfType::Glass => Model::Glass(Glass { ior: eta }),
+            BsdfType::Glass => Model::Glass(Glass { ior: eta, drawn: true }),
             BsdfType::Glazed => {
                 let (at, id) = substrate.ok_or_else(|| self.error(e, "a GlazedBSDF needs a <substrate>"))?;
                 let Model::Bsdf(substrate, _) = self.shaders[id.0 as usize].model.clone() else {

@@ -167,6 +167,7 @@ impl Shader {
     pub fn samples_directions(&self) -> bool {
         match &self.model {
             Model::Metal(m) => m.samples_directions(),
+            Model::Glass(g) => g.drawn,
             Model::Bsdf(_, estimator) => *estimator != Estimator::LightSampling,
             Model::Glazed(g) => g.substrate.samples_directions(),
             _ => false,
@@ -209,6 +210,8 @@ impl Shader {
     pub fn lit_by_environment(&self) -> bool {
         match self.model {
             Model::Bsdf(_, estimator) => estimator != Estimator::BsdfSampling,
+            // A drawn glass ray finds the environment itself.
+            Model::Glass(_) => false,
             _ => self.samples_directions(),
         }
     }
@@ -277,7 +280,7 @@ impl Shader {
     /// `1 − R`. (`out` is the caller's, kept between hits: nothing is allocated per hit.)
     pub fn continuations(&self, local: &Local, out: &mut Vec<Continuation>) {
         match &self.model {
-            Model::Glass(g) => g.continuations(local.n, local.wo, &mut |c| out.push(c)),
+            Model::Glass(g) => g.continuations(local.n, local.wo, local.sample.x, &mut |c| out.push(c)),
             Model::Metal(m) => m.continuations(local.n, local.wo, local.sample, &mut |c| out.push(c)),
             Model::Bsdf(b, estimator) => {
                 if let Bsdf::Glazed { ior, .. } = b {
@@ -341,7 +344,7 @@ mod tests {
     fn glazed_over_glass_keeps_both_continuations() {
         let glazed = Shader::new(Model::Glazed(Glazed {
             ior: 0.0,
-            substrate: Box::new(Shader::new(Model::Glass(Glass { ior: 1.5 }))),
+            substrate: Box::new(Shader::new(Model::Glass(Glass { ior: 1.5, drawn: false }))),
         }));
         let mut total = 0.0;
         let mut rays = Vec::new();
