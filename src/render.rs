@@ -168,7 +168,12 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                     } else {
                         self.sample_position(x, y, k)
                     };
-                    let lens = sampler.next_2d();
+                    let lens = if self.scene.camera.has_lens() {
+                        sampler.next_2d()
+                    } else {
+                        sampler.skip_2d();
+                        Vec2::ZERO
+                    };
                     self.samplers.push(sampler);
                     self.scene.camera.ray_through_lens(u, v, lens)
                 } else {

@@ -72,10 +72,11 @@ fn permute(mut i: u32, l: u32, p: u32) -> u32 {
 
 impl Sampler {
     /// The sampler of pixel `(x, y)` with an `side×side` grid of eye samples, drawing the
-    /// render's random numbers number `seed`.
+    /// render's random numbers number `seed`; [`Sampler::start`] begins an eye sample
+    /// (and seeds its generator: until then it draws from a fixed state).
     pub fn new(seed: u64, x: u32, y: u32, side: u32) -> Sampler {
         let pixel = mix(mix(u64::from(x)) ^ u64::from(y) ^ seed.rotate_left(32));
-        Sampler { pixel, side: side.max(1), k: 0, next: 0, rng: Pcg64Mcg::seed_from_u64(pixel) }
+        Sampler { pixel, side: side.max(1), k: 0, next: 0, rng: Pcg64Mcg::new(0) }
     }
 
     /// Starts eye sample `k` (`0..side²`): its dimensions are handed out from 0 again.
@@ -99,6 +100,14 @@ impl Sampler {
     pub fn next_2d(&mut self) -> Vec2 {
         let d = self.next_dimension();
         self.stratified_of(d, 0, 1)
+    }
+
+    /// Passes over the next dimension (a lens the camera does not have): the generator
+    /// advances as [`Sampler::next_2d`] would advance it, so the dimensions after it draw
+    /// the same numbers, without the stratum's permutation.
+    pub fn skip_2d(&mut self) {
+        self.next_dimension();
+        let _: (f32, f32) = (self.rng.gen(), self.rng.gen());
     }
 
     /// Point `j` of the `r²` points the current eye sample takes in dimension `d`: the
@@ -196,6 +205,14 @@ mod tests {
         assert_eq!(a, points(3, 7, 0), "the same pixel and sample give the same numbers");
         assert_ne!(a, points(3, 7, 1), "dimensions are decorrelated");
         assert_ne!(a, points(4, 7, 0), "pixels are decorrelated");
+        // A skipped dimension leaves the next one's numbers as they were.
+        let mut drawn = Sampler::new(0, 3, 7, side);
+        let mut skipped = Sampler::new(0, 3, 7, side);
+        drawn.start(5);
+        skipped.start(5);
+        drawn.next_2d();
+        skipped.skip_2d();
+        assert_eq!(drawn.next_2d(), skipped.next_2d());
     }
 
     #[test]
