@@ -190,4 +190,12 @@ fn without_a_terminal_progress_comes_as_lines() {
     assert!(!lines.is_empty() && lines.iter().all(|l| l.ends_with('%')), "{stderr}");
     let quiet = ok(ray2(&dir, &["render", "s.xml", "-q"]));
     assert!(quiet.stderr.is_empty());
+    // An interval that is no whole number of seconds is bad input, before any work.
+    let mut cmd = ray2_bin();
+    cmd.args(["render", "s.xml", "-o", "p.png"]).env("RAY2_PROGRESS_SECONDS", "2.5").current_dir(&dir);
+    let out = cmd.output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("RAY2_PROGRESS_SECONDS=\"2.5\" is not a whole number of seconds"), "{stderr}");
+    assert!(stderr.lines().count() == 1 && !dir.join("p.png").exists(), "{stderr}");
 }

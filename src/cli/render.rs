@@ -63,10 +63,16 @@ pub(crate) struct RenderArgs {
 }
 
 /// How often a render without a terminal prints a progress line: `RAY2_PROGRESS_SECONDS`
-/// (a whole number), default 5.
-fn progress_every() -> std::time::Duration {
-    let seconds = std::env::var("RAY2_PROGRESS_SECONDS").ok().and_then(|v| v.trim().parse().ok());
-    std::time::Duration::from_secs(seconds.unwrap_or(5))
+/// (a whole number), default 5; any other value is bad input.
+fn progress_every() -> Result<std::time::Duration, Failure> {
+    let Ok(v) = std::env::var("RAY2_PROGRESS_SECONDS") else { return Ok(std::time::Duration::from_secs(5)) };
+    match v.trim().parse::<u64>() {
+        Ok(seconds) => Ok(std::time::Duration::from_secs(seconds)),
+        Err(_) => Err(bad_input(format!(
+            "RAY2_PROGRESS_SECONDS=\"{}\" is not a whole number of seconds",
+            ray2::scene::echo(&v)
+        ))),
+    }
 }
 
 fn parse_tile(s: &str) -> Result<(u32, u32), String> {
@@ -142,6 +148,7 @@ fn thread_count(arg: Option<u16>) -> Result<Option<usize>, Failure> {
 
 pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let threads = thread_count(args.threads)?;
+    let every = progress_every()?;
     if let Some(bytes) = args.memory {
         ray2::memory::set_limit(bytes);
     }
@@ -249,7 +256,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     };
     // Without a terminal (a farm's log), a progress line at most every few seconds.
     let lines = !args.quiet && !show;
-    let (done, last, every) = (AtomicU64::new(0), Mutex::new(Instant::now()), progress_every());
+    let (done, last) = (AtomicU64::new(0), Mutex::new(Instant::now()));
     let progress = |n: u64| {
         bar.inc(n);
         let done = done.fetch_add(n, Ordering::Relaxed) + n;
