@@ -76,9 +76,20 @@ pub fn try_zeroed<T: bytemuck::Zeroable + Clone + Send + Sync>(
     if std::mem::align_of::<T>() <= 16 {
         return bytemuck::allocation::try_zeroed_vec(len).map_err(|_| out_of_memory::<T>(len, what));
     }
-    let mut v = try_with_capacity(len, what)?;
-    v.par_extend(rayon::iter::repeat_n(T::zeroed(), len));
+    let mut v = Vec::new();
+    extend_zeroed(&mut v, len, what)?;
     Ok(v)
+}
+
+/// Appends `more` zeros to `v`, written on all threads, or an error naming `what`.
+fn extend_zeroed<T: bytemuck::Zeroable + Clone + Send + Sync>(
+    v: &mut Vec<T>,
+    more: usize,
+    what: &str,
+) -> Result<(), String> {
+    try_grow(v, more, what)?;
+    v.par_extend(rayon::iter::repeat_n(T::zeroed(), more));
+    Ok(())
 }
 
 /// `len` items of `B` in the memory of `v`, whose contents are lost: the pages `v` has
@@ -111,8 +122,7 @@ pub fn recycle<A: bytemuck::Pod, B: bytemuck::Pod + Send + Sync>(
         return Ok(w);
     }
     let more = len - w.len();
-    try_grow(&mut w, more, what)?;
-    w.par_extend(rayon::iter::repeat_n(B::zeroed(), more));
+    extend_zeroed(&mut w, more, what)?;
     Ok(w)
 }
 

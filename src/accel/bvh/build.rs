@@ -298,18 +298,14 @@ impl<const B: usize> Bins<B> {
     }
 }
 
-/// The lowest-cost split of `n` references binned into the first `bins` of `B` bins per
-/// axis (`counts[bin][axis]`, `boxes[axis][bin]`): its axis and the first bin of its right
+/// The lowest-cost split of `n` references binned into the first `bins` of `binned`'s `B`
+/// bins per axis: its axis and the first bin of its right
 /// side (`None` when every split leaves a side empty). Both sweeps over the bins take the
 /// three axes at once, one per SIMD lane: right to left, each bin's right-side area `A_R`;
 /// left to right, the whole cost and the best bin so far. The first lowest cost wins, on
 /// the lowest axis.
-fn best_split<const B: usize>(
-    bins: usize,
-    n: i32,
-    counts: &[[i32; 4]; B],
-    boxes: &[[Box4; B]; 3],
-) -> Option<(usize, usize)> {
+fn best_split<const B: usize>(bins: usize, n: i32, binned: &Bins<B>) -> Option<(usize, usize)> {
+    let Bins { counts, boxes } = binned;
     let grow = |acc: &mut [Box4; 3], b: usize| {
         for (axis, a) in acc.iter_mut().enumerate() {
             *a = a.union(boxes[axis][b]);
@@ -391,9 +387,8 @@ fn sah_split_in<const B: usize>(refs: &mut [PrimRef], extent: &Extent) -> Option
     } else {
         binned.add_all(refs, bin);
     }
-    let Bins { counts, boxes } = &binned;
-    let (axis, boundary) = best_split::<B>(bins, n as i32, counts, boxes)?;
-    let side = |range: std::ops::Range<usize>| range.fold(Box4::EMPTY, |a, b| a.union(boxes[axis][b]));
+    let (axis, boundary) = best_split(bins, n as i32, &binned)?;
+    let side = |range: std::ops::Range<usize>| range.fold(Box4::EMPTY, |a, b| a.union(binned.boxes[axis][b]));
     let (left_box, right_box) = (side(0..boundary), side(boundary..bins));
     // Partition (a Lomuto partition; within the caches without branches: its swap always
     // happens, and with `i` not advanced it swaps two references of the right side),

@@ -5,9 +5,10 @@
 //! part of them. The nodes are zeroed memory (pages are touched once, when written); the
 //! leaves take over a buffer the builder is done with where it has one (the SAH build's
 //! references: pages already faulted in, 0.11 M fewer faults for the 16 dragons), zeroed
-//! memory beyond. Nothing is copied, and each leaf is written once, in place. The plan records each small subtree's
-//! children as it finds them (8 bytes a part with either builder, about 3 bytes a
-//! triangle), so the fill asks the builder for them only at the few parallel levels.
+//! memory beyond. Nothing is copied, and each leaf is written once, in place. The plan
+//! records each small subtree's children as it finds them (8 bytes a part with either
+//! builder, about 3 bytes a triangle), so the fill asks the builder for them only at the
+//! few parallel levels.
 //!
 //! Layout: a planned (large) node first, then its own triangle leaves, then each interior
 //! child's subtree in lane order; below that, depth first. Node references are indices

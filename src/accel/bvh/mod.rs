@@ -319,8 +319,8 @@ impl Input {
 
     /// The binned SAH build: the binary tree, collapsed into wide nodes.
     fn sah<L: Layout>(&self) -> Result<(Vec<Node>, Vec<L>), String> {
-        let mut refs = try_with_capacity(self.count() as usize, "the BVH's primitive references")?;
         let count = self.count();
+        let mut refs = try_with_capacity(count as usize, "the BVH's primitive references")?;
         // The corners are read in id order, at scattered places: asked for ahead (the
         // vertex indices are read in order, which the hardware prefetches by itself).
         refs.par_extend((0..count).into_par_iter().map(|k| {
