@@ -30,6 +30,7 @@ pub mod mapped;
 pub mod math;
 pub mod memory;
 pub mod merge;
+pub mod prefetch;
 pub mod ray;
 pub mod region;
 pub mod render;

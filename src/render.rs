@@ -30,7 +30,7 @@
 //! not weighted: only the environment has a second strategy.
 
 use crate::accel::Accel;
-use crate::environment::EnvSampling;
+use crate::environment::{EnvSampling, Environment, MapPoint};
 use crate::image::Image;
 use crate::light::LightSample;
 use crate::math::{Rgb, Vec2, Vec3};
@@ -64,6 +64,11 @@ const TILE: u32 = 32;
 /// The most eye samples traced together (a row of 32 pixels at up to 16 × 16 samples): the
 /// buffers of a batch take some 300 bytes per sample, whatever the scene's sample count.
 const BATCH: usize = 8192;
+
+/// The rays whose escapes are located together ([`Tracer::locate_escapes`]): enough reads
+/// in flight to hide the memory's latency, few enough that their lines stay cached until
+/// they are read (8, 32 and 128 measured alike on dragon-path).
+const ESCAPES_AHEAD: usize = 32;
 
 /// At least this many bands per thread, so work-stealing can even out their costs.
 const BANDS_PER_THREAD: u32 = 4;
@@ -118,23 +123,50 @@ struct Level<'a> {
     blocked: Vec<bool>,
     /// One hit's continuation rays.
     continuations: Vec<Continuation>,
+    /// Where a group of the rays meets the environment map ([`Tracer::locate_escapes`]).
+    escapes: Vec<Option<MapPoint>>,
     /// For each ray gathered into the next depth: the hit it continues and its weight.
     owners: Vec<(usize, Rgb)>,
 }
 
 impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
-    /// What a ray that hits nothing brings back along `dir`: the environment, weighted,
-    /// when the environment is importance-sampled too, by the power heuristic
-    /// `p²/(p² + (n·p_env(dir))²)` when a glossy lobe drew `dir` with density `p` (`n` =
-    /// [`ENV_SAMPLES`]), or by the balance heuristic `p/(p + p_env(dir))` when a 2018
-    /// BSDF did (against the environment's one sample).
-    fn escaped(&self, dir: Vec3, drawn: Drawn) -> Rgb {
+    /// What a ray that hits nothing brings back along `dir` (`at`: where it meets the
+    /// environment map, if there is one): the environment, weighted, when the environment
+    /// is importance-sampled too, by the power heuristic `p²/(p² + (n·p_env(dir))²)` when a
+    /// glossy lobe drew `dir` with density `p` (`n` = [`ENV_SAMPLES`]), or by the balance
+    /// heuristic `p/(p + p_env(dir))` when a 2018 BSDF did (against the environment's one
+    /// sample).
+    fn escaped(&self, dir: Vec3, at: Option<&MapPoint>, drawn: Drawn) -> Rgb {
+        let Some((env, at)) = self.scene.environment.as_ref().zip(at) else { return self.scene.miss(dir) };
+        let radiance = env.radiance(at);
         match (drawn, &self.scene.env_sampling) {
-            (Drawn::Balance(p), Some(env)) => self.scene.miss(dir) * balance(p, env.pdf(dir)),
-            (Drawn::Power(p), Some(env)) => {
-                self.scene.miss(dir) * power_heuristic(p, ENV_SAMPLES as f32 * env.pdf(dir))
-            }
-            _ => self.scene.miss(dir),
+            (Drawn::Balance(p), Some(s)) => radiance * balance(p, s.pdf_at(at)),
+            (Drawn::Power(p), Some(s)) => radiance * power_heuristic(p, ENV_SAMPLES as f32 * s.pdf_at(at)),
+            _ => radiance,
+        }
+    }
+
+    /// Where the rays `range` of `b` that hit nothing meet the environment map, into
+    /// `b.escapes` (one entry per ray; `None` for a hit or when there is no map), with the
+    /// texels and the density their [`Tracer::escaped`] reads asked for: each is a
+    /// scattered place in megabytes of map, and asking for a group's at a time lets the
+    /// memory serve them together rather than one after the other (BENCHMARKS.md, "Path
+    /// tracer against Mitsuba 3").
+    fn locate_escapes(&self, b: &mut Level, range: std::ops::Range<usize>) {
+        b.escapes.clear();
+        let env = self.scene.environment.as_ref();
+        for k in range {
+            let at = env.filter(|_| b.hits[k].is_none()).map(|env| {
+                let at = env.locate(b.rays[k].dir);
+                env.prefetch(&at);
+                if let (Some(s), Drawn::Balance(_) | Drawn::Power(_)) =
+                    (&self.scene.env_sampling, b.paths[k].1)
+                {
+                    s.prefetch(&at);
+                }
+                at
+            });
+            b.escapes.push(at);
         }
     }
 
@@ -221,7 +253,11 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         b.hits.resize(b.rays.len(), None);
         self.accel.intersect_all(&b.rays, &mut b.hits);
         self.traced += b.rays.len() as u64;
-        for ((ray, hit), &(q, drawn, emission_only)) in b.rays.iter().zip(&b.hits).zip(&b.paths) {
+        for r in 0..b.rays.len() {
+            if r % ESCAPES_AHEAD == 0 {
+                self.locate_escapes(b, r..(r + ESCAPES_AHEAD).min(b.rays.len()));
+            }
+            let (ray, hit, (q, drawn, emission_only)) = (&b.rays[r], &b.hits[r], b.paths[r]);
             let (color, point) = match hit {
                 Some(hit) => {
                     let (sp, shader, local) = self.local(q, ray, hit);
@@ -234,7 +270,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                     };
                     (shader.emitted(&local) * weight, point)
                 }
-                None => (self.escaped(ray.dir, drawn), None),
+                None => (self.escaped(ray.dir, b.escapes[r % ESCAPES_AHEAD].as_ref(), drawn), None),
             };
             b.colors.push(color);
             b.points.push(point);
@@ -258,8 +294,9 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 }
             }
         }
-        if let Some(env) = self.scene.env_sampling.as_ref().filter(|_| self.random) {
-            self.environment(env, b);
+        let sampled = self.scene.env_sampling.as_ref().zip(self.scene.environment.as_ref());
+        if let Some((sampling, env)) = sampled.filter(|_| self.random) {
+            self.environment(sampling, env, b);
         }
         // The hits' continuation rays are gathered into the next depth and traced
         // together, at most about `BATCH` at a time: a batch is traced before another
@@ -326,7 +363,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// that a shadow ray to infinity finds open (a hit's shadow rays traced together). The
     /// `n` points of one hit take one dimension of its sampler, stratified over its
     /// pixel's eye samples (a grid `s·√n` wide).
-    fn environment(&mut self, env: &EnvSampling, b: &mut Level<'a>) {
+    fn environment(&mut self, sampling: &EnvSampling, env: &Environment, b: &mut Level<'a>) {
         for r in 0..b.points.len() {
             b.shadows.clear();
             b.open.clear();
@@ -343,7 +380,8 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             let dimension = sampler.next_dimension();
             for j in 0..side * side {
                 let u = sampler.stratified_of(dimension, j, side);
-                let Some((wi, p_env)) = env.sample(u) else { continue };
+                let Some(drawn) = sampling.sample(u) else { continue };
+                let (wi, p_env) = (drawn.wi, drawn.pdf);
                 match shader.glossy(local, wi) {
                     Some((f, p_lobe)) if !f.is_black() => {
                         b.shadows.push(shadow_ray(sp, wi, f32::INFINITY));
@@ -352,7 +390,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                         } else {
                             power_heuristic(n * p_env, p_lobe)
                         };
-                        b.open.push(f * self.scene.miss(wi) * (weight / p_env));
+                        b.open.push(f * drawn.radiance(env) * (weight / p_env));
                     }
                     _ => {}
                 }

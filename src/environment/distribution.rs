@@ -139,10 +139,21 @@ impl Distribution2D {
 
     /// The density `p` at a point of `[0, 1]²` (clamped into the grid).
     pub fn pdf(&self, at: Vec2) -> f32 {
-        let cell = |x: f32, n: usize| ((x * n as f32) as usize).min(n - 1);
-        let (i, j) = (cell(at.x, self.cols), cell(at.y, self.rows));
+        let (i, j) = self.cell(at);
         let c = self.row(j);
         (self.marginal[j + 1] - self.marginal[j]) * (c[i + 1] - c[i]) * (self.cols * self.rows) as f32
+    }
+
+    /// Asks for the conditional CDF values [`Distribution2D::pdf`] will read at `at`.
+    pub fn prefetch(&self, at: Vec2) {
+        let (i, j) = self.cell(at);
+        crate::prefetch::prefetch(&self.row(j)[i]);
+    }
+
+    /// The cell `(i, j)` holding a point of `[0, 1]²` (clamped into the grid).
+    fn cell(&self, at: Vec2) -> (usize, usize) {
+        let cell = |x: f32, n: usize| ((x * n as f32) as usize).min(n - 1);
+        (cell(at.x, self.cols), cell(at.y, self.rows))
     }
 }
 

@@ -15,7 +15,7 @@
 mod distribution;
 mod sampling;
 
-pub use sampling::{luminance, EnvSampling};
+pub use sampling::{luminance, EnvSample, EnvSampling};
 
 use crate::image::{Image, Pfm};
 use crate::math::{Rgb, Vec3};
@@ -42,12 +42,48 @@ pub enum Environment {
     Equirect(Equirect, f32),
 }
 
+/// Where a direction meets a map, found once for its lookup ([`Environment::radiance`]),
+/// its sampling density ([`EnvSampling::pdf_at`]) and the prefetch of both: an equirect
+/// map's coordinates of the unit direction (an `atan2` and an `acos`); a cross's direction
+/// as given (its face coordinates are a few divisions).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MapPoint {
+    d: Vec3,
+    u: f32,
+    v: f32,
+}
+
 impl Environment {
     /// The radiance arriving from direction `d`.
     pub fn lookup(&self, d: Vec3) -> Rgb {
+        self.radiance(&self.locate(d))
+    }
+
+    /// Where direction `d` meets the map.
+    pub fn locate(&self, d: Vec3) -> MapPoint {
         match self {
-            Environment::Cross(c) => c.lookup(d),
-            Environment::Equirect(e, scale) => e.lookup(d) * *scale,
+            Environment::Cross(_) => MapPoint { d, u: 0.0, v: 0.0 },
+            Environment::Equirect(..) => {
+                let d = d.normalize_or_zero();
+                let (u, v) = Equirect::coords(d);
+                MapPoint { d, u, v }
+            }
+        }
+    }
+
+    /// The radiance arriving from the direction of `at`.
+    pub fn radiance(&self, at: &MapPoint) -> Rgb {
+        match self {
+            Environment::Cross(c) => c.lookup(at.d),
+            Environment::Equirect(e, scale) => e.at(at.u, at.v) * *scale,
+        }
+    }
+
+    /// Asks for the texels [`Environment::radiance`] will read at `at` (an equirect map's;
+    /// a cross is read as it is).
+    pub fn prefetch(&self, at: &MapPoint) {
+        if let Environment::Equirect(e, _) = self {
+            e.prefetch(at.u, at.v);
         }
     }
 }
@@ -122,8 +158,29 @@ impl Equirect {
     /// `y = v·H − ½ = j`; wrapping in longitude, clamped at the poles.
     pub fn lookup(&self, d: Vec3) -> Rgb {
         let (u, v) = Equirect::coords(d.normalize_or_zero());
-        let (x, y) = (u * self.image.width as f32 - 0.5, v * self.image.height as f32 - 0.5);
+        self.at(u, v)
+    }
+
+    /// The lookup at map coordinates `(u, v)` ([`Equirect::coords`]).
+    pub fn at(&self, u: f32, v: f32) -> Rgb {
+        let (x, y) = self.position(u, v);
         self.filter.apply(x, y, |i, j| self.image.pixels[self.texel(i, j)])
+    }
+
+    /// The pixel position of map coordinates `(u, v)`.
+    fn position(&self, u: f32, v: f32) -> (f32, f32) {
+        (u * self.image.width as f32 - 0.5, v * self.image.height as f32 - 0.5)
+    }
+
+    /// Asks for the two rows' texels that the lookup at `(u, v)` reads first (either
+    /// filter reads within the 2×2 texels from `(⌊x⌋, ⌊y⌋)`).
+    fn prefetch(&self, u: f32, v: f32) {
+        let (x, y) = self.position(u, v);
+        if x.is_finite() && y.is_finite() {
+            let (i, j) = (x.floor() as i64, y.floor() as i64);
+            crate::prefetch::prefetch(&self.image.pixels[self.texel(i, j)]);
+            crate::prefetch::prefetch(&self.image.pixels[self.texel(i, j + 1)]);
+        }
     }
 
     /// The index of the pixel that tap `(i, j)` reads: wrapping in longitude, clamped at

@@ -16,11 +16,33 @@
 //!   point `(u, v, 1)` at distance `r = √(1 + u² + v²)`: `pdf(ω) = p·r³ / 24`.
 
 use super::distribution::Distribution2D;
-use super::{Cubemap, Environment, Equirect, FACES};
+use super::{Cubemap, Environment, Equirect, MapPoint, FACES};
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::memory::try_with_capacity;
 use crate::texture::Filter;
 use std::f32::consts::PI;
+
+/// A direction drawn by [`EnvSampling::sample`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvSample {
+    /// The unit direction and its density per steradian.
+    pub wi: Vec3,
+    pub pdf: f32,
+    /// The point of the distribution's square it was drawn at.
+    at: Vec2,
+}
+
+impl EnvSample {
+    /// The radiance `env` (the map the distribution was made from) sends along `wi`: an
+    /// equirect map's looked up at the drawn point (`wi`'s coordinates but for rounding,
+    /// without their `atan2` and `acos`), a cross's along `wi`.
+    pub fn radiance(&self, env: &Environment) -> Rgb {
+        match env {
+            Environment::Equirect(map, scale) => map.at(self.at.x, self.at.y) * *scale,
+            Environment::Cross(_) => env.lookup(self.wi),
+        }
+    }
+}
 
 /// A sampling distribution for one environment map.
 #[derive(Clone, Debug, PartialEq)]
@@ -79,11 +101,11 @@ impl EnvSampling {
         Ok(distribution.map(|distribution| EnvSampling { distribution, cross }))
     }
 
-    /// A unit direction drawn from `u ∈ [0, 1)²` and its density per steradian; `None`
+    /// A unit direction drawn from `u ∈ [0, 1)²` with its density per steradian; `None`
     /// on the rare sample whose density cannot be stated (at an equirect map's poles).
-    pub fn sample(&self, u: Vec2) -> Option<(Vec3, f32)> {
+    pub fn sample(&self, u: Vec2) -> Option<EnvSample> {
         let (at, p) = self.distribution.sample(u);
-        let (d, pdf) = if self.cross {
+        let (wi, pdf) = if self.cross {
             let face = ((at.y * 6.0) as usize).min(5);
             let (u, v) = (2.0 * at.x - 1.0, 2.0 * (at.y * 6.0 - face as f32) - 1.0);
             ((FACES[face].2)(u, v).normalize(), cross_pdf(p, u, v))
@@ -95,7 +117,7 @@ impl EnvSampling {
             }
             (Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos()), equirect_pdf(p, sin_t))
         };
-        (pdf > 0.0 && pdf.is_finite()).then_some((d, pdf))
+        (pdf > 0.0 && pdf.is_finite()).then_some(EnvSample { wi, pdf, at })
     }
 
     /// The density per steradian of [`EnvSampling::sample`] drawing direction `d`.
@@ -106,12 +128,33 @@ impl EnvSampling {
             let at = Vec2::new((u + 1.0) / 2.0, (face as f32 + (v + 1.0) / 2.0) / 6.0);
             cross_pdf(self.distribution.pdf(at), u, v)
         } else {
-            let (u, v) = Equirect::coords(d);
-            let sin_t = Vec2::new(d.x, d.z).length(); // precise near the poles, unlike √(1 − y²)
-            if sin_t <= 0.0 {
-                return 0.0;
-            }
-            equirect_pdf(self.distribution.pdf(Vec2::new(u, v)), sin_t)
+            self.equirect_pdf_at(d, Equirect::coords(d))
+        }
+    }
+
+    /// The density at unit direction `d` of an equirect map, at its coordinates `(u, v)`.
+    fn equirect_pdf_at(&self, d: Vec3, (u, v): (f32, f32)) -> f32 {
+        let sin_t = Vec2::new(d.x, d.z).length(); // precise near the poles, unlike √(1 − y²)
+        if sin_t <= 0.0 {
+            return 0.0;
+        }
+        equirect_pdf(self.distribution.pdf(Vec2::new(u, v)), sin_t)
+    }
+
+    /// [`EnvSampling::pdf`] at the point where a direction meets the map.
+    pub fn pdf_at(&self, at: &MapPoint) -> f32 {
+        if self.cross {
+            self.pdf(at.d)
+        } else {
+            self.equirect_pdf_at(at.d, (at.u, at.v))
+        }
+    }
+
+    /// Asks for what [`EnvSampling::pdf_at`] will read at `at` (an equirect map's density
+    /// of its cell).
+    pub fn prefetch(&self, at: &MapPoint) {
+        if !self.cross {
+            self.distribution.prefetch(Vec2::new(at.u, at.v));
         }
     }
 }

@@ -148,9 +148,18 @@ fn drawn_directions_follow_the_density_chi_square() {
         let n = 400_000;
         let mut observed = vec![0.0; b.count];
         for _ in 0..n {
-            let (d, pdf) = s.sample(Vec2::new(rng.gen(), rng.gen())).expect("a direction");
+            let drawn = s.sample(Vec2::new(rng.gen(), rng.gen())).expect("a direction");
+            let (d, pdf) = (drawn.wi, drawn.pdf);
             assert!((d.length() - 1.0).abs() < 1e-5, "{name}: unit directions");
             let again = s.pdf(d);
+            let (radiance, looked_up) = (drawn.radiance(&env), env.lookup(d));
+            let tolerance = 1e-3 * looked_up.max_channel().max(1.0);
+            assert!(
+                radiance.to_array().iter().zip(looked_up.to_array()).all(|(a, b)| (a - b).abs() <= tolerance),
+                "{name}: the drawn point's radiance {radiance:?}, the direction's {looked_up:?}"
+            );
+            let at = env.locate(d);
+            assert_eq!((env.radiance(&at), s.pdf_at(&at)), (looked_up, again), "{name}: one point, both");
             assert!(
                 (pdf - again).abs() <= 2e-3 * pdf,
                 "{name}: sample says {pdf}, pdf() says {again} at {d}"
@@ -205,7 +214,7 @@ fn the_density_follows_the_brightness() {
         .filter_map(|k| {
             s.sample(Vec2::new((k % 100) as f32 / 100.0 + 0.005, (k / 100) as f32 / 100.0 + 0.005))
         })
-        .filter(|(d, _)| luminance(env.lookup(*d)) > 100.0)
+        .filter(|drawn| luminance(env.lookup(drawn.wi)) > 100.0)
         .count();
     assert!(lamp > 2_000, "{lamp} of 10 000 samples found the lamp");
 }
