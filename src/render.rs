@@ -89,6 +89,35 @@ pub fn shadow_ray(sp: &SurfacePoint, wi: Vec3, distance: f32) -> Ray {
     Ray { origin, dir: wi, t_min: T_MIN, t_max: distance - (origin - sp.p).length() }
 }
 
+/// Eye sample `k = i·s + j` of pixel `x` of a row, stepped through the row's samples in
+/// order without a division.
+struct EyeSample {
+    x: u32,
+    k: u32,
+    i: u32,
+    j: u32,
+}
+
+impl EyeSample {
+    /// The `g`-th eye sample of the row from pixel `x0`, `s×s` samples a pixel.
+    fn of(x0: u32, g: usize, s: u32) -> EyeSample {
+        let n = (s * s) as usize;
+        let k = (g % n) as u32;
+        EyeSample { x: x0 + (g / n) as u32, k, i: k / s, j: k % s }
+    }
+
+    /// The next eye sample.
+    fn step(&mut self, s: u32) {
+        (self.k, self.j) = (self.k + 1, self.j + 1);
+        if self.j == s {
+            (self.i, self.j) = (self.i + 1, 0);
+            if self.i == s {
+                (self.x, self.k, self.i) = (self.x + 1, 0, 0);
+            }
+        }
+    }
+}
+
 /// Traces rays through one scene, counting them.
 struct Tracer<'a, A: Accel + ?Sized> {
     scene: &'a Scene,
@@ -100,6 +129,8 @@ struct Tracer<'a, A: Accel + ?Sized> {
     /// The random numbers of the current row's eye samples, one sampler each (filled only
     /// when `random`).
     samplers: Vec<Sampler>,
+    /// `(i + ½)/s` for `i` in `0..s`: where sample row or column `i` sits in its pixel.
+    offsets: Vec<f32>,
 }
 
 /// The rays of one depth traced together, and what they found.
@@ -179,26 +210,26 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
     /// nothing once they have grown.
     fn row(&mut self, levels: &mut [Level<'a>], x0: u32, x1: u32, y: u32, out: &mut [Rgb]) {
         let s = self.scene.samples;
-        let n = s * s;
+        let n = (s * s) as usize;
         out.fill(Rgb::BLACK);
-        let total = (x1 - x0) as usize * n as usize;
+        let total = (x1 - x0) as usize * n;
         for first in (0..total).step_by(BATCH) {
             let b = &mut levels[0];
             b.rays.clear();
             b.paths.clear();
             self.samplers.clear();
-            for g in first..(first + BATCH).min(total) {
-                let (x, k) = (x0 + (g / n as usize) as u32, (g % n as usize) as u32);
+            let mut at = EyeSample::of(x0, first, s);
+            for _ in first..(first + BATCH).min(total) {
                 let ray = if self.random {
-                    let mut sampler = Sampler::new(self.scene.seed, x, y, s);
-                    sampler.start(k);
+                    let mut sampler = Sampler::new(self.scene.seed, at.x, y, s);
+                    sampler.start(at.k);
                     let (u, v) = if self.scene.jittered {
                         // The sampler's first dimension: the pixel's strata, jittered.
                         let p = sampler.next_2d();
                         let (w, h) = (self.scene.width as f32, self.scene.height as f32);
-                        ((x as f32 + p.x) / w, (y as f32 + p.y) / h)
+                        ((at.x as f32 + p.x) / w, (y as f32 + p.y) / h)
                     } else {
-                        self.sample_position(x, y, k)
+                        self.sample_position(&at, y)
                     };
                     let lens = if self.scene.camera.has_lens() {
                         sampler.next_2d()
@@ -209,15 +240,18 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                     self.samplers.push(sampler);
                     self.scene.camera.ray_through_lens(u, v, lens)
                 } else {
-                    let (u, v) = self.sample_position(x, y, k);
+                    let (u, v) = self.sample_position(&at, y);
                     self.scene.camera.ray(u, v)
                 };
                 b.paths.push((b.rays.len(), Drawn::Alone, false));
                 b.rays.push(ray);
+                at.step(s);
             }
             self.radiance(levels);
-            for (i, &c) in levels[0].colors.iter().enumerate() {
-                out[(first + i) / n as usize] += c;
+            let mut at = EyeSample::of(0, first, s);
+            for &c in &levels[0].colors {
+                out[at.x as usize] += c;
+                at.step(s);
             }
         }
         for c in out.iter_mut() {
@@ -225,12 +259,12 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         }
     }
 
-    /// The image position `(U, V)` of sample `k = i·s + j` of pixel (x, y).
-    fn sample_position(&self, x: u32, y: u32, k: u32) -> (f32, f32) {
-        let s = self.scene.samples;
-        let (i, j) = (k / s, k % s);
-        let u = (x as f32 + (i as f32 + 0.5) / s as f32) / self.scene.width as f32;
-        let v = (y as f32 + (j as f32 + 0.5) / s as f32) / self.scene.height as f32;
+    /// The image position `(U, V)` of eye sample `at` of row `y`:
+    /// `((x + (i + ½)/s)/W, (y + (j + ½)/s)/H)`.
+    fn sample_position(&self, at: &EyeSample, y: u32) -> (f32, f32) {
+        let offset = |i: u32| self.offsets[i as usize];
+        let u = (at.x as f32 + offset(at.i)) / self.scene.width as f32;
+        let v = (y as f32 + offset(at.j)) / self.scene.height as f32;
         (u, v)
     }
 
@@ -471,7 +505,9 @@ pub fn render_region<A: Accel + ?Sized>(
         .par_chunks_mut((w * band_rows) as usize)
         .enumerate()
         .map(|(band, pixels)| {
-            let mut tracer = Tracer { scene, accel, traced: 0, random, samplers: Vec::new() };
+            let s = scene.samples;
+            let offsets = (0..s).map(|i| (i as f32 + 0.5) / s as f32).collect();
+            let mut tracer = Tracer { scene, accel, traced: 0, random, samplers: Vec::new(), offsets };
             let mut levels: Vec<Level> = (0..MAX_DEPTH).map(|_| Level::default()).collect();
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;
