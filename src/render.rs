@@ -70,8 +70,9 @@ const BATCH: usize = 8192;
 /// they are read (8, 32 and 128 measured alike on dragon-path).
 const ESCAPES_AHEAD: usize = 32;
 
-/// At least this many bands per thread, so work-stealing can even out their costs.
-const BANDS_PER_THREAD: u32 = 4;
+/// At least this many bands per thread, so work-stealing can even out their costs (16
+/// rather than 4: 4 % off two-boxes-1light, whose upper half is sky, 20 alternating runs).
+const BANDS_PER_THREAD: u32 = 16;
 
 /// Counts from one render.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
