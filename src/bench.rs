@@ -11,6 +11,14 @@
 //! then replayed bare through the same accelerator; the render's rays per second over
 //! the replay's is the share of time the renderer spends tracing rather than shading.
 //!
+//! The least shading: the same queries replayed once more with only what every render of
+//! them must add — each closest hit's surface point rebuilt, each miss's environment
+//! radiance and sampling density looked up — grouped as the renderer groups escapes
+//! ([`crate::render::ESCAPES_AHEAD`] queries answered, their misses' texels asked for,
+//! then shaded). Its rate over the bare replay's is a ceiling for the render's share (a
+//! little low where camera rays miss: the render looks their density up only for rays a
+//! BSDF drew, which the log does not tell apart).
+//!
 //! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
 
 use crate::accel::{self, Accel, AccelKind, BuildQuality};
@@ -152,9 +160,47 @@ pub struct Figures {
     /// (rays/s, hits) for primary, shadow, diffuse, random; no rate for an empty set.
     pub throughput: [(Option<f64>, usize); 4],
     pub render: Duration,
-    /// The render's queries replayed bare (rays/s), and the render's own rays/s.
+    /// The render's queries replayed bare and with the least shading (rays/s), and the
+    /// render's own rays/s.
     pub replay: Option<f64>,
+    pub least_shaded: Option<f64>,
     pub render_rate: Option<f64>,
+}
+
+/// Replays `queries` through `a` with the least shading (module docs); the sum of a
+/// channel of what it found, so that none of it is optimised away.
+fn least_shaded(scene: &Scene, a: &dyn Accel, queries: &[(bool, Ray)]) -> f32 {
+    use crate::render::ESCAPES_AHEAD;
+    let env = scene.environment.as_ref().zip(scene.env_sampling.as_ref());
+    let shade = |group: &[(bool, Ray)]| {
+        // The closest hits (`Some`; any-hit queries `None`), then where misses meet the map.
+        let mut hits = [None; ESCAPES_AHEAD];
+        for (hit, (any, ray)) in hits.iter_mut().zip(group) {
+            if *any {
+                std::hint::black_box(a.occluded(ray));
+            } else {
+                *hit = Some(a.intersect(ray));
+            }
+        }
+        let mut points = [None; ESCAPES_AHEAD];
+        for ((point, hit), (_, ray)) in points.iter_mut().zip(&hits).zip(group) {
+            if let (Some(None), Some((env, sampling))) = (hit, env) {
+                let at = env.locate(ray.dir);
+                env.prefetch(&at);
+                sampling.prefetch(&at);
+                *point = Some(at);
+            }
+        }
+        let shaded =
+            hits.iter().zip(&points).zip(group).map(|((hit, point), (_, ray))| match (hit, point, env) {
+                (Some(Some(hit)), _, _) => scene.surface_point(ray, hit).n.x,
+                (_, Some(at), Some((env, sampling))) => env.radiance(at).r + sampling.pdf_at(at),
+                (Some(None), _, _) => scene.miss(ray.dir).r,
+                (None, _, _) => 0.0,
+            });
+        shaded.sum::<f32>()
+    };
+    queries.par_chunks(ESCAPES_AHEAD).map(shade).sum()
 }
 
 /// Measures `kind`, built at `quality`, on `scene` with the shared `rays`.
@@ -177,7 +223,7 @@ pub fn measure(
     ];
     // Render and replay alternate, so both see the same state of the machine.
     let queries = record(scene, a)?;
-    let (mut render, mut bare, mut rays) = (Duration::MAX, Duration::MAX, 0);
+    let (mut render, mut bare, mut least, mut rays) = (Duration::MAX, Duration::MAX, Duration::MAX, 0);
     for _ in 0..repeats.max(1) {
         let (t, rendered) = timed(|| crate::render::render(scene, a, &|_| {}));
         let stats = rendered?.1;
@@ -189,8 +235,11 @@ pub fn measure(
                 .count()
         });
         bare = bare.min(t);
+        let (t, found) = timed(|| least_shaded(scene, a, &queries));
+        std::hint::black_box(found);
+        least = least.min(t);
     }
-    let replay = rate(queries.len(), bare);
+    let (replay, least_shaded) = (rate(queries.len(), bare), rate(queries.len(), least));
     let render_rate = rate(rays as usize, render);
-    Ok(Figures { kind, build, throughput, render, replay, render_rate })
+    Ok(Figures { kind, build, throughput, render, replay, least_shaded, render_rate })
 }

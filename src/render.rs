@@ -68,7 +68,7 @@ const BATCH: usize = 8192;
 /// The rays whose escapes are located together ([`Tracer::locate_escapes`]): enough reads
 /// in flight to hide the memory's latency, few enough that their lines stay cached until
 /// they are read (8, 32 and 128 measured alike on dragon-path).
-const ESCAPES_AHEAD: usize = 32;
+pub const ESCAPES_AHEAD: usize = 32;
 
 /// At least this many bands per thread, so work-stealing can even out their costs (16
 /// rather than 4: 4 % off two-boxes-1light, whose upper half is sky, 20 alternating runs).

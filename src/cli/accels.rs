@@ -108,16 +108,19 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
         args.repeats,
     );
     println!();
-    println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| accelerator | build (s) | primary (Mrays/s) | shadow (Mrays/s) | diffuse (Mrays/s) | random (Mrays/s) | render (s) | render / bare replay of its rays | least shading / bare replay (its ceiling) |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     // Each accelerator at its full build quality, their ratio, then the same for the fast
     // builds.
     let measured = |kind: AccelKind, quality: BuildQuality| -> Result<Figures, Failure> {
         let f = measure(kind, quality, &scene, &rays, args.repeats as usize).map_err(internal)?;
         let m = f.throughput.map(|(r, _)| millions(r));
-        let ratio = f.render_rate.zip(f.replay).map_or("–".to_string(), |(a, b)| format!("{:.2}", a / b));
+        let over = |a: Option<f64>, b: Option<f64>| {
+            a.zip(b).map_or("–".to_string(), |(a, b)| format!("{:.2}", a / b))
+        };
+        let (ratio, ceiling) = (over(f.render_rate, f.replay), over(f.least_shaded, f.replay));
         println!(
-            "| {:?}{} | {:.3} | {} | {:.3} | {ratio} ({} / {} Mrays/s) |",
+            "| {:?}{} | {:.3} | {} | {:.3} | {ratio} ({} / {} Mrays/s) | {ceiling} ({} Mrays/s) |",
             f.kind,
             if quality == BuildQuality::Fast { " (fast build)" } else { "" },
             f.build.as_secs_f64(),
@@ -125,6 +128,7 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
             f.render.as_secs_f64(),
             millions(f.render_rate),
             millions(f.replay),
+            millions(f.least_shaded),
         );
         Ok(f)
     };
@@ -137,7 +141,7 @@ pub(crate) fn bench(args: BenchArgs) -> Result<(), Failure> {
                 _ => "–".to_string(),
             };
             println!(
-                "| Bvh / Embree{} | {:.2} (time) | {} | {:.2} (time) | |",
+                "| Bvh / Embree{} | {:.2} (time) | {} | {:.2} (time) | | |",
                 if quality == BuildQuality::Fast { " (fast builds)" } else { "" },
                 b.build.as_secs_f64() / e.build.as_secs_f64(),
                 (0..4).map(ratio).collect::<Vec<_>>().join(" | "),
