@@ -94,7 +94,6 @@ pub fn shadow_ray(sp: &SurfacePoint, wi: Vec3, distance: f32) -> Ray {
 /// order without a division.
 struct EyeSample {
     x: u32,
-    k: u32,
     i: u32,
     j: u32,
 }
@@ -104,16 +103,21 @@ impl EyeSample {
     fn of(x0: u32, g: usize, s: u32) -> EyeSample {
         let n = (s * s) as usize;
         let k = (g % n) as u32;
-        EyeSample { x: x0 + (g / n) as u32, k, i: k / s, j: k % s }
+        EyeSample { x: x0 + (g / n) as u32, i: k / s, j: k % s }
+    }
+
+    /// Its index `k` in its pixel.
+    fn k(&self, s: u32) -> u32 {
+        self.i * s + self.j
     }
 
     /// The next eye sample.
     fn step(&mut self, s: u32) {
-        (self.k, self.j) = (self.k + 1, self.j + 1);
+        self.j += 1;
         if self.j == s {
             (self.i, self.j) = (self.i + 1, 0);
             if self.i == s {
-                (self.x, self.k, self.i) = (self.x + 1, 0, 0);
+                (self.x, self.i) = (self.x + 1, 0);
             }
         }
     }
@@ -223,7 +227,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             for _ in first..(first + BATCH).min(total) {
                 let ray = if self.random {
                     let mut sampler = Sampler::new(self.scene.seed, at.x, y, s);
-                    sampler.start(at.k);
+                    sampler.start(at.k(s));
                     let (u, v) = if self.scene.jittered {
                         // The sampler's first dimension: the pixel's strata, jittered.
                         let p = sampler.next_2d();
@@ -425,7 +429,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                         } else {
                             power_heuristic(n * p_env, p_lobe)
                         };
-                        b.open.push(f * drawn.radiance(env) * (weight / p_env));
+                        b.open.push(f * env.radiance(&drawn.at) * (weight / p_env));
                     }
                     _ => {}
                 }

@@ -28,20 +28,9 @@ pub struct EnvSample {
     /// The unit direction and its density per steradian.
     pub wi: Vec3,
     pub pdf: f32,
-    /// The point of the distribution's square it was drawn at.
-    at: Vec2,
-}
-
-impl EnvSample {
-    /// The radiance `env` (the map the distribution was made from) sends along `wi`: an
-    /// equirect map's looked up at the drawn point (`wi`'s coordinates but for rounding,
-    /// without their `atan2` and `acos`), a cross's along `wi`.
-    pub fn radiance(&self, env: &Environment) -> Rgb {
-        match env {
-            Environment::Equirect(map, scale) => map.at(self.at.x, self.at.y) * *scale,
-            Environment::Cross(_) => env.lookup(self.wi),
-        }
-    }
+    /// Where it meets the map, for [`Environment::radiance`]: an equirect map's drawn
+    /// point (`wi`'s coordinates but for rounding, without their `atan2` and `acos`).
+    pub at: MapPoint,
 }
 
 /// A sampling distribution for one environment map.
@@ -105,17 +94,19 @@ impl EnvSampling {
     /// on the rare sample whose density cannot be stated (at an equirect map's poles).
     pub fn sample(&self, u: Vec2) -> Option<EnvSample> {
         let (at, p) = self.distribution.sample(u);
-        let (wi, pdf) = if self.cross {
+        let (wi, pdf, at) = if self.cross {
             let face = ((at.y * 6.0) as usize).min(5);
             let (u, v) = (2.0 * at.x - 1.0, 2.0 * (at.y * 6.0 - face as f32) - 1.0);
-            ((FACES[face].2)(u, v).normalize(), cross_pdf(p, u, v))
+            let wi = (FACES[face].2)(u, v).normalize();
+            (wi, cross_pdf(p, u, v), MapPoint { d: wi, u: 0.0, v: 0.0 })
         } else {
             let (phi, theta) = (2.0 * PI * at.x - PI, PI * at.y);
             let (sin_t, cos_t) = theta.sin_cos();
             if sin_t <= 0.0 {
                 return None;
             }
-            (Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos()), equirect_pdf(p, sin_t))
+            let wi = Vec3::new(sin_t * phi.sin(), cos_t, -sin_t * phi.cos());
+            (wi, equirect_pdf(p, sin_t), MapPoint { d: wi, u: at.x, v: at.y })
         };
         (pdf > 0.0 && pdf.is_finite()).then_some(EnvSample { wi, pdf, at })
     }

@@ -264,9 +264,9 @@ impl Input {
         let s = span_of(&self.spans, id);
         let t = &s.triangles[(id - s.start) as usize];
         if corners {
-            t.iter().for_each(|&k| prefetch::prefetch(&s.positions[k as usize]));
+            t.iter().for_each(|&k| crate::prefetch::prefetch(&s.positions[k as usize]));
         } else {
-            prefetch::prefetch(t);
+            crate::prefetch::prefetch(t);
         }
     }
 

@@ -1,10 +1,9 @@
-//! Hints ([`prefetch`]) for the builds' reads: both make leaves in the order of a list of
+//! Hints ([`crate::prefetch`]) for the builds' reads: both make leaves in the order of a list of
 //! triangle ids (Morton order, the SAH tree's order), which reads the mesh's triangles and
 //! corners at scattered places (the fast build waited on memory for most of its
 //! leaf-making time; with the hints, a sixth less build time on one thread: BENCHMARKS.md,
 //! "Huge meshes").
 
-pub use crate::prefetch::prefetch;
 use std::ops::Range;
 
 /// Before the leaf of list positions `range` is made: asks, through `hint(id, corners)`,

@@ -152,7 +152,7 @@ fn drawn_directions_follow_the_density_chi_square() {
             let (d, pdf) = (drawn.wi, drawn.pdf);
             assert!((d.length() - 1.0).abs() < 1e-5, "{name}: unit directions");
             let again = s.pdf(d);
-            let (radiance, looked_up) = (drawn.radiance(&env), env.lookup(d));
+            let (radiance, looked_up) = (env.radiance(&drawn.at), env.lookup(d));
             let tolerance = 1e-3 * looked_up.max_channel().max(1.0);
             assert!(
                 radiance.to_array().iter().zip(looked_up.to_array()).all(|(a, b)| (a - b).abs() <= tolerance),
