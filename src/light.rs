@@ -197,7 +197,7 @@ mod tests {
             .map(|&(a, b)| corner_integral(a, b, 1.5))
             .sum();
         // The estimator a Lambertian surface forms: (n·wi)·E per sample, uniform points.
-        let mut s = crate::sampler::Sampler::new(0, 1, 2, 1);
+        let mut s = crate::sampler::Sampler::new(0, 1, 2, crate::sampler::Strata::new(1, 1));
         let n = 200_000;
         let values: Vec<f64> = (0..n)
             .map(|k| {

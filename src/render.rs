@@ -36,7 +36,7 @@ use crate::light::LightSample;
 use crate::math::{Rgb, Vec2, Vec3};
 use crate::ray::{Hit, Ray, T_MIN};
 use crate::region::Region;
-use crate::sampler::{balance, power_heuristic, Sampler};
+use crate::sampler::{balance, power_heuristic, Sampler, Strata};
 use crate::scene::{Scene, SurfacePoint};
 use crate::shader::{Continuation, Drawn, Local, Shader};
 use rayon::prelude::*;
@@ -136,6 +136,10 @@ struct Tracer<'a, A: Accel + ?Sized> {
     samplers: Vec<Sampler>,
     /// `(i + ½)/s` for `i` in `0..s`: where sample row or column `i` sits in its pixel.
     offsets: Vec<f32>,
+    /// The strata of a pixel's eye samples taking one point each, and
+    /// [`ENV_SAMPLES`] each (a glossy hit's environment samples).
+    strata: Strata,
+    env_strata: Strata,
 }
 
 /// The rays of one depth traced together, and what they found.
@@ -226,7 +230,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             let mut at = EyeSample::of(x0, first, s);
             for _ in first..(first + BATCH).min(total) {
                 let ray = if self.random {
-                    let mut sampler = Sampler::new(self.scene.seed, at.x, y, s);
+                    let mut sampler = Sampler::new(self.scene.seed, at.x, y, self.strata);
                     sampler.start(at.k(s));
                     let (u, v) = if self.scene.jittered {
                         // The sampler's first dimension: the pixel's strata, jittered.
@@ -413,12 +417,16 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             // A shader without a glossy lobe (a 2018 BSDF under light sampling) takes one,
             // as does a 2018 BSDF under MIS (weighed by the balance heuristic).
             let balanced = shader.balanced();
-            let side = if shader.samples_directions() && !balanced { ENV_SAMPLES_SIDE } else { 1 };
+            let (side, strata) = if shader.samples_directions() && !balanced {
+                (ENV_SAMPLES_SIDE, &self.env_strata)
+            } else {
+                (1, &self.strata)
+            };
             let n = (side * side) as f32;
             let sampler = &mut self.samplers[b.paths[r].0];
             let dimension = sampler.next_dimension();
             for j in 0..side * side {
-                let u = sampler.stratified_of(dimension, j, side);
+                let u = sampler.stratified_of(strata, dimension, j);
                 let Some(drawn) = sampling.sample(u) else { continue };
                 let (wi, p_env) = (drawn.wi, drawn.pdf);
                 match shader.glossy(local, wi) {
@@ -512,7 +520,9 @@ pub fn render_region<A: Accel + ?Sized>(
         .map(|(band, pixels)| {
             let s = scene.samples;
             let offsets = (0..s).map(|i| (i as f32 + 0.5) / s as f32).collect();
-            let mut tracer = Tracer { scene, accel, traced: 0, random, samplers: Vec::new(), offsets };
+            let (strata, env_strata) = (Strata::new(s, 1), Strata::new(s, ENV_SAMPLES_SIDE));
+            let mut tracer =
+                Tracer { scene, accel, traced: 0, random, samplers: Vec::new(), offsets, strata, env_strata };
             let mut levels: Vec<Level> = (0..MAX_DEPTH).map(|_| Level::default()).collect();
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;

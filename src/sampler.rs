@@ -16,11 +16,13 @@
 use crate::math::Vec2;
 use rand::{Rng, SeedableRng};
 use rand_pcg::Pcg64Mcg;
+use strength_reduce::StrengthReducedU32;
 
 /// The random numbers of one pixel, one eye sample at a time.
 pub struct Sampler {
     pixel: u64,
-    side: u32,
+    /// The pixel's grid of eye samples, one point each.
+    strata: Strata,
     k: u32,
     /// The current eye sample's next dimension.
     next: u32,
@@ -34,49 +36,91 @@ fn mix(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Kensler's hashed permutation: `i ∈ 0..l` ↦ a distinct value in `0..l`, one
-/// permutation per `p`. Invertible steps on the smallest power-of-two range holding `l`,
-/// cycle-walked until the value falls in `0..l`.
-fn permute(mut i: u32, l: u32, p: u32) -> u32 {
-    let mut w = l - 1;
-    w |= w >> 1;
-    w |= w >> 2;
-    w |= w >> 4;
-    w |= w >> 8;
-    w |= w >> 16;
-    loop {
-        i ^= p;
-        i = i.wrapping_mul(0xe170893d);
-        i ^= p >> 16;
-        i ^= (i & w) >> 4;
-        i ^= p >> 8;
-        i = i.wrapping_mul(0x0929eb3f);
-        i ^= p >> 23;
-        i ^= (i & w) >> 1;
-        i = i.wrapping_mul(1 | p >> 27);
-        i = i.wrapping_mul(0x6935fa69);
-        i ^= (i & w) >> 11;
-        i = i.wrapping_mul(0x74dcb303);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0x9e501cc3);
-        i ^= (i & w) >> 2;
-        i = i.wrapping_mul(0xc860a3df);
-        i &= w;
-        i ^= i >> 5;
-        if i < l {
-            // In u64: `i + p` overflows u32 for large `p`.
-            return ((u64::from(i) + u64::from(p)) % u64::from(l)) as u32;
+/// Kensler's hashed permutations of `0..l`, one per key `p`: invertible steps on the
+/// smallest power-of-two range holding `l` (`mask + 1`), cycle-walked until the value
+/// falls in `0..l`, then rotated by `p`.
+#[derive(Clone, Copy, Debug)]
+struct Permutation {
+    /// `l`, divided by multiplication (no division per point).
+    len: StrengthReducedU32,
+    mask: u32,
+}
+
+impl Permutation {
+    fn new(l: u32) -> Permutation {
+        let mut w = l - 1;
+        w |= w >> 1;
+        w |= w >> 2;
+        w |= w >> 4;
+        w |= w >> 8;
+        w |= w >> 16;
+        Permutation { len: StrengthReducedU32::new(l), mask: w }
+    }
+
+    /// Where permutation `p` sends `i ∈ 0..l`.
+    fn apply(&self, mut i: u32, p: u32) -> u32 {
+        let (w, l) = (self.mask, self.len.get());
+        loop {
+            i ^= p;
+            i = i.wrapping_mul(0xe170893d);
+            i ^= p >> 16;
+            i ^= (i & w) >> 4;
+            i ^= p >> 8;
+            i = i.wrapping_mul(0x0929eb3f);
+            i ^= p >> 23;
+            i ^= (i & w) >> 1;
+            i = i.wrapping_mul(1 | p >> 27);
+            i = i.wrapping_mul(0x6935fa69);
+            i ^= (i & w) >> 11;
+            i = i.wrapping_mul(0x74dcb303);
+            i ^= (i & w) >> 2;
+            i = i.wrapping_mul(0x9e501cc3);
+            i ^= (i & w) >> 2;
+            i = i.wrapping_mul(0xc860a3df);
+            i &= w;
+            i ^= i >> 5;
+            if i < l {
+                // `(i + p) mod l` without overflowing u32: `i < l` and `p mod l < l`.
+                let shifted = i + p % self.len;
+                return if shifted >= l { shifted - l } else { shifted };
+            }
+        }
+    }
+}
+
+/// The strata of one dimension of a pixel whose `side×side` eye samples take `r²` points
+/// each: a grid `side·r` cells a side, eye sample `k`'s points cells `k·r² .. (k+1)·r²` of
+/// its permutation. Built once per render (it holds divisions by multiplication, which
+/// cost a division each to set up).
+#[derive(Clone, Copy, Debug)]
+pub struct Strata {
+    /// Points per eye sample, `r²`.
+    points: u32,
+    /// The grid's side `side·r`.
+    columns: StrengthReducedU32,
+    cells: Permutation,
+}
+
+impl Strata {
+    /// The grid for `side×side` eye samples taking `r×r` points each (both at least 1).
+    pub fn new(side: u32, r: u32) -> Strata {
+        let columns = side.max(1) * r.max(1);
+        Strata {
+            points: r.max(1) * r.max(1),
+            columns: StrengthReducedU32::new(columns),
+            cells: Permutation::new(columns * columns),
         }
     }
 }
 
 impl Sampler {
-    /// The sampler of pixel `(x, y)` with an `side×side` grid of eye samples, drawing the
+    /// The sampler of pixel `(x, y)` whose eye samples take one point each of `strata`
+    /// per dimension (`Strata::new(side, 1)` for `side×side` eye samples), drawing the
     /// render's random numbers number `seed`; [`Sampler::start`] begins an eye sample
     /// (and seeds its generator: until then it draws from a fixed state).
-    pub fn new(seed: u64, x: u32, y: u32, side: u32) -> Sampler {
+    pub fn new(seed: u64, x: u32, y: u32, strata: Strata) -> Sampler {
         let pixel = mix(mix(u64::from(x)) ^ u64::from(y) ^ seed.rotate_left(32));
-        Sampler { pixel, side: side.max(1), k: 0, next: 0, rng: Pcg64Mcg::new(0) }
+        Sampler { pixel, strata, k: 0, next: 0, rng: Pcg64Mcg::new(0) }
     }
 
     /// Starts eye sample `k` (`0..side²`): its dimensions are handed out from 0 again.
@@ -99,7 +143,8 @@ impl Sampler {
     /// pixel's `side×side` grid, jittered.
     pub fn next_2d(&mut self) -> Vec2 {
         let d = self.next_dimension();
-        self.stratified_of(d, 0, 1)
+        let strata = self.strata;
+        self.stratified_of(&strata, d, 0)
     }
 
     /// Passes over the next dimension (a lens the camera does not have): the generator
@@ -110,15 +155,16 @@ impl Sampler {
         let _: (f32, f32) = (self.rng.gen(), self.rng.gen());
     }
 
-    /// Point `j` of the `r²` points the current eye sample takes in dimension `d`: the
-    /// pixel's `side²·r²` points in that dimension cover every cell of a `side·r` square
-    /// grid once (eye sample `k`'s points are cells `π_d(k·r² + j)`), each jittered.
-    pub fn stratified_of(&mut self, d: u32, j: u32, r: u32) -> Vec2 {
-        let side = self.side * r;
-        let n = side * side;
-        let cell = permute((self.k * r * r + j) % n, n, mix(self.pixel ^ u64::from(d)) as u32);
+    /// Point `j` of the `r²` points the current eye sample takes in dimension `d` of
+    /// `strata` (built for this pixel's `side`): the pixel's `side²·r²` points in that
+    /// dimension cover every cell of the `side·r` square grid once (eye sample `k`'s
+    /// points are cells `π_d(k·r² + j)`), each jittered.
+    pub fn stratified_of(&mut self, strata: &Strata, d: u32, j: u32) -> Vec2 {
+        debug_assert!(j < strata.points && self.k * strata.points + j < strata.cells.len.get());
+        let cell = strata.cells.apply(self.k * strata.points + j, mix(self.pixel ^ u64::from(d)) as u32);
+        let (row, column) = StrengthReducedU32::div_rem(cell, strata.columns);
         let jitter = Vec2::new(self.rng.gen(), self.rng.gen());
-        (Vec2::new((cell % side) as f32, (cell / side) as f32) + jitter) / side as f32
+        (Vec2::new(column as f32, row as f32) + jitter) / strata.columns.get() as f32
     }
 }
 
@@ -179,7 +225,8 @@ mod tests {
         for l in [1, 2, 3, 9, 16, 17, 100] {
             // p near u32::MAX: `i + p` must not overflow (it did in u32 arithmetic).
             for p in [0, 1, 0xdeadbeef, 12345, u32::MAX, u32::MAX - 5] {
-                let mut seen: Vec<u32> = (0..l).map(|i| permute(i, l, p)).collect();
+                let permutation = Permutation::new(l);
+                let mut seen: Vec<u32> = (0..l).map(|i| permutation.apply(i, p)).collect();
                 seen.sort_unstable();
                 assert_eq!(seen, (0..l).collect::<Vec<_>>(), "l = {l}, p = {p}");
             }
@@ -190,11 +237,12 @@ mod tests {
     fn each_eye_sample_gets_its_own_stratum_reproducibly() {
         let side = 4;
         let points = |x, y, d| {
-            let mut s = Sampler::new(0, x, y, side);
+            let strata = Strata::new(side, 1);
+            let mut s = Sampler::new(0, x, y, strata);
             (0..side * side)
                 .map(|k| {
                     s.start(k);
-                    s.stratified_of(d, 0, 1)
+                    s.stratified_of(&strata, d, 0)
                 })
                 .collect::<Vec<_>>()
         };
@@ -206,8 +254,8 @@ mod tests {
         assert_ne!(a, points(3, 7, 1), "dimensions are decorrelated");
         assert_ne!(a, points(4, 7, 0), "pixels are decorrelated");
         // A skipped dimension leaves the next one's numbers as they were.
-        let mut drawn = Sampler::new(0, 3, 7, side);
-        let mut skipped = Sampler::new(0, 3, 7, side);
+        let mut drawn = Sampler::new(0, 3, 7, Strata::new(side, 1));
+        let mut skipped = Sampler::new(0, 3, 7, Strata::new(side, 1));
         drawn.start(5);
         skipped.start(5);
         drawn.next_2d();
@@ -218,12 +266,13 @@ mod tests {
     #[test]
     fn several_points_per_eye_sample_share_one_finer_grid() {
         let (side, r) = (3, 2);
-        let mut s = Sampler::new(0, 5, 1, side);
+        let mut s = Sampler::new(0, 5, 1, Strata::new(side, 1));
+        let finer = Strata::new(side, r);
         let mut cells = Vec::new();
         for k in 0..side * side {
             s.start(k);
             for j in 0..r * r {
-                let p = s.stratified_of(4, j, r) * (side * r) as f32;
+                let p = s.stratified_of(&finer, 4, j) * (side * r) as f32;
                 cells.push(p.y as u32 * side * r + p.x as u32);
             }
         }
@@ -242,7 +291,7 @@ mod tests {
     #[test]
     fn seeds_draw_different_numbers_and_each_the_same_every_time() {
         let draw = |seed| {
-            let mut s = Sampler::new(seed, 3, 4, 2);
+            let mut s = Sampler::new(seed, 3, 4, Strata::new(2, 1));
             s.start(1);
             (s.next_2d(), s.next_2d())
         };
