@@ -197,11 +197,13 @@ mod tests {
             .map(|&(a, b)| corner_integral(a, b, 1.5))
             .sum();
         // The estimator a Lambertian surface forms: (n·wi)·E per sample, uniform points.
-        let mut s = crate::sampler::Sampler::new(0, 1, 2, crate::sampler::Strata::new(1, 1));
+        // One eye sample per pixel: each sample's own pixel, so its points are independent.
+        let strata = crate::sampler::Strata::new(1, 1);
         let n = 200_000;
         let values: Vec<f64> = (0..n)
-            .map(|k| {
-                s.start(k);
+            .map(|x| {
+                let mut s = crate::sampler::Sampler::new(0, x, 2, strata);
+                s.start(0);
                 let l = light.sample(p, s.next_2d());
                 f64::from(Vec3::Y.dot(l.wi) * l.irradiance.r)
             })
