@@ -90,7 +90,7 @@ impl Permutation {
 
 /// The strata of one dimension of a pixel whose `side×side` eye samples take `r²` points
 /// each: a grid `side·r` cells a side, eye sample `k`'s points cells `k·r² .. (k+1)·r²` of
-/// its permutation. Built once per render (it holds divisions by multiplication, which
+/// its permutation. Built once and reused (it holds divisions by multiplication, which
 /// cost a division each to set up).
 #[derive(Clone, Copy, Debug)]
 pub struct Strata {
