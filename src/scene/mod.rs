@@ -136,7 +136,8 @@ pub struct SurfacePoint {
     pub n: Vec3,
     /// Unit geometric normal, on the same side as `n`'s surface orientation.
     pub ng: Vec3,
-    /// Texture coordinates (mesh `vt`, or the sphere's parametrization).
+    /// Texture coordinates (mesh `vt`, or the sphere's parametrization), found only when
+    /// the shader is textured.
     pub uv: Option<Vec2>,
     pub shader: ShaderId,
 }
@@ -213,29 +214,37 @@ impl Scene {
 
     /// Rebuilds position, normals and shader of `hit`, the same for every accelerator.
     /// The point is `ray.at(t)` and a triangle's geometric normal comes with the hit, so a
-    /// flat-shaded, untextured mesh is shaded without reading its vertices.
+    /// flat-shaded, untextured mesh is shaded without reading its vertices. Texture
+    /// coordinates are found only for a textured shader, their one reader (a sphere's cost
+    /// an `atan2` and an `asin`).
     pub fn surface_point(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
         let prim = hit.prim as usize;
         let [u, v] = hit.uv;
         let p = ray.at(hit.t);
         let travel = ray.origin.abs().max_element() + (hit.t * ray.dir).abs().max_element();
         let offset = (1.0 + p.abs().max_element()) * ORIGIN_OFFSET + travel * ORIGIN_ROUNDING;
+        let shader = self.shading[hit.geom as usize].of(prim);
+        let textured = self.shaders[shader.0 as usize].texture.is_some();
         let (n, ng, uv) = match &self.geometry.shapes[hit.geom as usize] {
             Shape::Mesh(m) => {
                 let ng = hit.ng.normalize_or_zero();
-                (m.interpolated_normal(prim, u, v).unwrap_or(ng), ng, m.uv(prim, u, v))
+                (
+                    m.interpolated_normal(prim, u, v).unwrap_or(ng),
+                    ng,
+                    textured.then(|| m.uv(prim, u, v)).flatten(),
+                )
             }
             Shape::Instance(i) => {
                 let t = &i.transform;
                 let ng = t.normal(hit.ng);
                 let n = i.mesh.interpolated_normal(prim, u, v).map_or(ng, |n| t.normal(n));
-                (n, ng, i.mesh.uv(prim, u, v))
+                (n, ng, textured.then(|| i.mesh.uv(prim, u, v)).flatten())
             }
             Shape::Spheres(s) => {
                 let s = &s[prim];
                 let on = s.object_normal(p);
                 let n = s.transform.normal(on);
-                (n, n, Some(Sphere::uv(on)))
+                (n, n, textured.then(|| Sphere::uv(on)))
             }
             Shape::Cylinders(c) => {
                 let c = &c[prim];
@@ -243,7 +252,6 @@ impl Scene {
                 (n, n, None)
             }
         };
-        let shader = self.shading[hit.geom as usize].of(prim);
         SurfacePoint { p, offset, n, ng, uv, shader }
     }
 }
