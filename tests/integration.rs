@@ -2,6 +2,10 @@
 
 mod bad_input;
 mod cli;
+// The real Slurm cluster's tests: named so that they sort before the heavy modules (libtest
+// starts tests in name order), and their half minute of waiting on Slurm overlaps those
+// tests' work instead of ending the run alone (256 s -> see README, "Development").
+mod cluster;
 mod conformance;
 mod conformance2018;
 mod crossval;
@@ -11,7 +15,6 @@ mod glossy;
 mod hardening;
 mod mesh_paths;
 mod scene_loading;
-mod slurm;
 mod support;
 mod textures;
 mod tiles;
