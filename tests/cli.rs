@@ -194,3 +194,17 @@ fn a_memory_budget_picks_a_compact_structure_or_refuses_one_that_cannot_fit() {
     }
     assert!(!dir.join("x.png").exists());
 }
+
+#[test]
+fn a_2018_scene_named_from_its_own_folder_finds_the_framework_files() {
+    // `../meshes/teapot.obj` resolves against the framework's scene root `data/scenes/`,
+    // found above the scene's folder, also when the scene is named without a folder.
+    let folder = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/conformance2018/data/scenes/lightSampling");
+    let out = ray2_bin()
+        .args(["render", "--dry-run", "teapot-envlight-light.xml", "-o", "unused.png"])
+        .current_dir(&folder)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}

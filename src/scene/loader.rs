@@ -359,7 +359,10 @@ impl<'a> Loader<'a> {
             return Ok(beside);
         }
         let mut tried = vec![beside];
-        let scene_dir = std::path::absolute(&self.dir).unwrap_or_else(|_| self.dir.clone());
+        // A scene named without a folder (`ray2 render s.xml`) has the empty path as its
+        // folder, which `absolute` refuses: it is the working folder.
+        let dir = if self.dir.as_os_str().is_empty() { Path::new(".") } else { &self.dir };
+        let scene_dir = std::path::absolute(dir).unwrap_or_else(|_| self.dir.clone());
         if let Some(root) = scene_dir.ancestors().skip(1).find(|a| a.join("data").is_dir()) {
             tried.push(root.join("data/scenes").join(name));
             tried.push(root.join(name));
