@@ -417,15 +417,12 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
             // A shader without a glossy lobe (a 2018 BSDF under light sampling) takes one,
             // as does a 2018 BSDF under MIS (weighed by the balance heuristic).
             let balanced = shader.balanced();
-            let (side, strata) = if shader.samples_directions() && !balanced {
-                (ENV_SAMPLES_SIDE, &self.env_strata)
-            } else {
-                (1, &self.strata)
-            };
-            let n = (side * side) as f32;
+            let strata =
+                if shader.samples_directions() && !balanced { &self.env_strata } else { &self.strata };
+            let n = strata.points() as f32;
             let sampler = &mut self.samplers[b.paths[r].0];
             let dimension = sampler.next_dimension();
-            for j in 0..side * side {
+            for j in 0..strata.points() {
                 let u = sampler.stratified_of(strata, dimension, j);
                 let Some(drawn) = sampling.sample(u) else { continue };
                 let (wi, p_env) = (drawn.wi, drawn.pdf);

@@ -111,6 +111,11 @@ impl Strata {
             cells: Permutation::new(columns * columns),
         }
     }
+
+    /// The points each eye sample takes, `r²`.
+    pub fn points(&self) -> u32 {
+        self.points
+    }
 }
 
 impl Sampler {

@@ -4,8 +4,8 @@ mod bad_input;
 mod cli;
 // The real Slurm cluster's tests: named so that they sort before the heavy modules (libtest
 // starts tests in name order), and their half minute of waiting on Slurm overlaps those
-// tests' work instead of ending the run alone (the integration run 256 s -> 180 s, one run
-// each, AMD EPYC, 2 cores).
+// tests' work instead of ending the run alone (timestamps before the rename: its last
+// ~40 s ran beside the tiles tests only).
 mod cluster;
 mod conformance;
 mod conformance2018;
