@@ -21,7 +21,7 @@
 //!
 //! Each measurement is the best of `repeats` runs, traced in parallel with rayon.
 
-use crate::accel::{self, Accel, AccelKind, BuildQuality};
+use crate::accel::{self, Accel, AccelKind};
 use crate::crossval::random_ray;
 use crate::math::{Vec2, Vec3};
 use crate::memory::try_with_capacity;
@@ -203,17 +203,17 @@ fn least_shaded(scene: &Scene, a: &dyn Accel, queries: &[(bool, Ray)]) -> f32 {
     queries.par_chunks(ESCAPES_AHEAD).map(shade).sum()
 }
 
-/// Measures `kind`, built at `quality`, on `scene` with the shared `rays`.
+/// Measures `kind`, made by `make` (built, or read from a BVH file; timed as its build),
+/// on `scene` with the shared `rays`.
 pub fn measure(
     kind: AccelKind,
-    quality: BuildQuality,
+    make: &mut dyn FnMut() -> Result<accel::AnyAccel, String>,
     scene: &Scene,
     rays: &RaySets,
     repeats: usize,
 ) -> Result<Figures, String> {
-    let (build, accel) =
-        best(repeats, || accel::build_with_mode(kind, &scene.geometry, None, quality.into()));
-    let accel = accel.map_err(|e| e.to_string())?;
+    let (build, accel) = best(repeats, make);
+    let accel = accel?;
     let a = &accel;
     let throughput = [
         closest(a, &rays.primary, repeats),

@@ -40,4 +40,13 @@ pub mod shader;
 pub mod texture;
 
 /// The version line of `ray2 --version`: ray2's version and the Embree it was built with.
+/// `message` on one line: control characters (newlines, terminal escapes) escaped, as
+/// every error line is written.
+pub fn one_line(message: &str) -> String {
+    message
+        .chars()
+        .map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() })
+        .collect()
+}
+
 pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (", env!("RAY2_EMBREE_VERSION"), ")");

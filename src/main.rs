@@ -24,6 +24,8 @@ struct Cli {
 enum Command {
     /// Render a scene to an image (.png, .exr or .pfm).
     Render(cli::render::RenderArgs),
+    /// Build a scene's in-house BVH once and write it to a file (for render --bvh).
+    Build(cli::build::BuildArgs),
     /// Trace the same rays through every accelerator and compare the answers.
     Crossval(cli::accels::CrossvalArgs),
     /// Benchmark the accelerators side by side: build, ray throughput, render.
@@ -32,14 +34,6 @@ enum Command {
     Convert(cli::convert::ConvertArgs),
     /// Assemble the parts of a render (EXR files from render --tile or --crop).
     Merge(cli::merge::MergeArgs),
-}
-
-/// `message` on one line: control characters (newlines, terminal escapes) escaped.
-fn one_line(message: &str) -> String {
-    message
-        .chars()
-        .map(|c| if c.is_control() { c.escape_default().to_string() } else { c.to_string() })
-        .collect()
 }
 
 /// `message` of clap's error `e` with every value it quotes (an option's value, an unknown
@@ -111,13 +105,14 @@ fn main() -> ExitCode {
             let words: Vec<&str> = text.lines().take_while(|l| !l.trim().is_empty()).map(str::trim).collect();
             let message = words.join(" ");
             let message = message.strip_prefix("error: ").unwrap_or(&message);
-            eprintln!("ray2: error: {} (see ray2 --help)", one_line(&with_values_cut(message, &e)));
+            eprintln!("ray2: error: {} (see ray2 --help)", ray2::one_line(&with_values_cut(message, &e)));
             return ExitCode::from(2);
         }
     };
     without_transparent_huge_pages();
     let result = exit_cleanly_on_signals().and_then(|()| match cli.command {
         Command::Render(args) => cli::render::render(args),
+        Command::Build(args) => cli::build::build(args),
         Command::Crossval(args) => cli::accels::crossval(args),
         Command::Bench(args) => cli::accels::bench(args),
         Command::Convert(args) => cli::convert::convert(args),
@@ -126,7 +121,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            eprintln!("ray2: error: {}", one_line(&f.message));
+            eprintln!("ray2: error: {}", ray2::one_line(&f.message));
             ExitCode::from(f.code)
         }
     }

@@ -22,10 +22,6 @@ pub fn set_limit(bytes: u64) {
 pub fn budget() -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
     let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
-    let field = |text: &str, name: &str| -> Option<u64> {
-        let line = text.lines().find(|l| l.starts_with(name))?;
-        Some(line[name.len()..].trim().trim_end_matches("kB").trim().parse::<u64>().ok()? * 1024)
-    };
     let available = field(&meminfo, "MemAvailable:").unwrap_or(u64::MAX);
     let address_space = match nix::sys::resource::getrlimit(nix::sys::resource::Resource::RLIMIT_AS) {
         Ok((soft, _)) if soft != nix::sys::resource::RLIM_INFINITY => {
@@ -35,6 +31,17 @@ pub fn budget() -> u64 {
     };
     let capped = LIMIT.load(Ordering::Relaxed).saturating_sub(field(&status, "VmRSS:").unwrap_or(0));
     available.min(address_space).min(capped)
+}
+
+/// The field `name` (`"VmRSS:"`) of a `/proc` status text, in bytes.
+fn field(text: &str, name: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with(name))?;
+    Some(line[name.len()..].trim().trim_end_matches("kB").trim().parse::<u64>().ok()? * 1024)
+}
+
+/// The bytes this process holds in memory now (its resident set; 0 where it cannot be read).
+pub fn resident() -> u64 {
+    field(&std::fs::read_to_string("/proc/self/status").unwrap_or_default(), "VmRSS:").unwrap_or(0)
 }
 
 /// `bytes` as a short size for messages: "870 MB", "12.4 GB".

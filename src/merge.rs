@@ -72,42 +72,57 @@ pub fn check_same_render(parts: &[NamedPart]) -> Result<Option<u32>, String> {
 }
 
 /// Assembles `parts` into the whole image: refuses parts of different renders, overlaps
-/// (naming both parts) and holes (naming the missing tiles, or counting the pixels). A NaN
-/// or infinite pixel is written black, as `render` writes it; the count of them is
-/// returned with the image (for the same warning).
+/// (naming both parts and the first pixel they share, in the later part's row order) and
+/// holes (naming the missing tiles, or counting the pixels). Both are found from the
+/// parts' windows before the whole image's memory is taken (a header may claim 2²⁸
+/// pixels). A NaN or infinite pixel is written black, as `render` writes it; the count of
+/// them is returned with the image (for the same warning).
 pub fn merge(parts: &[NamedPart]) -> Result<(Image, u64), String> {
     let tiles = check_same_render(parts)?;
     let info = &parts[0].1.info;
     let (w, h) = (info.width, info.height);
-    let mut image = Image::try_new(w, h)?;
-    // Which part (1-based) covers each pixel; 0 for none yet.
-    let mut owner = crate::memory::try_vec(w as usize * h as usize, 0u32, "the coverage map")?;
-    let mut non_finite = 0;
     for (k, (path, p)) in parts.iter().enumerate() {
+        let shared =
+            parts[..k].iter().filter_map(|(other, q)| Some((p.window.intersection(&q.window)?, other)));
+        if let Some((r, other)) = shared.min_by_key(|(r, _)| (r.y0, r.x0)) {
+            return Err(format!(
+                "{} overlaps {} (pixel {}, {})",
+                path.display(),
+                other.display(),
+                r.x0,
+                r.y0
+            ));
+        }
+    }
+    // Disjoint windows inside the image (`read_part` checks that): the holes are the rest.
+    let covered: u64 = parts.iter().map(|(_, p)| p.window.area()).sum();
+    let holes = u64::from(w) * u64::from(h) - covered;
+    if holes > 0 {
+        return Err(holes_message(parts, tiles, holes));
+    }
+    let mut image = Image::try_new(w, h)?;
+    let mut non_finite = 0;
+    for (_, p) in parts {
         let r = p.window;
-        for y in r.y0..r.y1 {
-            let row = (y * w) as usize;
-            for x in r.x0..r.x1 {
-                let at = row + x as usize;
-                if owner[at] != 0 {
-                    let other = &parts[owner[at] as usize - 1].0;
-                    return Err(format!("{} overlaps {} (pixel {x}, {y})", path.display(), other.display()));
-                }
-                owner[at] = k as u32 + 1;
-                let pixel = p.image.pixels[((y - r.y0) * p.image.width + (x - r.x0)) as usize];
-                image.pixels[at] = if pixel.is_finite() { pixel } else { Rgb::BLACK };
+        for (y, row) in (r.y0..r.y1).zip(p.image.pixels.chunks_exact(r.width() as usize)) {
+            let at = (y * w + r.x0) as usize;
+            for (out, &pixel) in image.pixels[at..at + row.len()].iter_mut().zip(row) {
+                *out = if pixel.is_finite() { pixel } else { Rgb::BLACK };
                 non_finite += u64::from(!pixel.is_finite());
             }
         }
     }
-    let holes = owner.iter().filter(|&&o| o == 0).count();
-    if holes > 0 {
-        return Err(match tiles {
-            Some(n) => format!("missing tiles {} of {n}", array_syntax(&missing_tiles(parts, n))),
-            None => format!("{holes} pixels are covered by no part"),
-        });
-    }
     Ok((image, non_finite))
+}
+
+/// What is missing when `holes` pixels are covered by no part: the missing tiles of a
+/// tiled render, else the count.
+fn holes_message(parts: &[NamedPart], tiles: Option<u32>, holes: u64) -> String {
+    let missing = tiles.map(|n| (n, missing_tiles(parts, n))).filter(|(_, runs)| !runs.is_empty());
+    match missing {
+        Some((n, runs)) => format!("missing tiles {} of {n}", array_syntax(&runs)),
+        None => format!("{holes} pixels are covered by no part"),
+    }
 }
 
 #[cfg(test)]

@@ -56,6 +56,22 @@ impl Region {
     pub fn height(&self) -> u32 {
         self.y1 - self.y0
     }
+
+    /// The pixels: width × height.
+    pub fn area(&self) -> u64 {
+        u64::from(self.width()) * u64::from(self.height())
+    }
+
+    /// The pixels both regions hold, if any.
+    pub fn intersection(&self, other: &Region) -> Option<Region> {
+        let r = Region {
+            x0: self.x0.max(other.x0),
+            x1: self.x1.min(other.x1),
+            y0: self.y0.max(other.y0),
+            y1: self.y1.min(other.y1),
+        };
+        (r.x0 < r.x1 && r.y0 < r.y1).then_some(r)
+    }
 }
 
 #[cfg(test)]
@@ -84,5 +100,14 @@ mod tests {
         for bad in ["1,1,0,2", "0,5,0,1", "0,1,2", "a,b,c,d", "0,1,0,1,2"] {
             assert!(Region::crop(bad, 4, 4).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn intersections_and_areas() {
+        let a = Region { x0: 0, x1: 4, y0: 0, y1: 4 };
+        assert_eq!(a.area(), 16);
+        let b = Region { x0: 2, x1: 6, y0: 3, y1: 5 };
+        assert_eq!(a.intersection(&b), Some(Region { x0: 2, x1: 4, y0: 3, y1: 4 }));
+        assert_eq!(a.intersection(&Region { x0: 4, x1: 6, y0: 0, y1: 4 }), None, "touching, not sharing");
     }
 }

@@ -208,3 +208,43 @@ fn a_2018_scene_named_from_its_own_folder_finds_the_framework_files() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn crossval_and_bench_fit_their_structures_together_or_refuse_before_building() {
+    // The dragon (871k triangles): at 150 MB in all, the two structures are built one
+    // after the other in compact forms (the BVH first: it keeps less of its peak) and still
+    // agree; at 60 MB even their leanest forms cannot be held together, refused at once.
+    let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dragon.xml");
+    let run = |args: &[&str]| {
+        let out = ray2_bin().args(args).arg(&scene).output().unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (code, stdout, stderr) = run(&["crossval", "--rays", "2000", "--memory", "150M"]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    if cfg!(feature = "embree") {
+        assert!(
+            stdout.contains(
+                "through Embree (compact), Bvh (fast build, compact) (built in the order Bvh, Embree)"
+            ),
+            "{stdout}"
+        );
+        assert!(stdout.contains("Bvh (fast build, compact) vs Embree (compact): 0 mismatches"), "{stdout}");
+    }
+    let (code, stdout, _) = run(&["crossval", "--rays", "2000", "--memory", "64G"]);
+    assert_eq!(code, Some(0));
+    assert!(!stdout.contains("compact"), "{stdout}");
+    for command in ["crossval", "bench"] {
+        let (code, stdout, stderr) = run(&[command, "--memory", "60M"]);
+        assert_eq!(code, Some(2), "{command}: {stdout}{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.contains("dragon.xml: the acceleration structure") && stderr.contains(" available"),
+            "{stderr}"
+        );
+        assert!(stdout.is_empty(), "nothing built or measured: {stdout}");
+    }
+}

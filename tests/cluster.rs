@@ -81,8 +81,9 @@ fn array_jobs_render_retry_and_merge_byte_identically() {
         conformance_dir().join("scenes/ray1/bunny-norms.xml"),
         demo,
     ];
-    // Paths with spaces, quotes and `$` reach every task intact.
-    let odd = dir.join("a b 'c' \"d\" $HOME");
+    // Paths with spaces, quotes, `$` and `%` (a pattern in Slurm's file names) reach every
+    // task intact.
+    let odd = dir.join("a b 'c' \"d\" $HOME 100%a");
     std::fs::create_dir_all(&odd).unwrap();
     let copied = odd.join("glass ball.xml");
     std::fs::copy(&scenes[0], &copied).unwrap();
@@ -93,13 +94,28 @@ fn array_jobs_render_retry_and_merge_byte_identically() {
             &ray2,
             &[&scene.display().to_string(), "-o", &tiled.display().to_string(), "--tiles", "7"],
         ));
+        // The tasks map the BVH file one job built: the image of the in-house BVH.
         ok(ray2_bin()
-            .args(["render", &scene.display().to_string(), "-q", "-o", &whole.display().to_string()])
+            .args([
+                "render",
+                &scene.display().to_string(),
+                "-q",
+                "--accel",
+                "bvh",
+                "-o",
+                &whole.display().to_string(),
+            ])
             .output()
             .unwrap());
         assert!(std::fs::read(&tiled).unwrap() == std::fs::read(&whole).unwrap(), "{}", scene.display());
         assert!(!odd.join(format!(".tiled-{k}.png.parts")).exists(), "the work folder is removed");
     }
+    // Without the file, each task builds the scene's own accelerator (Embree by default).
+    let (own, whole) = (dir.join("own.png"), dir.join("own-whole.png"));
+    let scene = scenes[1].display().to_string();
+    ok(cluster.render(&ray2, &[&scene, "-o", &own.display().to_string(), "--tiles", "3", "--no-bvh-file"]));
+    ok(ray2_bin().args(["render", &scene, "-q", "-o", &whole.display().to_string()]).output().unwrap());
+    assert!(std::fs::read(&own).unwrap() == std::fs::read(&whole).unwrap());
 
     // Tile 3 fails once (exit 1, worth retrying): only it is resubmitted, and the image
     // is complete.
@@ -140,6 +156,23 @@ fn array_jobs_render_retry_and_merge_byte_identically() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("tile 0: ray2: error: s.xml: forged bad input"), "{stderr}");
     assert!(!stderr.contains("resubmitting") && !dir.join(".r.png.parts").exists(), "{stderr}");
+    // A build job that fails stops the script with its message; its tiles never run.
+    let unbuilt = dir.join("unbuilt-ray2");
+    std::fs::write(
+        &unbuilt,
+        format!(
+            "#!/bin/sh\nif [ \"$1\" = build ] && [ -n \"$SLURM_JOB_ID\" ]; then echo 'ray2: error: s.xml: forged build failure' >&2; exit 2; fi\nexec '{}' \"$@\"\n",
+            ray2.display()
+        ),
+    )
+    .unwrap();
+    std::fs::set_permissions(&unbuilt, std::os::unix::fs::PermissionsExt::from_mode(0o755)).unwrap();
+    let out =
+        cluster.render(&unbuilt, &[&scene, "-o", &dir.join("u.png").display().to_string(), "--tiles", "3"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("building the BVH file: ray2: error: s.xml: forged build failure"), "{stderr}");
+    assert!(!dir.join("u.png").exists() && cluster.queue().is_empty(), "{stderr}");
 
     // Bad input is refused before anything is submitted: a scene that does not load, more
     // tiles than rows.

@@ -5,7 +5,7 @@
 
 use crate::bad_input::{fails_with, fails_with_args};
 use crate::scene_loading::scene_with;
-use crate::support::{ray2_bin, run_within, scratch};
+use crate::support::{ray2_bin, run_within, scratch, truncated_while_mapped};
 use std::path::Path;
 use std::process::Output;
 use std::time::Duration;
@@ -388,6 +388,38 @@ fn the_output_path_is_checked_before_rendering() {
     one_line_error(&out, 2, "out.jpg: unknown output format \"jpg\"");
     let out = ray2_in(&dir, &["render", "s.xml", "-o", "nowhere/out.png"]);
     one_line_error(&out, 2, "nowhere/out.png: the output folder does not exist");
+    // A directory, a FIFO (as a device would be) and a folder this process cannot create
+    // files in (/proc/self refuses even root), refused by the dry run and the render alike.
+    std::fs::create_dir(dir.join("folder.png")).unwrap();
+    let fifo = std::process::Command::new("mkfifo").arg(dir.join("fifo.exr")).status().unwrap();
+    assert!(fifo.success());
+    for dry in [true, false] {
+        let run = |output: &str| {
+            let mut args = vec!["render", "s.xml", "-o", output];
+            args.extend(dry.then_some("--dry-run"));
+            ray2_in(&dir, &args)
+        };
+        one_line_error(&run("folder.png"), 2, "folder.png: is a directory, expected a file to write");
+        one_line_error(
+            &run("fifo.exr"),
+            2,
+            "fifo.exr: is a FIFO, not a regular file: ray2 replaces only regular files",
+        );
+        one_line_error(&run("/proc/self/out.pfm"), 2, "cannot create files in the output folder /proc/self");
+    }
+    assert!(dir.join("folder.png").is_dir());
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::symlink_metadata(dir.join("fifo.exr")).unwrap().file_type().is_fifo());
+    // A symlink is replaced by the image, as before.
+    std::os::unix::fs::symlink("elsewhere.png", dir.join("link.png")).unwrap();
+    std::fs::write(
+        dir.join("small.xml"),
+        "<scene><camera type=\"PerspectiveCamera\"/><image>2 2</image></scene>",
+    )
+    .unwrap();
+    let out = ray2_in(&dir, &["render", "small.xml", "-o", "link.png", "-q"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::symlink_metadata(dir.join("link.png")).unwrap().file_type().is_file());
 }
 
 #[test]
@@ -470,5 +502,146 @@ fn signals_while_writing_leave_no_temporary_file() {
         assert_eq!(signal_during(&dir, &["render", "s.xml", "-q"], writing, signal), Some(code), "{signal}");
         let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(files, vec![std::ffi::OsString::from("s.xml")], "{signal}");
+    }
+}
+
+#[test]
+fn extreme_microfacet_roughness_renders_as_its_limits() {
+    // A 2018 MicrofacetBSDF in the studio map under MIS and the path tracer: α = 10⁻³⁰
+    // underflowed α² (NaN pixels), α = 10³⁰ overflowed GGX's D. Each now renders finitely,
+    // and exactly as the smooth (10⁻⁶) or flat (10⁴) limit it lies beyond.
+    let dir = scratch("hardening-microfacet-extremes");
+    let map = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/colorful_studio_2k.hdr");
+    assert!(map.is_file(), "{}: run scripts/fetch-assets", map.display());
+    let render = |integrator: &str, disttype: u32, alpha: &str| {
+        let scene = format!(
+            "<scene><samples>2</samples><integrator type=\"{integrator}\"/>\
+             <camera type=\"PerspectiveCamera\"><viewPoint>0 0.6 5</viewPoint><viewDir>0 -0.1 -1</viewDir>\
+             <projDistance>2</projDistance><viewWidth>1.6</viewWidth><viewHeight>0.9</viewHeight></camera>\
+             <image>32 18</image><environment type=\"Cubemap\"><filename>{}</filename></environment>\
+             <bsdf name=\"m\" type=\"MicrofacetBSDF\"><roughness>{alpha}</roughness><disttype>{disttype}</disttype></bsdf>\
+             <surface type=\"Sphere\"><bsdf ref=\"m\"/></surface></scene>",
+            map.display()
+        );
+        std::fs::write(dir.join("s.xml"), scene).unwrap();
+        let out = ray2_in(&dir, &["render", "s.xml", "-o", "out.pfm", "-q"]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success() && stderr.is_empty(), "{integrator} {disttype} α {alpha}: {stderr}");
+        std::fs::read(dir.join("out.pfm")).unwrap()
+    };
+    for integrator in ["MISIntegrator", "PathTracer"] {
+        for disttype in [0, 1] {
+            assert!(render(integrator, disttype, "1e-30") == render(integrator, disttype, "1e-6"));
+            assert!(render(integrator, disttype, "1e30") == render(integrator, disttype, "1e4"));
+        }
+    }
+}
+
+#[test]
+fn a_naive_scan_that_would_take_long_says_so_first() {
+    // A sphere mesh of some 4,000 triangles and 1024² pixels of 4 samples: half a minute of
+    // scanning at the least, announced with its estimate before the (dry) run starts.
+    let dir = scratch("hardening-naive-estimate");
+    let sphere = crate::support::conformance_dir().join("meshes/sphere.obj");
+    let scene = format!(
+        "<scene><camera type=\"PerspectiveCamera\"/><image>1024 1024</image>\
+         <surface type=\"Mesh\"><data>{}</data></surface></scene>",
+        sphere.display()
+    );
+    std::fs::write(dir.join("s.xml"), scene).unwrap();
+    let out = ray2_in(
+        &dir,
+        &["render", "s.xml", "--accel", "naive", "--samples", "4", "--threads", "2", "--dry-run"],
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("s.xml: the naive scan tests every ray against all")
+            && stderr.contains("its 4194304 camera rays alone take about")
+            && stderr.contains("on 2 threads"),
+        "{stderr}"
+    );
+    // The same scene through the BVH says nothing.
+    let out = ray2_in(&dir, &["render", "s.xml", "--dry-run"]);
+    assert!(out.stderr.is_empty(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn merge_finds_holes_before_taking_the_claimed_image_memory() {
+    // One tile of a part claiming a 16384² display window (the 2²⁸ pixels accepted): the
+    // whole image would take 3 GB (and its coverage map 1 GB more), beyond a 2 GB address
+    // limit; its holes are told from the parts' windows first.
+    let dir = scratch("hardening-merge-claimed-window");
+    let window = ray2::region::Region::tile(0, 16384, 16384, 16384).unwrap();
+    let info = ray2::image::PartInfo {
+        scene: "0".repeat(64),
+        samples: 1,
+        version: ray2::VERSION.into(),
+        tile: Some((0, 16384)),
+        width: 16384,
+        height: 16384,
+    };
+    let image = ray2::image::Image::new(window.width(), window.height());
+    ray2::image::write_part(&dir.join("t0.exr"), &image, window, &info).unwrap();
+    let bin = env!("CARGO_BIN_EXE_ray2");
+    let mut cmd = std::process::Command::new("sh");
+    cmd.args(["-c", &format!("ulimit -v 2000000 && exec {bin} merge t0.exr -o m.exr")]).current_dir(&dir);
+    let out = run_within(cmd, Duration::from_secs(60));
+    one_line_error(&out, 2, "missing tiles 1-16383 of 16384");
+}
+
+/// A mesh file of `n`² vertices and twice as many triangles (about `n`² × 40 bytes), as
+/// OBJ or ASCII PLY.
+fn grid_mesh(n: usize, ply: bool) -> Vec<u8> {
+    use std::io::Write;
+    let mut out = Vec::new();
+    if ply {
+        let faces = 2 * (n - 1) * (n - 1);
+        let header = format!(
+            "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+             element face {faces}\nproperty list uchar int vertex_indices\nend_header\n",
+            n * n
+        );
+        out.extend_from_slice(header.as_bytes());
+    }
+    for i in 0..n * n {
+        let v = if ply { "" } else { "v " };
+        writeln!(out, "{v}{} {} 0.5", (i % n) as f32 / n as f32, (i / n) as f32 / n as f32).unwrap();
+    }
+    for y in 0..n - 1 {
+        for x in 0..n - 1 {
+            let k = y * n + x;
+            let (a, b, c, d) = (k, k + 1, k + n, k + n + 1);
+            if ply {
+                writeln!(out, "3 {a} {b} {d}\n3 {a} {d} {c}").unwrap();
+            } else {
+                writeln!(out, "f {} {} {}\nf {} {} {}", a + 1, b + 1, d + 1, a + 1, d + 1, c + 1).unwrap();
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_mesh_file_truncated_while_it_loads_ends_in_one_line() {
+    // Another process truncates the mesh file as soon as ray2 has it mapped (seen in
+    // /proc/PID/maps): the parse reads past the new end, which ended the run with SIGBUS.
+    // Now: one line naming the file, exit 1 (the input changed under the run); or, when the
+    // parse won the race, a render of what it read. Never a signal.
+    let dir = scratch("hardening-truncated-mesh");
+    for name in ["m.obj", "m.ply"] {
+        let mesh = dir.join(name);
+        let scene = format!(
+            "<scene><camera type=\"PerspectiveCamera\"/><image>8 8</image>\
+             <surface type=\"Mesh\"><data>{name}</data></surface></scene>"
+        );
+        std::fs::write(dir.join("s.xml"), scene).unwrap();
+        let mut faulted = 0;
+        for _ in 0..3 {
+            std::fs::write(&mesh, grid_mesh(1200, name.ends_with(".ply"))).unwrap();
+            faulted +=
+                usize::from(truncated_while_mapped(&dir, &["render", "s.xml", "-o", "out.png", "-q"], name));
+        }
+        assert!(faulted > 0, "{name}: the truncation never met the parse");
     }
 }

@@ -1,6 +1,7 @@
 //! ray2's integration tests, in one binary so Embree links once.
 
 mod bad_input;
+mod bvh_file;
 mod cli;
 // The real Slurm cluster's tests: named so that they sort before the heavy modules (libtest
 // starts tests in name order), and their half minute of waiting on Slurm overlaps those

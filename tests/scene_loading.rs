@@ -166,9 +166,9 @@ fn gzipped_obj_and_ply_load_like_plain_ones() {
     assert_eq!(m.triangles().len(), 3);
 }
 
-/// A relative path is looked up beside the scene, then against the framework root (the
-/// folder above that holds `data/`), as the course's framework does; a file in neither is
-/// an error naming both places.
+/// A relative path is looked up beside the scene, then against the scene set's root, the
+/// scene root and the framework root (the folder above that holds `data/`), as the course's
+/// framework does; a file in none is an error naming every place.
 #[test]
 fn files_are_found_beside_the_scene_or_from_the_framework_root() {
     let root = crate::support::scratch("framework-root");
@@ -179,14 +179,18 @@ fn files_are_found_beside_the_scene_or_from_the_framework_root() {
     std::fs::write(scenes.join("beside.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     let mesh = |file: &str| format!("<surface type=\"Mesh\"><data>{file}</data></surface>");
     let scene = scenes.join("s.xml");
-    std::fs::write(&scene, scene_with(&(mesh("data/meshes/tri.obj") + &mesh("beside.obj")))).unwrap();
+    // `../../meshes/tri.obj` from the scene set's root data/scenes/ray2/, as the course's
+    // Ray 1 scenes in data/scenes/ray1/scenes_with_textures/ name `../../textures/…`.
+    let files = mesh("data/meshes/tri.obj") + &mesh("beside.obj") + &mesh("../../meshes/tri.obj");
+    std::fs::write(&scene, scene_with(&files)).unwrap();
     let s = Scene::load(&scene).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.geometry.primitive_count(), 2);
+    assert_eq!(s.geometry.primitive_count(), 3);
     std::fs::write(&scene, scene_with(&mesh("data/meshes/none.obj"))).unwrap();
     let e = Scene::load(&scene).expect_err("missing").to_string();
     let tried = format!(
-        "data/meshes/none.obj: cannot open: no such file (tried {}, {}, {})",
+        "data/meshes/none.obj: cannot open: no such file (tried {}, {}, {}, {})",
         scenes.join("data/meshes/none.obj").display(),
+        root.join("data/scenes/ray2/data/meshes/none.obj").display(),
         root.join("data/scenes/data/meshes/none.obj").display(),
         root.join("data/meshes/none.obj").display()
     );

@@ -168,3 +168,33 @@ fn check_part_against_reference(image: &Image, first_row: Option<u32>, reference
         );
     }
 }
+
+/// Runs `ray2 ARGS` in `dir` and truncates `file` (of `dir`) as soon as the process has it
+/// mapped (seen in /proc/PID/maps). Whether the run met the truncation: true when it
+/// ended in the one line of a file that shrank (exit 1), false when it finished first
+/// (exit 0); any other end fails the test.
+pub fn truncated_while_mapped(dir: &Path, args: &[&str], file: &str) -> bool {
+    let path = dir.join(file);
+    let mut child =
+        ray2_bin().args(args).current_dir(dir).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let maps = format!("/proc/{}/maps", child.id());
+    let start = std::time::Instant::now();
+    while !std::fs::read_to_string(&maps).is_ok_and(|m| m.contains(&*path.to_string_lossy())) {
+        if child.try_wait().unwrap().is_some() || start.elapsed() > std::time::Duration::from_secs(60) {
+            break;
+        }
+    }
+    std::fs::OpenOptions::new().write(true).open(&path).unwrap().set_len(100).unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    match out.status.code() {
+        Some(0) => false,
+        Some(1) => {
+            assert_eq!(stderr.lines().count(), 1, "{stderr}");
+            let line = format!("ray2: error: {file}: the file shrank while it was read");
+            assert!(stderr.starts_with(&line), "{stderr}");
+            true
+        }
+        code => panic!("{file}: ended by {:?}, code {code:?}: {stderr}", out.status),
+    }
+}

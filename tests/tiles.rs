@@ -171,7 +171,12 @@ fn part_options_are_checked_before_rendering() {
     // A dry run checks as a render does, says what it would render, and writes nothing.
     let out = ok(ray2(&dir, &["render", "s.xml", "--dry-run", "--tile", "1/2", "-o", "p.exr"]));
     let said = String::from_utf8_lossy(&out.stdout);
-    assert_eq!(said, "s.xml: 8×8 pixels, rows 4..8 and columns 0..8, 1 primitives, 1 samples per pixel\n");
+    let (what, memory) = said.split_once(", memory about ").expect("a memory estimate");
+    assert_eq!(what, "s.xml: 8×8 pixels, rows 4..8 and columns 0..8, 1 primitives, 1 samples per pixel");
+    // The loaded process (some MB), a structure of one sphere (under 1 MB), 64 MB more.
+    let (mb, rest) = memory.split_once(" MB (").expect("in MB");
+    assert!((64..1024).contains(&mb.parse::<u64>().unwrap()), "{said}");
+    assert_eq!(rest, "1 MB of it the acceleration structure)\n");
     assert!(!dir.join("p.exr").exists());
     let out =
         ray2_bin().args(["render", "s.xml", "-q"]).env("SLURM_CPUS_PER_TASK", "1").current_dir(&dir).output();

@@ -13,10 +13,10 @@ mod bvh;
 mod footprint;
 mod naive;
 mod quality;
-pub use bvh::{Bvh, MAX_PRIMITIVES};
-pub use footprint::{fit, MIN_BYTES_PER_PRIMITIVE};
-pub use naive::Naive;
-pub use quality::{BuildMode, BuildQuality};
+pub use bvh::{file as bvh_file, Bvh, MAX_PRIMITIVES};
+pub use footprint::{estimate, fit, fit_in_turn, MIN_BYTES_PER_PRIMITIVE};
+pub use naive::{slow_scan_warning, Naive};
+pub use quality::{built_primitives, BuildMode, BuildQuality};
 
 #[cfg(feature = "embree")]
 mod embree;

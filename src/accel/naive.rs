@@ -11,6 +11,37 @@ use crate::geometry::{Geometry, Shape, TriangleRay, Triangles4};
 use crate::math::Vec3;
 use crate::ray::{Hit, Ray};
 
+/// What one ray's test against one primitive costs the scan, about: 4.8 ns a test on one
+/// thread, measured as CPU time over rays × primitives (the bunny scene at 96×54, 139,334
+/// triangles, AMD EPYC, AVX2), rounded down so an estimate from it errs short.
+const SECONDS_PER_TEST: f64 = 4e-9;
+
+/// Above this many seconds of estimated scan, `render` warns before it starts.
+const WARN_ABOVE_SECONDS: f64 = 10.0;
+
+/// A warning for a naive scan of `camera_rays` over `primitives` on `threads` threads
+/// whose camera rays alone would take more than [`WARN_ABOVE_SECONDS`]: their count ×
+/// `primitives` × [`SECONDS_PER_TEST`] / `threads` (shadow and secondary rays come on top).
+pub fn slow_scan_warning(primitives: usize, camera_rays: u64, threads: usize) -> Option<String> {
+    let seconds = camera_rays as f64 * primitives as f64 * SECONDS_PER_TEST / threads.max(1) as f64;
+    (seconds > WARN_ABOVE_SECONDS).then(|| {
+        format!(
+            "the naive scan tests every ray against all {primitives} primitives: its {camera_rays} camera rays alone take about {} on {threads} threads, shadow and secondary rays more (--accel bvh or embree takes a fraction of a second)",
+            about(seconds)
+        )
+    })
+}
+
+/// `seconds` in the unit a person would say it in: seconds, minutes, hours or days.
+fn about(seconds: f64) -> String {
+    match seconds {
+        s if s < 120.0 => format!("{s:.0} s"),
+        s if s < 7200.0 => format!("{:.0} minutes", s / 60.0),
+        s if s < 172_800.0 => format!("{:.0} hours", s / 3600.0),
+        s => format!("{:.0} days", s / 86_400.0),
+    }
+}
+
 pub struct Naive {
     geometry: Geometry,
     /// Per shape, a mesh's (or an instance's mesh's) triangles in lanes of four, in index

@@ -57,7 +57,7 @@ impl BuildQuality {
 
 /// The primitives a build goes over: every shape's, with a mesh shared by instances
 /// counted once (its structure is built once).
-pub(super) fn built_primitives(geometry: &Geometry) -> u64 {
+pub fn built_primitives(geometry: &Geometry) -> u64 {
     let mut shared = PerMesh::default();
     let mut count = 0u64;
     for shape in &geometry.shapes {

@@ -1,6 +1,9 @@
 //! `ray2 render`: a whole image, or a part of it (`--tile`, `--crop`) as an EXR part.
 
-use super::{bad_input, build, internal, load_failure, parse_accel, save_failure, Failure, MAX_THREADS};
+use super::{
+    bad_input, build, build_words, fitted_mode, internal, load_failure, parse_accel, parse_quality,
+    parse_size, save_failure, set_memory, Failure, MAX_THREADS,
+};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use ray2::accel::{Accel, AccelKind, BuildMode, BuildQuality};
@@ -60,6 +63,10 @@ pub(crate) struct RenderArgs {
     /// Render only the pixels X0,X1,Y0,Y1 (half-open, y from the top) into an EXR part.
     #[arg(long, value_name = "X0,X1,Y0,Y1")]
     pub(crate) crop: Option<String>,
+    /// Trace through the in-house BVH that `ray2 build` wrote for this scene to FILE,
+    /// mapped instead of built (refused when it was built for another scene or version).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["accel", "build_quality"])]
+    pub(crate) bvh: Option<PathBuf>,
 }
 
 /// How often a render without a terminal prints a progress line: `RAY2_PROGRESS_SECONDS`
@@ -83,51 +90,29 @@ fn parse_tile(s: &str) -> Result<(u32, u32), String> {
     }
 }
 
-fn parse_quality(s: &str) -> Result<BuildQuality, String> {
-    match s {
-        "fast" => Ok(BuildQuality::Fast),
-        "full" => Ok(BuildQuality::Full),
-        _ => Err("expected fast or full".to_string()),
-    }
-}
-
 /// What the stats line says of the structure: its build when it is not the full,
 /// non-compact one (the naive scan has one), and the memory Embree took.
 fn structure(kind: AccelKind, mode: BuildMode, accel: &ray2::accel::AnyAccel) -> String {
-    let mut words = Vec::new();
-    if kind != AccelKind::Naive && mode.quality == BuildQuality::Fast {
-        words.push(if kind == AccelKind::Embree { "Embree fast build" } else { "fast build" }.to_string());
-    }
-    if kind != AccelKind::Naive && mode.compact {
-        words.push("compact".to_string());
-    }
+    let named = |w: &str| match (kind, w) {
+        (AccelKind::Embree, "fast build") => "Embree fast build".to_string(),
+        _ => w.to_string(),
+    };
+    let mut words: Vec<String> = build_words(kind, mode).into_iter().map(named).collect();
     if let Some(bytes) = accel.embree_memory() {
         words.push(format!("Embree {}", ray2::memory::size(bytes)));
     }
     words.iter().map(|w| format!(", {w}")).collect()
 }
 
-/// A size in bytes: a number with an optional K, M, G or T (powers of 1024), e.g. 1.5G.
-fn parse_size(s: &str) -> Result<u64, String> {
-    let t = s.trim();
-    let (number, unit) = match t.char_indices().last() {
-        Some((i, c)) if c.is_ascii_alphabetic() => (&t[..i], c.to_ascii_uppercase()),
-        _ => (t, 'B'),
-    };
-    let scale = match unit {
-        'B' => 1u64,
-        'K' => 1 << 10,
-        'M' => 1 << 20,
-        'G' => 1 << 30,
-        'T' => 1 << 40,
-        _ => 0,
-    };
-    match number.parse::<f64>() {
-        Ok(n) if scale > 0 && n.is_finite() && n >= 1.0 && n * (scale as f64) < 1.8e19 => {
-            Ok((n * scale as f64) as u64)
-        }
-        _ => Err("expected a size such as 16G or 800M".to_string()),
-    }
+/// What a render of `pixels` pixels will take at its peak, with `structure` bytes for its
+/// acceleration structure (its build's estimated peak, `accel::footprint`): what the
+/// process holds now (the loaded scene) and the structure, plus the image twice over (its
+/// floats, 12 bytes a pixel, and an encoded copy as it is written), and a quarter more of
+/// it all with 64 MB for threads, buffers and the estimates' error. What `slurm-render`
+/// asks Slurm for per task (`--mem`), so it errs high.
+fn memory_estimate(structure: u64, pixels: u64) -> u64 {
+    let peak = ray2::memory::resident() + structure + 2 * 12 * pixels;
+    peak + peak / 4 + (64 << 20)
 }
 
 /// The worker threads: `--threads`, else `SLURM_CPUS_PER_TASK` when set (a task must not
@@ -149,9 +134,7 @@ fn thread_count(arg: Option<u16>) -> Result<Option<usize>, Failure> {
 pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
     let threads = thread_count(args.threads)?;
     let every = progress_every()?;
-    if let Some(bytes) = args.memory {
-        ray2::memory::set_limit(bytes);
-    }
+    set_memory(args.memory);
     if let Some(n) = threads {
         rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(internal)?;
     }
@@ -193,12 +176,16 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         (None, None) => Ok(Region::full(w, h)),
     }
     .map_err(|m| bad_input(format!("{}: {m}", args.scene.display())))?;
-    // (A dry run checks nothing more by hashing every file the scene read again.)
+    // (A dry run of a part checks nothing more by hashing every file the scene read
+    // again; a BVH file is checked against it.) The scene's files were read once already:
+    // failing to read them again is I/O.
+    let fingerprint = match (part && !args.dry_run) || args.bvh.is_some() {
+        true => Some(scene.fingerprint().map_err(load_failure)?),
+        false => None,
+    };
     let info = if part && !args.dry_run {
-        // The scene's files were read once already: failing to read them again is I/O.
-        let scene_hash = scene.fingerprint().map_err(load_failure)?;
         Some(PartInfo {
-            scene: scene_hash,
+            scene: fingerprint.clone().expect("hashed above"),
             samples: scene.samples,
             version: ray2::VERSION.into(),
             tile: args.tile,
@@ -216,31 +203,50 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
         "building the acceleration structure over {} primitives",
         scene.geometry.primitive_count()
     ));
-    // Chosen from the whole image, so that every tile of it gets the same structure.
-    let camera_rays = u64::from(w) * u64::from(h) * u64::from(scene.samples).pow(2);
-    let quality =
-        args.build_quality.unwrap_or_else(|| BuildQuality::for_render(camera_rays, &scene.geometry));
-    let (kind, warning) = AccelKind::choose(args.accel, scene.accel, scene.geometry.primitive_count());
-    if let Some(w) = warning {
+    let forced = if args.bvh.is_some() { Some(AccelKind::Bvh) } else { args.accel };
+    let (kind, warning) = AccelKind::choose(forced, scene.accel, scene.geometry.primitive_count());
+    let slow = (kind == AccelKind::Naive).then(|| {
+        let rays = u64::from(region.width()) * u64::from(region.height()) * u64::from(scene.samples).pow(2);
+        let primitives = scene.geometry.primitive_count();
+        ray2::accel::slow_scan_warning(primitives, rays, rayon::current_num_threads())
+    });
+    for w in warning.into_iter().chain(slow.flatten()) {
         spinner.suspend(|| eprintln!("ray2: warning: {}: {w}", args.scene.display()));
     }
-    let mode = ray2::accel::fit(kind, quality.into(), &scene.geometry, ray2::memory::budget())
-        .map_err(|e| bad_input(format!("{}: {e}", args.scene.display())))?;
+    let mapped = match (&args.bvh, &fingerprint) {
+        (Some(file), Some(fingerprint)) => Some(super::build::read_bvh(file, &scene, fingerprint)?),
+        _ => None,
+    };
+    let mode = match &mapped {
+        Some((_, mode)) => *mode,
+        None => fitted_mode(&scene, kind, args.build_quality)?,
+    };
     if args.dry_run {
         spinner.finish_and_clear();
+        let structure = match mapped {
+            Some(_) => 0, // mapped: the page cache's, shared by every process on the machine
+            None => ray2::accel::estimate(kind, mode, &scene.geometry),
+        };
+        let mb = |bytes: u64| bytes.div_ceil(1 << 20);
         println!(
-            "{}: {w}×{h} pixels, rows {}..{} and columns {}..{}, {} primitives, {} samples per pixel",
+            "{}: {w}×{h} pixels, rows {}..{} and columns {}..{}, {} primitives, {} samples per pixel, memory about {} MB ({} MB of it the acceleration structure)",
             args.scene.display(),
             region.y0,
             region.y1,
             region.x0,
             region.x1,
             scene.geometry.primitive_count(),
-            scene.samples.pow(2)
+            scene.samples.pow(2),
+            mb(memory_estimate(structure, region.area())),
+            mb(structure),
         );
         return Ok(());
     }
-    let accel = build(kind, &scene, threads, mode)?;
+    let from_file = mapped.is_some();
+    let accel = match mapped {
+        Some((bvh, _)) => bvh,
+        None => build(kind, &scene, threads, mode)?,
+    };
     let t2 = Instant::now();
     spinner.finish_and_clear();
 
@@ -297,7 +303,7 @@ pub(crate) fn render(args: RenderArgs) -> Result<(), Failure> {
             region.width(),
             region.height(),
             scene.geometry.primitive_count(),
-            structure(kind, mode, &accel),
+            structure(kind, mode, &accel) + if from_file { ", from its BVH file" } else { "" },
             (t1 - t0).as_secs_f64(),
             (t2 - t1).as_secs_f64(),
             render,

@@ -139,18 +139,50 @@ impl Image {
     }
 }
 
-/// Whether `path`'s extension names an output format ray2 writes; checked before a
-/// render, so a wrong name costs nothing.
+/// Whether ray2 can write an image to `path`: checked before a render (and its dry run),
+/// so a wrong target costs nothing. Its extension names a format ray2 writes; its folder
+/// exists and this process may create files in it; and what `path` names now, if anything,
+/// is a regular file or a symlink (the atomic rename replaces either). A directory, a
+/// device, a FIFO or a socket is refused, as `sed -i` refuses them, rather than replaced
+/// by a regular file.
 pub fn check_output(path: &Path) -> Result<(), ImageError> {
     let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase()).unwrap_or_default();
     if !matches!(ext.as_str(), "png" | "exr" | "pfm") {
         return Err(ImageError::UnknownFormat { path: path.to_path_buf(), ext });
     }
-    if !output_dir(path).is_dir() {
-        return Err(ImageError::BadOutput {
-            path: path.to_path_buf(),
-            message: "the output folder does not exist".into(),
-        });
+    check_target(path)
+}
+
+/// [`check_output`]'s checks of the target, for any file ray2 writes (images, a BVH
+/// file): the folder exists and takes files, and `path` is nothing yet, a regular file or
+/// a symlink.
+pub fn check_target(path: &Path) -> Result<(), ImageError> {
+    let bad =
+        |message: &str| Err(ImageError::BadOutput { path: path.to_path_buf(), message: message.into() });
+    let dir = output_dir(path);
+    if !dir.is_dir() {
+        return bad("the output folder does not exist");
+    }
+    if let Ok(metadata) = std::fs::symlink_metadata(path) {
+        use std::os::unix::fs::FileTypeExt;
+        let t = metadata.file_type();
+        if t.is_dir() {
+            return bad("is a directory, expected a file to write");
+        }
+        if !(t.is_file() || t.is_symlink()) {
+            let what = if t.is_fifo() {
+                "a FIFO"
+            } else if t.is_socket() {
+                "a socket"
+            } else {
+                "a device"
+            };
+            return bad(&format!("is {what}, not a regular file: ray2 replaces only regular files"));
+        }
+    }
+    use nix::unistd::{access, AccessFlags};
+    if access(dir, AccessFlags::W_OK | AccessFlags::X_OK).is_err() {
+        return bad(&format!("cannot create files in the output folder {}", dir.display()));
     }
     Ok(())
 }
@@ -223,6 +255,15 @@ pub fn write_atomically(
     write: impl FnOnce(&mut File) -> Result<(), String>,
 ) -> Result<(), ImageError> {
     check_output(path)?;
+    write_target(path, write)
+}
+
+/// [`write_atomically`] for any file ray2 writes, its target checked by [`check_target`].
+pub fn write_target(
+    path: &Path,
+    write: impl FnOnce(&mut File) -> Result<(), String>,
+) -> Result<(), ImageError> {
+    check_target(path)?;
     let dir = output_dir(path);
     let tmp =
         tempfile::Builder::new().prefix(".ray2-").tempfile_in(dir).map_err(|e| ImageError::io(path, e))?;

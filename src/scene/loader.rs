@@ -347,8 +347,10 @@ impl<'a> Loader<'a> {
     }
 
     /// Where file `name` (of element `e`) is: a relative name beside the scene first, then
-    /// as the framework resolves it, against its scene root `data/scenes/` (the 2018
-    /// framework's `-p` default: `../meshes/x.obj` from a scene in any sub-folder) and
+    /// as the framework resolves it: against the scene set's root for a scene in a
+    /// subfolder of one (`data/scenes/ray1/` for `data/scenes/ray1/x/s.xml`), against its
+    /// scene root `data/scenes/` (the 2018 framework's `-p` default: `../meshes/x.obj` from
+    /// a scene in any sub-folder) and
     /// against the framework root itself (the nearest folder above the scene's that holds
     /// `data/`: `data/textures/…` written from the project root), then, with `from_cwd`,
     /// as given (relative to the working folder).
@@ -364,7 +366,13 @@ impl<'a> Loader<'a> {
         let dir = if self.dir.as_os_str().is_empty() { Path::new(".") } else { &self.dir };
         let scene_dir = std::path::absolute(dir).unwrap_or_else(|_| self.dir.clone());
         if let Some(root) = scene_dir.ancestors().skip(1).find(|a| a.join("data").is_dir()) {
-            tried.push(root.join("data/scenes").join(name));
+            // The scene set's root a scene in a subfolder of it names files from (the
+            // course's `data/scenes/ray1/` for `data/scenes/ray1/scenes_with_textures/x.xml`
+            // naming `../../textures/Earth.png`), nearest first, then the scene root.
+            let scenes = root.join("data/scenes");
+            let sets = scene_dir.ancestors().skip(1).take_while(|a| a.starts_with(&scenes) && *a != scenes);
+            tried.extend(sets.map(|set| set.join(name)));
+            tried.push(scenes.join(name));
             tried.push(root.join(name));
         }
         if from_cwd {

@@ -39,7 +39,7 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, Vec<String>), String> {
         }
     }
     // Parsed where the page cache holds it (mapped), or inflated into memory first.
-    let raw = crate::mapped::map(&file, size)?;
+    let raw = crate::mapped::map(&file, size, path)?;
     let inflated;
     let (data, streamed): (&[u8], _) = if gz {
         // A gzipped ASCII PLY is parsed while it inflates.

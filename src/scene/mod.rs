@@ -177,23 +177,32 @@ impl Scene {
 
     /// The scene's fingerprint, in hex: SHA-256 over the digest of its XML and, for each
     /// file it read, the file's name (not its folder: a copy of the scene elsewhere is the
-    /// same scene), its length and its bytes. Parts of one render carry it, so a merge
-    /// can refuse parts of different scenes.
+    /// same scene), its length and the SHA-256 of each of its [`FINGERPRINT_CHUNK`]-byte
+    /// pieces in order (hashed in parallel: a mesh of gigabytes in a fraction of the time
+    /// of one stream, and without a second copy in memory). Parts of one render and a BVH
+    /// file carry it, so a merge can refuse parts of different scenes and a render a BVH
+    /// file of another.
     pub fn fingerprint(&self) -> Result<String, LoadError> {
+        use rayon::prelude::*;
         let mut h = Sha256::new();
         h.update(self.source_digest);
         for path in &self.inputs {
-            // Streamed (a mesh of gigabytes is hashed without a second copy in memory);
-            // every failure here is the machine's: the file was read once already.
+            // Every failure here is the machine's: the file was read once already.
             let (file, size) = crate::input::open(path).map_err(|m| LoadError::resource(path, m))?;
             h.update(path.file_name().unwrap_or_default().as_encoded_bytes());
             h.update(size.to_le_bytes());
-            let read = std::io::copy(&mut std::io::Read::take(file, size), &mut h).map_err(|e| {
-                LoadError::resource(path, format!("cannot read: {}", crate::input::io_reason(&e)))
-            })?;
-            if read != size {
-                return Err(LoadError::resource(path, "changed while it was read"));
-            }
+            let digests = (0..size.div_ceil(FINGERPRINT_CHUNK))
+                .into_par_iter()
+                .map(|k| {
+                    chunk_digest(
+                        &file,
+                        k * FINGERPRINT_CHUNK,
+                        FINGERPRINT_CHUNK.min(size - k * FINGERPRINT_CHUNK),
+                    )
+                })
+                .collect::<Result<Vec<_>, String>>()
+                .map_err(|m| LoadError::resource(path, m))?;
+            digests.iter().for_each(|d| h.update(d));
         }
         Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
     }
@@ -254,4 +263,27 @@ impl Scene {
         };
         SurfacePoint { p, offset, n, ng, uv, shader }
     }
+}
+
+/// The pieces a file is hashed in for [`Scene::fingerprint`]: 64 MiB.
+pub const FINGERPRINT_CHUNK: u64 = 64 << 20;
+
+/// The SHA-256 of the `len` bytes of `file` from `offset`, read in 1 MiB pieces; an error
+/// when they cannot all be read (the file changed since the scene was loaded).
+fn chunk_digest(file: &std::fs::File, offset: u64, len: u64) -> Result<[u8; 32], String> {
+    use std::os::unix::fs::FileExt;
+    let mut h = Sha256::new();
+    let mut buffer =
+        crate::memory::try_vec((1usize << 20).min(len as usize), 0u8, "hashing the scene's files")?;
+    let mut at = 0;
+    while at < len {
+        let n = (len - at).min(buffer.len() as u64) as usize;
+        file.read_exact_at(&mut buffer[..n], offset + at).map_err(|e| match e.kind() {
+            std::io::ErrorKind::UnexpectedEof => "changed while it was read".to_string(),
+            _ => format!("cannot read: {}", crate::input::io_reason(&e)),
+        })?;
+        h.update(&buffer[..n]);
+        at += n as u64;
+    }
+    Ok(h.finalize().into())
 }

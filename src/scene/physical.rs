@@ -123,7 +123,7 @@ impl<'a> Loader<'a> {
         };
         let (mut diffuse, mut specular) = (Rgb::WHITE, Rgb::WHITE);
         let (mut alpha, mut eta) = (0.5, 1.5);
-        let mut lobe = Microfacet { distribution: Distribution::Beckmann, alpha, eta };
+        let mut lobe = Microfacet::new(Distribution::Beckmann, alpha, eta);
         let mut substrate = None;
         for (field, c) in self.fields(e, known)? {
             match field {
@@ -137,7 +137,7 @@ impl<'a> Loader<'a> {
                         "1" => Some(Distribution::Ggx),
                         _ => None,
                     })?;
-                    lobe = Microfacet { distribution, alpha, eta };
+                    lobe = Microfacet::new(distribution, alpha, eta);
                 }
                 Substrate => substrate = Some((c, self.bsdf(c)?)),
             }

@@ -22,14 +22,30 @@ pub enum Distribution {
     Ggx,
 }
 
-/// A microfacet lobe: its distribution, roughness `α` (used as written) and the relative
-/// refractive index `η` of its Fresnel factor.
+/// A microfacet lobe: its distribution, roughness `α` and the relative refractive index
+/// `η` of its Fresnel factor. Made by [`Microfacet::new`], which keeps `α` where f32
+/// evaluates the lobe finitely.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Microfacet {
     pub distribution: Distribution,
     pub alpha: f32,
     pub eta: f32,
 }
+
+/// The least roughness a lobe is evaluated with: the smooth limit. Below it `α²` heads for
+/// f32's underflow (at `α = 10⁻³⁰` it is 0, and `D`'s `exp(−tan²θ/α²)/(πα²)` is 0/0) and the
+/// peak `D = 1/(πα²)` squared by the MIS weights overflows; at 10⁻⁶ the lobe is already a
+/// mirror on screen (its BSDF-sampled directions are the mirror direction to f32's
+/// precision) with every term finite. The 2015 shaders' floor is the same
+/// ([`crate::scene::MIN_ROUGHNESS`]).
+pub const MIN_ALPHA: f32 = 1e-6;
+
+/// The largest roughness a lobe is evaluated with: the flat limit. Past it `α²` and then
+/// `(α² + tan²θ)²` overflow (GGX's `D` is ∞/∞ at `α = 10³⁰`), while already at 10⁴ the lobe
+/// reflects less than 10⁻¹⁰ of uniform light to any view more than a degree above the
+/// horizon (`G₁ ≈ 2/(α tan θ)`; GGX's microfacets of such roughness gather at grazing
+/// angles): a rougher lobe reflects that nothing too.
+pub const MAX_ALPHA: f32 = 1e4;
 
 /// A `<bsdf>` with a lobe to evaluate (a GlassBSDF, all mirror and refraction, is the
 /// shader model `Glass`).
@@ -148,6 +164,13 @@ fn tangents(n: Vec3) -> (Vec3, Vec3) {
 }
 
 impl Microfacet {
+    /// The lobe of `distribution` with roughness `alpha` (positive; kept within
+    /// [`MIN_ALPHA`]..=[`MAX_ALPHA`], the limits every rougher or smoother lobe renders as)
+    /// and relative index `eta`.
+    pub fn new(distribution: Distribution, alpha: f32, eta: f32) -> Microfacet {
+        Microfacet { distribution, alpha: alpha.clamp(MIN_ALPHA, MAX_ALPHA), eta }
+    }
+
     /// `F·D·G/(4|n·l||n·v|)` for `n·l > 0`, `n·v > 0` (see the module docs).
     pub fn eval(&self, n: Vec3, l: Vec3, v: Vec3) -> f32 {
         let h = (l + v).normalize();
@@ -204,6 +227,55 @@ mod tests {
         assert_relative_eq!(fresnel_of_cos(0.0, 1.5), 1.0, epsilon = 1e-6);
     }
 
+    /// Every roughness, from below f32's underflow to past its overflow, evaluates, samples
+    /// and weighs finitely: what lies beyond [`MIN_ALPHA`] and [`MAX_ALPHA`] renders as those
+    /// limits, and the flat one reflects (almost) nothing.
+    #[test]
+    fn extreme_roughness_is_finite_in_eval_sample_and_pdf() {
+        let n = Vec3::Z;
+        let dirs: Vec<Vec3> = (0..24)
+            .flat_map(|i| (0..12).map(move |j| (i, j)))
+            .map(|(i, j)| {
+                let cos = 1.0 - (i as f32 + 0.5) / 24.0;
+                let phi = 2.0 * PI * j as f32 / 12.0;
+                let sin = (1.0 - cos * cos).sqrt();
+                Vec3::new(sin * phi.cos(), sin * phi.sin(), cos)
+            })
+            .chain([Vec3::Z, Vec3::new(1.0, 0.0, 1e-7).normalize()])
+            .collect();
+        for distribution in [Distribution::Beckmann, Distribution::Ggx] {
+            for alpha in [1e-38, 1e-30, 1e-20, 1e-10, MIN_ALPHA, 1e-3, 0.5, 100.0, MAX_ALPHA, 1e30, f32::MAX]
+            {
+                let lobe = Microfacet::new(distribution, alpha, 1.5);
+                let bsdf = Bsdf::Microfacet { diffuse: Rgb::BLACK, specular: Rgb::WHITE, lobe };
+                let what = format!("{distribution:?} α {alpha:e}");
+                for &v in &dirs {
+                    for &l in &dirs {
+                        let (f, pdf) = (bsdf.eval(Rgb::BLACK, n, l, v).r, bsdf.pdf(n, l, v));
+                        assert!(f.is_finite() && f >= 0.0, "{what}: f {f} at {l} {v}");
+                        // Squared by the MIS weights.
+                        assert!((pdf * pdf).is_finite() && pdf >= 0.0, "{what}: pdf {pdf} at {l} {v}");
+                    }
+                    for k in 0..64 {
+                        let u = crate::math::Vec2::new((k % 8) as f32 / 8.0, (k / 8) as f32 / 8.0);
+                        if let Some((l, f, pdf)) = bsdf.sample(Rgb::BLACK, n, v, u) {
+                            let ok = l.is_finite() && f.r.is_finite() && (pdf * pdf).is_finite();
+                            assert!(ok, "{what}: drew {l} f {f:?} pdf {pdf} for {v}");
+                        }
+                    }
+                }
+            }
+            // The flat limit reflects nothing worth a pixel, seen from anywhere more than a
+            // degree above the horizon (the grid's lowest view is 1.2° above it).
+            let flat = Microfacet::new(distribution, MAX_ALPHA, 1.5);
+            for &v in &dirs[..dirs.len() - 1] {
+                let r: f32 =
+                    dirs.iter().map(|&l| if l.z > 0.0 && v.z > 0.0 { flat.eval(n, l, v) } else { 0.0 }).sum();
+                assert!(r * 2.0 * PI / dirs.len() as f32 <= 1e-10, "{distribution:?}: {r} at {v}");
+            }
+        }
+    }
+
     /// A Lambertian BSDF of albedo ρ reflects ρ of uniform incident light, and a
     /// microfacet lobe at most what arrives (its integral of `f·cos` over the hemisphere,
     /// estimated on a fine grid, stays ≤ 1 and near the Fresnel-weighted albedo).
@@ -250,7 +322,7 @@ mod tests {
         assert_relative_eq!(sampled(&glazed, Vec3::Z), 0.5, epsilon = 1e-3);
         for distribution in [Distribution::Beckmann, Distribution::Ggx] {
             for alpha in [0.1, 0.5] {
-                let lobe = Microfacet { distribution, alpha, eta: 1.5 };
+                let lobe = Microfacet::new(distribution, alpha, 1.5);
                 let glossy = Bsdf::Microfacet { diffuse: Rgb::BLACK, specular: Rgb::WHITE, lobe };
                 let v = Vec3::new(0.6, 0.0, 0.8);
                 let r = integral(&glossy, v).r;

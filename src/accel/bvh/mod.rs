@@ -16,12 +16,13 @@
 
 mod build;
 mod emit;
+pub mod file;
 mod morton;
 mod prefetch;
+mod store;
 #[cfg(test)]
 mod tests;
 mod traverse;
-#[cfg(test)]
 mod validate;
 mod wide;
 
@@ -35,6 +36,7 @@ use rayon::prelude::*;
 use std::marker::PhantomData;
 use std::ops::Range;
 use std::sync::Arc;
+use store::Store;
 use wide::Node;
 
 /// The most primitives one BVH holds (the build's node array, `2n − 1` entries, and leaf
@@ -47,7 +49,7 @@ pub const MAX_PRIMITIVES: usize = 1 << 28;
 /// [`Bvh::quadrics`] instead.)
 #[derive(Clone, Copy, Debug, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C, align(16))]
-struct Leaf {
+pub(super) struct Leaf {
     corners: Triangles4,
     geom: [u32; 4],
     prim: [u32; 4],
@@ -58,10 +60,10 @@ const NO_PRIM: u32 = u32::MAX;
 /// The triangle leaves in one of the two layouts.
 enum Leaves {
     /// Corners copied: fastest to test.
-    Corners(Vec<Leaf>),
+    Corners(Store<Leaf>),
     /// The triangles' ids (`NO_PRIM` for padding), whose corners the traversal reads from
     /// the meshes (`Bvh::gather`).
-    Compact(Vec<[u32; 4]>),
+    Compact(Store<[u32; 4]>),
 }
 
 /// The triangles of one mesh: ids `start..start + triangles.len()`.
@@ -82,7 +84,7 @@ enum Quadric {
 }
 
 pub struct Bvh {
-    nodes: Vec<Node>,
+    nodes: Store<Node>,
     leaves: Leaves,
     spans: Vec<Span>,
     /// The primitives that are no triangle: geometry id, primitive id, what it is.
@@ -92,6 +94,9 @@ pub struct Bvh {
     #[cfg(test)]
     mutation: tests::Mutation,
 }
+
+/// Where a level's tree comes from: built over the level's input, or read from a file.
+type Trees<'a> = dyn FnMut(&Input) -> Result<(Store<Node>, Leaves), String> + 'a;
 
 /// The primitives of one level before building.
 struct Input {
@@ -283,20 +288,26 @@ impl Input {
         }
     }
 
-    /// Builds the tree in `mode` and fills its leaves. Fails only when memory cannot be
-    /// had (every buffer is allocated fallibly).
-    fn finish(self, mode: BuildMode) -> Result<Bvh, String> {
+    /// The tree built in `mode`, its leaves filled. Fails only when memory cannot be had
+    /// (every buffer is allocated fallibly).
+    fn built(&self, mode: BuildMode) -> Result<(Store<Node>, Leaves), String> {
         let (nodes, leaves) = match (self.count(), mode.compact) {
-            (0, _) => (Vec::new(), Leaves::Corners(Vec::new())),
+            (0, _) => (Vec::new(), Leaves::Corners(Store::Owned(Vec::new()))),
             (_, false) => {
                 let (nodes, leaves) = self.tree(mode.quality)?;
-                (nodes, Leaves::Corners(leaves))
+                (nodes, Leaves::Corners(Store::Owned(leaves)))
             }
             (_, true) => {
                 let (nodes, leaves) = self.tree(mode.quality)?;
-                (nodes, Leaves::Compact(leaves))
+                (nodes, Leaves::Compact(Store::Owned(leaves)))
             }
         };
+        Ok((Store::Owned(nodes), leaves))
+    }
+
+    /// This level's hierarchy with the tree that `tree` gives for it.
+    fn finish(self, tree: &mut Trees) -> Result<Bvh, String> {
+        let (nodes, leaves) = tree(&self)?;
         let Input { spans, quadrics, shapes, .. } = self;
         Ok(Bvh {
             nodes,
@@ -391,6 +402,13 @@ impl Bvh {
     /// gets one bottom-level BVH of its own (object space); every instance is one primitive
     /// of this top level, with its world bounds. Fails only when memory cannot be had.
     pub fn new(geometry: &Geometry, mode: BuildMode) -> Result<Bvh, String> {
+        Bvh::assemble(geometry, &mut |input: &Input| input.built(mode))
+    }
+
+    /// The hierarchy over `geometry` whose levels' trees `tree` gives, in order: each
+    /// instanced mesh's as the scene first uses it, then the top level's (built, or read
+    /// from a file).
+    fn assemble(geometry: &Geometry, tree: &mut Trees) -> Result<Bvh, String> {
         let mut input = Input::default();
         let mut children = PerMesh::default();
         for (g, shape) in geometry.shapes.iter().enumerate() {
@@ -405,25 +423,28 @@ impl Bvh {
                     input.shapes.push(shape.clone());
                 }
                 Shape::Instance(i) => {
-                    let child = children.get_or_make(&i.mesh, |m| Bvh::over_mesh(m, mode))?;
+                    let child = children.get_or_make(&i.mesh, |m| {
+                        // A bottom-level hierarchy over one object-space mesh (geometry id 0).
+                        let mut input = Input::default();
+                        input.add_mesh(0, m);
+                        input.finish(tree)
+                    })?;
                     input.add_quadric(g, 0, Quadric::Instance(child, i.transform), i.bounds())?;
                 }
             }
         }
-        input.finish(mode)
-    }
-
-    /// A bottom-level hierarchy over one object-space mesh (geometry id 0).
-    fn over_mesh(mesh: &Mesh, mode: BuildMode) -> Result<Bvh, String> {
-        let mut input = Input::default();
-        input.add_mesh(0, mesh);
-        input.finish(mode)
+        input.finish(tree)
     }
 
     /// The corners of triangle `id` and its geometry and primitive ids.
     fn triangle(&self, id: u32) -> ([Vec3; 3], (u32, u32)) {
+        (span_of(&self.spans, id).corners(id), self.name_of(id))
+    }
+
+    /// The geometry and primitive ids of triangle `id`.
+    fn name_of(&self, id: u32) -> (u32, u32) {
         let s = span_of(&self.spans, id);
-        (s.corners(id), (s.geom, id - s.start))
+        (s.geom, id - s.start)
     }
 }
 

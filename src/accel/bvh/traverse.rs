@@ -9,7 +9,7 @@
 //! `-C target-cpu=native` is needed or used.
 
 use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
-use super::{Bvh, Leaves, Quadric, NO_PRIM};
+use super::{Bvh, Leaf, Leaves, Quadric, NO_PRIM};
 use crate::geometry::{TriangleRay, Triangles4};
 use crate::math::Vec4;
 use crate::ray::{Hit, Ray};
@@ -93,7 +93,13 @@ impl SlabRay {
 /// The closest hit (or, with `ANY`, the first found).
 #[multiversion(targets("x86_64+avx2"))]
 pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
-    if bvh.nodes.is_empty() {
+    // The arrays once (a mapped file's are views: not looked up again per node).
+    let nodes: &[Node] = &bvh.nodes;
+    let (corners, ids): (&[Leaf], &[[u32; 4]]) = match &bvh.leaves {
+        Leaves::Corners(leaves) => (leaves, &[]),
+        Leaves::Compact(leaves) => (&[], leaves),
+    };
+    if nodes.is_empty() {
         return None;
     }
     #[cfg(not(test))]
@@ -109,7 +115,7 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     let mut current = 0u32;
     loop {
         if current & LEAF == 0 {
-            let node = &bvh.nodes[current as usize];
+            let node = &nodes[current as usize];
             let (mut mask, near) = slab.enter(node, t_max);
             if mask != 0 {
                 let first = mask.trailing_zeros() as usize;
@@ -156,9 +162,9 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
                 }
             } else {
                 let k = (current & INDEX) as usize;
-                let hits = match &bvh.leaves {
-                    Leaves::Corners(leaves) => tri.intersect4(&leaves[k].corners),
-                    Leaves::Compact(leaves) => tri.intersect4(&bvh.gather(&leaves[k])),
+                let hits = match corners.get(k) {
+                    Some(leaf) => tri.intersect4(&leaf.corners),
+                    None => tri.intersect4(&bvh.gather(&ids[k])),
                 };
                 #[cfg(test)]
                 let hits = bvh.mutation.triangles(hits);

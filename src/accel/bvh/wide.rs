@@ -31,7 +31,7 @@ pub const INDEX: u32 = QUADRICS - 1;
 const UNUSED: u32 = u32::MAX;
 
 /// Eight child boxes (lanes), their references and their per-octant order.
-#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Zeroable)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Zeroable, bytemuck::Pod)]
 #[repr(C, align(64))]
 pub struct Node {
     /// The child boxes' planes: `planes[2k]` the lower and `planes[2k + 1]` the upper
@@ -69,7 +69,6 @@ impl Node {
     }
 
     /// Child `lane`'s box.
-    #[cfg(test)]
     pub fn bounds(&self, lane: usize) -> Aabb {
         let p = |i: usize| {
             crate::math::Vec3::new(self.planes[i][lane], self.planes[i + 2][lane], self.planes[i + 4][lane])
