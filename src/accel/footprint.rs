@@ -18,7 +18,7 @@ pub fn embree_bytes_per_primitive(mode: BuildMode) -> u64 {
         (BuildQuality::Fast, false) => 110,
         (BuildQuality::Fast, true) => 64,
         (BuildQuality::Full, false) => 104,
-        (BuildQuality::Full, true) => MIN_BYTES_PER_PRIMITIVE,
+        (BuildQuality::Full, true) => 44,
     }
 }
 
@@ -26,15 +26,15 @@ pub fn embree_bytes_per_primitive(mode: BuildMode) -> u64 {
 pub fn bvh_bytes_per_primitive(mode: BuildMode) -> u64 {
     match (mode.quality, mode.compact) {
         (BuildQuality::Fast, false) => 100,
-        (BuildQuality::Fast, true) => 44,
+        (BuildQuality::Fast, true) => MIN_BYTES_PER_PRIMITIVE,
         (BuildQuality::Full, false) => 104,
-        (BuildQuality::Full, true) => 100,
+        (BuildQuality::Full, true) => 72,
     }
 }
 
-/// The least any accelerator takes per built primitive (Embree's compact full build), what
-/// the loader counts for every primitive against the memory budget.
-pub const MIN_BYTES_PER_PRIMITIVE: u64 = 44;
+/// The least any accelerator takes per built primitive (the BVH's lean form, fast build:
+/// 17.6 measured), what the loader counts for every primitive against the memory budget.
+pub const MIN_BYTES_PER_PRIMITIVE: u64 = 22;
 
 /// Bytes per built primitive that stay once the structure is built (its build's
 /// temporaries freed): what it holds while another is built beside it (`crossval`).
@@ -50,9 +50,9 @@ pub fn resident_bytes_per_primitive(kind: AccelKind, mode: BuildMode) -> u64 {
         (AccelKind::Embree, BuildQuality::Full, false) => 104,
         (AccelKind::Embree, BuildQuality::Full, true) => 43,
         (AccelKind::Bvh, BuildQuality::Fast, false) => 72,
-        (AccelKind::Bvh, BuildQuality::Fast, true) => 27,
+        (AccelKind::Bvh, BuildQuality::Fast, true) => 14,
         (AccelKind::Bvh, BuildQuality::Full, false) => 76,
-        (AccelKind::Bvh, BuildQuality::Full, true) => 28,
+        (AccelKind::Bvh, BuildQuality::Full, true) => 14,
     }
 }
 
@@ -206,14 +206,14 @@ mod tests {
         // Roomy: as asked, in the given order when it needs no less.
         let roomy = fit_in_turn(&[Embree, Bvh], full, &geometry, 1 << 40).unwrap();
         assert_eq!(roomy.iter().map(|p| p.1).collect::<Vec<_>>(), vec![full, full]);
-        // The leanest forms, the BVH first (it keeps 27 of its 44 peak bytes a primitive,
-        // Embree 43 of 44): BVH peak 44, then 27 + Embree's 44 = 71 bytes a primitive.
-        let lean = n * 71;
+        // The leanest forms, the BVH first (it keeps 14 of its 22 peak bytes a primitive,
+        // Embree 43 of 44): BVH peak 22, then 14 + Embree's 44 = 58 bytes a primitive.
+        let lean = n * 58;
         let plan = fit_in_turn(&[Embree, Bvh], full, &geometry, lean).unwrap();
         assert_eq!(plan, vec![(Bvh, compact(BuildQuality::Fast)), (Embree, compact(BuildQuality::Full))]);
         let e = fit_in_turn(&[Embree, Bvh], full, &geometry, lean - 1).unwrap_err().to_string();
         let said = format!(
-            "the acceleration structures (Bvh, Embree, built one after the other) over {n} primitives need about 7 MB, more than the 7 MB of memory available"
+            "the acceleration structures (Bvh, Embree, built one after the other) over {n} primitives need about 6 MB, more than the 6 MB of memory available"
         );
         assert_eq!(e, said);
         // In between, the first keeps room for the second's leanest build.

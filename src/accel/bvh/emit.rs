@@ -12,13 +12,71 @@
 //!
 //! Layout: a planned (large) node first, then its own triangle leaves, then each interior
 //! child's subtree in lane order; below that, depth first. Node references are indices
-//! into the node array; a triangle leaf's is `LEAF | k`, a quadric's `LEAF | QUADRICS | q`.
+//! into the node array; a triangle leaf's is `LEAF | k`, a quadric's `LEAF | QUADRICS | q`,
+//! or, where leaves are ranges of the primitive order (the lean form), any leaf's is its
+//! range ([`quantized::range_reference`]; no leaf array is written).
 
+use super::quantized::{self, QNode};
 use super::wide::{Node, LEAF, QUADRICS, WIDTH};
 use crate::geometry::Aabb;
 use crate::memory::{recycle, try_push, try_zeroed};
 use arrayvec::ArrayVec;
+use bytemuck::Zeroable;
 use rayon::prelude::*;
+
+/// A node of either form, as the emitter writes it and the checks read it.
+pub trait WideNode: bytemuck::Pod + Send + Sync {
+    /// Writes the node of `lanes` children with references `refs` and boxes `boxes`
+    /// (overwriting all of it); returns the union of the boxes.
+    fn write(&mut self, lanes: usize, refs: &[u32; WIDTH], boxes: &[Aabb; WIDTH]) -> Aabb;
+    /// The used lanes (they come first).
+    fn lanes(&self) -> usize;
+    /// Child `lane`'s box, as the traversal sees it.
+    fn bounds(&self, lane: usize) -> Aabb;
+    fn child(&self, lane: usize) -> u32;
+}
+
+impl WideNode for Node {
+    /// Ordered per octant.
+    fn write(&mut self, lanes: usize, refs: &[u32; WIDTH], boxes: &[Aabb; WIDTH]) -> Aabb {
+        *self = Node::EMPTY;
+        for lane in 0..lanes {
+            self.set(lane, &boxes[lane], refs[lane]);
+        }
+        self.sort_octants();
+        boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b))
+    }
+
+    fn lanes(&self) -> usize {
+        Node::lanes(self)
+    }
+
+    fn bounds(&self, lane: usize) -> Aabb {
+        Node::bounds(self, lane)
+    }
+
+    fn child(&self, lane: usize) -> u32 {
+        self.child[lane]
+    }
+}
+
+impl WideNode for QNode {
+    fn write(&mut self, lanes: usize, refs: &[u32; WIDTH], boxes: &[Aabb; WIDTH]) -> Aabb {
+        QNode::write(self, lanes, refs, boxes)
+    }
+
+    fn lanes(&self) -> usize {
+        self.lanes as usize
+    }
+
+    fn bounds(&self, lane: usize) -> Aabb {
+        QNode::bounds(self, lane)
+    }
+
+    fn child(&self, lane: usize) -> u32 {
+        self.child[lane]
+    }
+}
 
 /// A tree as a builder describes it.
 pub trait Source: Sync {
@@ -26,6 +84,11 @@ pub trait Source: Sync {
     type Part: Copy + Send + Sync;
     /// A leaf of triangles, as stored.
     type Leaf: Send + Sync + bytemuck::Pod;
+    type Node: WideNode;
+    /// Whether leaves are ranges of the primitive order, [`Source::range`].
+    const RANGES: bool;
+    /// Leaf `part`'s positions in the primitive order: first, count.
+    fn range(&self, part: Self::Part) -> (u32, u32);
     /// Whether `part` is one leaf.
     fn is_leaf(&self, part: Self::Part) -> bool;
     /// The children of `part` (a leaf's: itself alone, which happens only at the root).
@@ -45,14 +108,21 @@ pub fn emit<S: Source, T: bytemuck::Pod>(
     source: &S,
     root: S::Part,
     spare: Vec<T>,
-) -> Result<(Vec<Node>, Vec<S::Leaf>), String> {
+) -> Result<Emitted<S>, String> {
     let emitter = Emitter { source };
     let plan = emitter.plan(root)?;
     let mut nodes = try_zeroed(plan.nodes as usize, "the BVH's nodes")?;
-    let mut leaves = recycle(spare, plan.leaves as usize, "the BVH's leaves")?;
+    // Leaves of no size (ranges) take no memory, however many.
+    let mut leaves = match std::mem::size_of::<S::Leaf>() {
+        0 => std::iter::repeat_n(S::Leaf::zeroed(), plan.leaves as usize).collect(),
+        _ => recycle(spare, plan.leaves as usize, "the BVH's leaves")?,
+    };
     emitter.fill(root, plan, Out { nodes: &mut nodes, leaves: &mut leaves, base: (0, 0) });
     Ok((nodes, leaves))
 }
+
+/// The nodes and leaves written.
+pub type Emitted<S> = (Vec<<S as Source>::Node>, Vec<<S as Source>::Leaf>);
 
 /// How many nodes and triangle leaves a subtree has, and what lies below its root.
 struct Plan<P> {
@@ -77,8 +147,8 @@ struct Recorded<P> {
 
 /// The part of the node and leaf arrays a subtree fills; `base` is where both start in the
 /// whole arrays.
-struct Out<'a, L> {
-    nodes: &'a mut [Node],
+struct Out<'a, N, L> {
+    nodes: &'a mut [N],
     leaves: &'a mut [L],
     base: (u32, u32),
 }
@@ -132,7 +202,7 @@ impl<S: Source> Emitter<'_, S> {
 
     /// Writes the subtree from `part`, planned by `plan`, into `out` (exactly its size);
     /// returns its bounds.
-    fn fill(&self, part: S::Part, plan: Plan<S::Part>, out: Out<S::Leaf>) -> Aabb {
+    fn fill(&self, part: S::Part, plan: Plan<S::Part>, out: Out<S::Node, S::Leaf>) -> Aabb {
         let planned = match plan.below {
             Below::Recorded(recorded) => {
                 let mut reader = Reader { recorded: &recorded, at: (0, 0) };
@@ -170,7 +240,7 @@ impl<S: Source> Emitter<'_, S> {
         for (lane, b) in built {
             boxes[lane] = b;
         }
-        write(node, kids.len(), &refs, &boxes)
+        node.write(kids.len(), &refs, &boxes)
     }
 
     /// Writes the next recorded subtree depth first: its node at `nodes[at.0]`, its leaves
@@ -179,7 +249,7 @@ impl<S: Source> Emitter<'_, S> {
     fn depth_first(
         &self,
         reader: &mut Reader<S::Part>,
-        nodes: &mut [Node],
+        nodes: &mut [S::Node],
         leaves: &mut [S::Leaf],
         at: &mut (usize, usize),
         base: (u32, u32),
@@ -199,20 +269,24 @@ impl<S: Source> Emitter<'_, S> {
                 boxes[lane] = self.depth_first(reader, nodes, leaves, at, base);
             }
         }
-        write(&mut nodes[here], kids.len(), &refs, &boxes)
+        nodes[here].write(kids.len(), &refs, &boxes)
     }
 
     /// Leaf `part`: its reference and bounds. A triangle leaf is written to the front of
     /// `leaves` (which then starts after it) as leaf number `*at` (then advanced).
     fn leaf(&self, part: S::Part, leaves: &mut &mut [S::Leaf], at: &mut u32) -> (u32, Aabb) {
+        let range = || {
+            let (first, count) = self.source.range(part);
+            quantized::range_reference(first, count)
+        };
         if let Some((q, bounds)) = self.source.quadric(part) {
-            return (LEAF | QUADRICS | q, bounds);
+            return (if S::RANGES { range() } else { LEAF | QUADRICS | q }, bounds);
         }
         let (slot, rest) = std::mem::take(leaves).split_first_mut().expect("a slot per planned leaf");
         let bounds = self.source.leaf(part, slot);
         *leaves = rest;
         *at += 1;
-        (LEAF | (*at - 1), bounds)
+        (if S::RANGES { range() } else { LEAF | (*at - 1) }, bounds)
     }
 }
 
@@ -231,15 +305,4 @@ impl<'a, P> Reader<'a, P> {
         self.at = (c + 1, p + count);
         &self.recorded.parts[p..p + count]
     }
-}
-
-/// Writes the node of `lanes` children with references `refs` and boxes `boxes` into
-/// `node`, ordered per octant; returns its bounds.
-fn write(node: &mut Node, lanes: usize, refs: &[u32; WIDTH], boxes: &[Aabb; WIDTH]) -> Aabb {
-    *node = Node::EMPTY;
-    for lane in 0..lanes {
-        node.set(lane, &boxes[lane], refs[lane]);
-    }
-    node.sort_octants();
-    boxes.iter().fold(Aabb::EMPTY, |a, &b| a.union(b))
 }

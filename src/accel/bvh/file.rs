@@ -8,13 +8,13 @@
 //! |---|---|
 //! | 0..8 | magic `ray2bvh\n` |
 //! | 8..12 | format version ([`VERSION`]) |
-//! | 12..16 | flags: bit 0 compact leaves, bit 1 the fast (Morton) build |
+//! | 12..16 | flags: bit 0 the lean (compact) form, bit 1 the fast (Morton) build |
 //! | 16..80 | the scene's fingerprint (hex SHA-256 of its XML and every file it reads) |
 //! | 80..88 | the primitives the tree was built over |
 //! | 88..92 | the trees (each instanced mesh's, in the order the scene first uses them, then the top level's) |
 //! | 96..104 | the checksum of every byte from 128 on: XXH3-64 of the XXH3-64 digests (little-endian) of its [`CHECKSUM_CHUNK`]-byte pieces in order (computed in parallel) |
 //! | 104..112 | the file's size |
-//! | 128.. | per tree: its nodes' offset and count, its leaves' offset and count (4 × u64) |
+//! | 128.. | per tree: its nodes' offset and count, its leaves' (the lean form: its primitive order's) offset and count (4 × u64) |
 //! | then | the arrays |
 //!
 //! A file is used only when all of that holds: the magic, the version, the fingerprint of
@@ -27,8 +27,7 @@
 //! line.
 
 use super::store::Store;
-use super::wide::Node;
-use super::{Bvh, Leaf, Leaves, Quadric};
+use super::{Bvh, Quadric, Tree};
 use crate::accel::{BuildMode, BuildQuality};
 use crate::geometry::Geometry;
 use std::io::{Seek, Write};
@@ -37,8 +36,8 @@ use std::sync::Arc;
 
 const MAGIC: &[u8; 8] = b"ray2bvh\n";
 
-/// The format this ray2 writes and reads.
-pub const VERSION: u32 = 1;
+/// The format this ray2 writes and reads (2: the lean form's quantized nodes and order).
+pub const VERSION: u32 = 2;
 
 const HEADER: usize = 128;
 const ALIGN: u64 = 64;
@@ -185,13 +184,24 @@ impl Bvh {
         trees
     }
 
-    /// Its nodes and leaves as bytes.
-    fn arrays(&self) -> (&[u8], &[u8], u64) {
-        let leaves: (&[u8], usize) = match &self.leaves {
-            Leaves::Corners(l) => (bytemuck::cast_slice(l), l.len()),
-            Leaves::Compact(l) => (bytemuck::cast_slice(l), l.len()),
-        };
-        (bytemuck::cast_slice(&self.nodes), leaves.0, leaves.1 as u64)
+    /// Its nodes and leaves (the wide form's leaves, the lean form's order) as bytes, and
+    /// their counts.
+    fn arrays(&self) -> (&[u8], u64, &[u8], u64) {
+        let count = |n: usize| n as u64;
+        match &self.tree {
+            Tree::Wide { nodes, leaves } => (
+                bytemuck::cast_slice(nodes),
+                count(nodes.len()),
+                bytemuck::cast_slice(leaves),
+                count(leaves.len()),
+            ),
+            Tree::Lean { nodes, order } => (
+                bytemuck::cast_slice(nodes),
+                count(nodes.len()),
+                bytemuck::cast_slice(order),
+                count(order.len()),
+            ),
+        }
     }
 
     /// Writes this hierarchy, built over `primitives` primitives in `mode` for the scene
@@ -209,8 +219,8 @@ impl Bvh {
         let mut table = Vec::with_capacity(trees.len() * 4);
         let mut at = aligned((HEADER + 32 * trees.len()) as u64);
         for tree in &trees {
-            let (nodes, leaves, leaf_count) = tree.arrays();
-            table.extend([at, tree.nodes.len() as u64]);
+            let (nodes, node_count, leaves, leaf_count) = tree.arrays();
+            table.extend([at, node_count]);
             at = aligned(at + nodes.len() as u64);
             table.extend([at, leaf_count]);
             at = aligned(at + leaves.len() as u64);
@@ -234,7 +244,7 @@ impl Bvh {
         let table_bytes: Vec<u8> = table.iter().flat_map(|v| v.to_le_bytes()).collect();
         put(&table_bytes, &mut out)?;
         for tree in &trees {
-            let (nodes, leaves, _) = tree.arrays();
+            let (nodes, _, leaves, _) = tree.arrays();
             put(nodes, &mut out)?;
             put(leaves, &mut out)?;
         }
@@ -278,19 +288,23 @@ impl Bvh {
             u64::from_le_bytes(map[(HEADER as u64 + 8 * i) as usize..][..8].try_into().expect("8 bytes"))
         };
         let mut next = 0u32;
-        let mut tree = |_: &super::Input| -> Result<(Store<Node>, Leaves), String> {
+        let mut tree = |_: &super::Input| -> Result<Tree, String> {
             if next >= header.trees {
                 return Err(format!("the scene needs more than its {} trees", header.trees));
             }
             let base = 4 * u64::from(next);
             next += 1;
-            let nodes = Store::view(&map, entry(base), entry(base + 1))?;
-            let leaves = if mode.compact {
-                Leaves::Compact(Store::<[u32; 4]>::view(&map, entry(base + 2), entry(base + 3))?)
-            } else {
-                Leaves::Corners(Store::<Leaf>::view(&map, entry(base + 2), entry(base + 3))?)
-            };
-            Ok((nodes, leaves))
+            let (nodes, leaves) = ((entry(base), entry(base + 1)), (entry(base + 2), entry(base + 3)));
+            Ok(match mode.compact {
+                true => Tree::Lean {
+                    nodes: Store::view(&map, nodes.0, nodes.1)?,
+                    order: Store::view(&map, leaves.0, leaves.1)?,
+                },
+                false => Tree::Wide {
+                    nodes: Store::view(&map, nodes.0, nodes.1)?,
+                    leaves: Store::view(&map, leaves.0, leaves.1)?,
+                },
+            })
         };
         let bvh = Bvh::assemble(geometry, &mut tree)?;
         if next != header.trees {

@@ -1,15 +1,19 @@
 //! The in-house bounding volume hierarchy over all primitives of a scene.
 //!
 //! Two builders, chosen by the build quality: binned SAH as a binary tree ([`build`]),
-//! collapsed into 8-wide nodes ([`wide`], 256 bytes: child boxes in structure-of-arrays
-//! form and the children's front-to-back order per ray octant); and the fast linear build
-//! over Morton codes ([`morton`]), which writes the wide nodes directly. Leaves hold up to
-//! four triangles, in one of two layouts chosen by the memory budget: [`Leaf`], the
-//! triangles' corners copied in SoA form (176 bytes, one load per leaf), or compact, the
-//! triangles' ids only (16 bytes; the corners are read from the mesh's own arrays).
-//! Spheres, cylinders and mesh instances keep their own definition and are flagged in the
-//! leaf reference. [`traverse`] walks the tree (AVX2 or SSE2, chosen at run time) and, for
-//! shadow rays, stops at the first hit.
+//! collapsed into 8-wide nodes; and the fast linear build over Morton codes ([`morton`]),
+//! which writes the wide nodes directly. Leaves hold up to four triangles. The tree takes
+//! one of two forms, chosen by the memory budget ([`Tree`]): wide nodes ([`wide`], 256
+//! bytes: child boxes in structure-of-arrays form and the children's front-to-back order
+//! per ray octant) over leaves with the triangles' corners copied ([`Leaf`], 176 bytes, one
+//! load per leaf); or the lean form (compact): quantized nodes ([`quantized`], 96 bytes)
+//! whose leaves are ranges of the primitive order, the primitives' ids in leaf order (4
+//! bytes a primitive; the corners are read from the mesh's own arrays). Both builders make
+//! that order anyway (the sorted Morton codes, the SAH tree's leaf order): the lean form
+//! copies nothing else. Spheres, cylinders and mesh instances keep their own definition
+//! (flagged in a wide leaf reference; ids past the triangles' in the order). [`traverse`]
+//! walks the tree (AVX2 or SSE2, chosen at run time) and, for shadow rays, stops at the
+//! first hit.
 //!
 //! Primitives are numbered once for the whole build: the meshes' triangles, mesh after
 //! mesh ([`Span`]), then the quadrics.
@@ -19,6 +23,7 @@ mod emit;
 pub mod file;
 mod morton;
 mod prefetch;
+mod quantized;
 mod store;
 #[cfg(test)]
 mod tests;
@@ -32,6 +37,8 @@ use crate::math::Vec3;
 use crate::memory::{try_grow, try_with_capacity};
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
+use emit::WideNode;
+use quantized::QNode;
 use rayon::prelude::*;
 use std::marker::PhantomData;
 use std::ops::Range;
@@ -39,9 +46,10 @@ use std::sync::Arc;
 use store::Store;
 use wide::Node;
 
-/// The most primitives one BVH holds (the build's node array, `2n − 1` entries, and leaf
-/// indices stay well inside 32 bits).
-pub const MAX_PRIMITIVES: usize = 1 << 28;
+/// The most primitives one BVH holds: a lean leaf reference keeps 29 bits of order
+/// position ([`quantized::FIRST`]), and the SAH build's node array, `2n − 1` entries, stays
+/// inside 32 bits.
+pub const MAX_PRIMITIVES: usize = 1 << 29;
 
 /// Up to four triangles: their corners in SoA lanes and each lane's geometry and
 /// primitive ids (`NO_PRIM` for padding, whose NaN corners never hit), so a hit is named
@@ -57,13 +65,31 @@ pub(super) struct Leaf {
 
 const NO_PRIM: u32 = u32::MAX;
 
-/// The triangle leaves in one of the two layouts.
-enum Leaves {
-    /// Corners copied: fastest to test.
-    Corners(Store<Leaf>),
-    /// The triangles' ids (`NO_PRIM` for padding), whose corners the traversal reads from
-    /// the meshes (`Bvh::gather`).
-    Compact(Store<[u32; 4]>),
+/// A tree in one of the two forms.
+enum Tree {
+    /// Wide nodes over leaves with the corners copied: fastest to test.
+    Wide { nodes: Store<Node>, leaves: Store<Leaf> },
+    /// Quantized nodes over ranges of `order`, the primitives' ids in leaf order (a leaf
+    /// of a quadric or an instance holds that one id), whose corners the traversal reads
+    /// from the meshes (`Bvh::gather`).
+    Lean { nodes: Store<QNode>, order: Store<u32> },
+}
+
+impl Tree {
+    /// The empty tree of the form for `compact`.
+    fn empty(compact: bool) -> Tree {
+        match compact {
+            false => Tree::Wide { nodes: Store::Owned(Vec::new()), leaves: Store::Owned(Vec::new()) },
+            true => Tree::Lean { nodes: Store::Owned(Vec::new()), order: Store::Owned(Vec::new()) },
+        }
+    }
+
+    fn node_count(&self) -> usize {
+        match self {
+            Tree::Wide { nodes, .. } => nodes.len(),
+            Tree::Lean { nodes, .. } => nodes.len(),
+        }
+    }
 }
 
 /// The triangles of one mesh: ids `start..start + triangles.len()`.
@@ -84,9 +110,10 @@ enum Quadric {
 }
 
 pub struct Bvh {
-    nodes: Store<Node>,
-    leaves: Leaves,
+    tree: Tree,
     spans: Vec<Span>,
+    /// The triangles of all spans: primitive ids from here on name quadrics.
+    triangles: u32,
     /// The primitives that are no triangle: geometry id, primitive id, what it is.
     quadrics: Vec<(u32, u32, Quadric)>,
     shapes: Vec<Shape>,
@@ -96,7 +123,7 @@ pub struct Bvh {
 }
 
 /// Where a level's tree comes from: built over the level's input, or read from a file.
-type Trees<'a> = dyn FnMut(&Input) -> Result<(Store<Node>, Leaves), String> + 'a;
+type Trees<'a> = dyn FnMut(&Input) -> Result<Tree, String> + 'a;
 
 /// The primitives of one level before building.
 struct Input {
@@ -125,14 +152,20 @@ impl Default for Input {
     }
 }
 
-/// A leaf layout: how a leaf is made from its triangles' ids.
+/// A leaf layout: how a leaf is made from its triangles' ids, and the nodes above it.
 trait Layout: Sized + Send + Sync + bytemuck::Pod {
+    type Node: WideNode;
+    /// Whether leaves are ranges of the primitive order (nothing is written per leaf).
+    const RANGES: bool;
     /// Writes the leaf of triangles `ids` (1 to 4) into `leaf` (in place: a leaf is
     /// written once, into the final array); returns its bounds.
     fn make(input: &Input, ids: &[u32], leaf: &mut Self) -> Aabb;
 }
 
 impl Layout for Leaf {
+    type Node = Node;
+    const RANGES: bool = false;
+
     fn make(input: &Input, ids: &[u32], leaf: &mut Leaf) -> Aabb {
         let mut bounds = Aabb::EMPTY;
         for l in 0..4 {
@@ -158,10 +191,12 @@ impl Layout for Leaf {
     }
 }
 
-impl Layout for [u32; 4] {
-    fn make(input: &Input, ids: &[u32], leaf: &mut [u32; 4]) -> Aabb {
-        *leaf = [NO_PRIM; 4];
-        leaf[..ids.len()].copy_from_slice(ids);
+/// The lean form: a leaf is its range of the order, nothing of its own.
+impl Layout for () {
+    type Node = QNode;
+    const RANGES: bool = true;
+
+    fn make(input: &Input, ids: &[u32], _: &mut ()) -> Aabb {
         ids.iter().fold(Aabb::EMPTY, |b, &id| b.union(input.bounds(id)))
     }
 }
@@ -174,6 +209,8 @@ struct Making<'a, L> {
 
 impl<L: Layout> morton::Prims for Making<'_, L> {
     type Leaf = L;
+    type Node = L::Node;
+    const RANGES: bool = L::RANGES;
 
     /// Each mesh's triangles, then all quadrics.
     fn groups(&self) -> Result<Vec<morton::Group>, String> {
@@ -290,29 +327,28 @@ impl Input {
 
     /// The tree built in `mode`, its leaves filled. Fails only when memory cannot be had
     /// (every buffer is allocated fallibly).
-    fn built(&self, mode: BuildMode) -> Result<(Store<Node>, Leaves), String> {
-        let (nodes, leaves) = match (self.count(), mode.compact) {
-            (0, _) => (Vec::new(), Leaves::Corners(Store::Owned(Vec::new()))),
+    fn built(&self, mode: BuildMode) -> Result<Tree, String> {
+        Ok(match (self.count(), mode.compact) {
+            (0, compact) => Tree::empty(compact),
             (_, false) => {
-                let (nodes, leaves) = self.tree(mode.quality)?;
-                (nodes, Leaves::Corners(Store::Owned(leaves)))
+                let (nodes, leaves, _) = self.tree::<Leaf>(mode.quality)?;
+                Tree::Wide { nodes: Store::Owned(nodes), leaves: Store::Owned(leaves) }
             }
             (_, true) => {
-                let (nodes, leaves) = self.tree(mode.quality)?;
-                (nodes, Leaves::Compact(Store::Owned(leaves)))
+                let (nodes, _, order) = self.tree::<()>(mode.quality)?;
+                Tree::Lean { nodes: Store::Owned(nodes), order: Store::Owned(order) }
             }
-        };
-        Ok((Store::Owned(nodes), leaves))
+        })
     }
 
     /// This level's hierarchy with the tree that `tree` gives for it.
     fn finish(self, tree: &mut Trees) -> Result<Bvh, String> {
-        let (nodes, leaves) = tree(&self)?;
-        let Input { spans, quadrics, shapes, .. } = self;
+        let tree = tree(&self)?;
+        let Input { spans, quadrics, shapes, triangles, .. } = self;
         Ok(Bvh {
-            nodes,
-            leaves,
+            tree,
             spans,
+            triangles,
             quadrics,
             shapes,
             #[cfg(test)]
@@ -320,8 +356,9 @@ impl Input {
         })
     }
 
-    /// The nodes and triangle leaves (in layout `L`) over the primitives (at least one).
-    fn tree<L: Layout>(&self, quality: BuildQuality) -> Result<(Vec<Node>, Vec<L>), String> {
+    /// The nodes, the triangle leaves (in layout `L`) and, for ranges, the primitive order
+    /// over the primitives (at least one).
+    fn tree<L: Layout>(&self, quality: BuildQuality) -> Result<Built<L>, String> {
         match quality {
             BuildQuality::Fast => morton::build(&Making::<L> { input: self, layout: PhantomData }),
             BuildQuality::Full => self.sah(),
@@ -329,7 +366,7 @@ impl Input {
     }
 
     /// The binned SAH build: the binary tree, collapsed into wide nodes.
-    fn sah<L: Layout>(&self) -> Result<(Vec<Node>, Vec<L>), String> {
+    fn sah<L: Layout>(&self) -> Result<Built<L>, String> {
         let count = self.count();
         let mut refs = try_with_capacity(count as usize, "the BVH's primitive references")?;
         // The corners are read in id order, at scattered places: asked for ahead (the
@@ -341,9 +378,13 @@ impl Input {
         let build::Tree { nodes: binary, order, refs } = build::build(refs)?;
         let collapse = Collapse::<L> { binary: &binary, order: &order, input: self, layout: PhantomData };
         // The leaves take the references' memory (at 32 bytes a primitive, most of theirs).
-        emit::emit(&collapse, (0, 0), refs)
+        let (nodes, leaves) = emit::emit(&collapse, (0, 0), refs)?;
+        Ok((nodes, leaves, if L::RANGES { order } else { Vec::new() }))
     }
 }
+
+/// A built tree's nodes, leaves and (for ranges) primitive order.
+type Built<L> = (Vec<<L as Layout>::Node>, Vec<L>, Vec<u32>);
 
 /// The binary SAH tree as the emitter sees it: a part is a binary node and its depth.
 struct Collapse<'a, L> {
@@ -360,6 +401,12 @@ const PARALLEL_DEPTH: u32 = 6;
 impl<L: Layout> emit::Source for Collapse<'_, L> {
     type Part = (u32, u32);
     type Leaf = L;
+    type Node = L::Node;
+    const RANGES: bool = L::RANGES;
+
+    fn range(&self, (b, _): (u32, u32)) -> (u32, u32) {
+        self.binary[b as usize].leaf_range().expect("a leaf")
+    }
 
     fn is_leaf(&self, (b, _): (u32, u32)) -> bool {
         self.binary[b as usize].leaf_range().is_some()

@@ -30,8 +30,8 @@
 //! [`super::wide::MAX_DEPTH`].
 
 use super::build::{area, MAX_LEAF};
-use super::emit::Source;
-use super::wide::{Node, WIDTH};
+use super::emit::{Source, WideNode};
+use super::wide::WIDTH;
 use crate::geometry::Aabb;
 use crate::math::Vec3;
 use crate::memory::{try_with_capacity, try_zeroed};
@@ -66,6 +66,9 @@ pub struct Group {
 pub trait Prims: Sync {
     /// A leaf of up to [`MAX_LEAF`] triangles.
     type Leaf: Send + Sync + bytemuck::Pod;
+    type Node: WideNode;
+    /// Whether leaves are ranges of the primitive order (the sorted keys' ids).
+    const RANGES: bool;
     /// The groups, none empty, together the ids `0..n` (at least one).
     fn groups(&self) -> Result<Vec<Group>, String>;
     /// Primitive `id`'s bounds.
@@ -83,9 +86,9 @@ pub trait Prims: Sync {
     fn prefetch(&self, id: u32, corners: bool);
 }
 
-/// Builds the tree over the primitives: its 8-wide nodes, root first, and its triangle
-/// leaves. Fails only when memory cannot be had.
-pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
+/// Builds the tree over the primitives: its 8-wide nodes, root first, its triangle leaves
+/// and, for ranges, the primitive order. Fails only when memory cannot be had.
+pub fn build<P: Prims>(prims: &P) -> Result<Built<P>, String> {
     // The groups along a Morton curve of their centres (then by first id: the same order
     // on every run).
     let mut groups = prims.groups()?;
@@ -112,8 +115,13 @@ pub fn build<P: Prims>(prims: &P) -> Result<(Vec<Node>, Vec<P::Leaf>), String> {
     parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
     let builder = Builder { keys: &keys, prims, groups: &groups, starts, codes };
     // No buffer is free for the leaves: the keys are read while they are made.
-    super::emit::emit(&builder, (0, keys.len() as u32), Vec::<u8>::new())
+    let (nodes, leaves) = super::emit::emit(&builder, (0, keys.len() as u32), Vec::<u8>::new())?;
+    drop(builder);
+    Ok((nodes, leaves, if P::RANGES { order_in_place(keys) } else { Vec::new() }))
 }
+
+/// The nodes, the leaves and (for ranges) the primitive order.
+pub type Built<P> = (Vec<<P as Prims>::Node>, Vec<<P as Prims>::Leaf>, Vec<u32>);
 
 /// Fills `keys` with group `g`'s primitives, sorted: by code (a parallel radix sort over
 /// its four bytes), then equal codes by id: the same order on every run and with any
@@ -129,11 +137,11 @@ fn sort_group<P: Prims>(g: &Group, keys: &mut [Key], prims: &P) {
         let mut slots = chunk.iter_mut().zip(first..);
         prims.centres(ids, |p| {
             let (k, id) = slots.next().expect("a key per primitive");
-            *k = Key((lattice.code(p) as u64) << 32 | id as u64);
+            *k = Key { id, code: lattice.code(p) };
         });
     });
     keys.radix_sort_unstable();
-    keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| run.sort_unstable_by_key(|k| k.0));
+    keys.par_chunk_by_mut(|a, b| a.code() == b.code()).for_each(|run| run.sort_unstable_by_key(|k| k.id));
 }
 
 /// A lattice of 2¹⁰ cells per axis over a box, and the 30-bit Morton code of the cell a
@@ -156,19 +164,39 @@ impl Lattice {
     }
 }
 
-/// A primitive's Morton code (high half) and id (low half).
-#[derive(Clone, Copy, Debug, bytemuck::Zeroable)]
-#[repr(transparent)]
-struct Key(u64);
+/// A primitive's id and Morton code, 4-byte aligned: the sorted keys become the primitive
+/// order in place ([`order_in_place`]).
+#[derive(Clone, Copy, Debug, bytemuck::Zeroable, bytemuck::Pod)]
+#[repr(C)]
+struct Key {
+    id: u32,
+    code: u32,
+}
 
 impl Key {
     fn code(self) -> u32 {
-        (self.0 >> 32) as u32
+        self.code
     }
 
     fn id(self) -> u32 {
-        self.0 as u32
+        self.id
     }
+}
+
+/// The sorted keys' ids in their memory: id `i` is written over the first half of key
+/// `i / 2`, already read (one pass in order), then the allocation is cut to the ids
+/// (glibc shrinks a large block in place). No second array of 4 bytes a primitive is needed
+/// beside the keys.
+fn order_in_place(mut keys: Vec<Key>) -> Vec<u32> {
+    let n = keys.len();
+    keys.shrink_to_fit();
+    let mut words: Vec<u32> = bytemuck::allocation::cast_vec(keys);
+    for i in 0..n {
+        words[i] = words[2 * i];
+    }
+    words.truncate(n);
+    words.shrink_to_fit();
+    words
 }
 
 impl RadixKey for Key {
@@ -177,7 +205,7 @@ impl RadixKey for Key {
 
     #[inline]
     fn get_level(&self, level: usize) -> u8 {
-        (self.0 >> (32 + 8 * level)) as u8
+        (self.code >> (8 * level)) as u8
     }
 }
 
@@ -266,6 +294,12 @@ impl<P: Prims> Source for Builder<'_, P> {
     /// A range of the sorted keys (fewer than 2³² of them: `MAX_PRIMITIVES`).
     type Part = (u32, u32);
     type Leaf = P::Leaf;
+    type Node = P::Node;
+    const RANGES: bool = P::RANGES;
+
+    fn range(&self, (first, end): (u32, u32)) -> (u32, u32) {
+        (first, end - first)
+    }
 
     /// At most [`MAX_LEAF`] triangles, or one primitive that needs a leaf of its own.
     fn is_leaf(&self, (first, end): (u32, u32)) -> bool {

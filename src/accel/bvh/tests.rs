@@ -1,7 +1,7 @@
 //! The BVH against the naive scan (the oracle) on random and degenerate inputs, with
 //! [`Bvh::validate`] after every build.
 
-use super::{Bvh, Leaves, NO_PRIM};
+use super::{Bvh, Tree, NO_PRIM};
 use crate::accel::{Accel, BuildMode, BuildQuality, Naive};
 use crate::geometry::{Geometry, Instance, Mesh, MeshArrays, Shape, Sphere, Transform};
 use crate::math::{Affine3A, Vec3};
@@ -218,27 +218,40 @@ fn validate_catches_corruption() {
         bvh.validate(&geometry).expect_err(&format!("{mode:?}: corruption not caught"))
     };
     for mode in MODES {
-        let shrink = corrupt(mode, &|b| b.nodes[0].planes[1][0] -= 0.5);
+        // Root lane 0's box cut to nothing along x: its child sticks out.
+        let shrink = corrupt(mode, &|b| match &mut b.tree {
+            Tree::Wide { nodes, .. } => nodes[0].planes[1][0] = nodes[0].planes[0][0] - 0.5,
+            Tree::Lean { nodes, .. } => nodes[0].q[0][0] = 255,
+        });
         assert!(shrink.contains("sticks out"), "{shrink}");
-        let order = corrupt(mode, &|b| b.nodes[0].order[3] = 0);
-        assert!(order.contains("permutation"), "{order}");
-        let twice = corrupt(mode, &|b| match &mut b.leaves {
-            Leaves::Corners(l) => (l[1].geom[0], l[1].prim[0]) = (l[0].geom[0], l[0].prim[0]),
-            Leaves::Compact(l) => l[1][0] = l[0][0],
+        let lanes = corrupt(mode, &|b| match &mut b.tree {
+            Tree::Wide { nodes, .. } => nodes[0].order[3] = 0,
+            Tree::Lean { nodes, .. } => nodes[0].lanes = 9,
+        });
+        assert!(lanes.contains(if mode.compact { "uses 9 lanes" } else { "permutation" }), "{lanes}");
+        let twice = corrupt(mode, &|b| match &mut b.tree {
+            Tree::Wide { leaves, .. } => {
+                (leaves[1].geom[0], leaves[1].prim[0]) = (leaves[0].geom[0], leaves[0].prim[0])
+            }
+            Tree::Lean { order, .. } => order[1] = order[0],
         });
         assert!(twice.contains("two leaves"), "{twice}");
         // The last triangle of a leaf of several dropped: its corners still hit (a copy),
-        // or it is in no leaf (compact).
-        let lost = corrupt(mode, &|b| match &mut b.leaves {
-            Leaves::Corners(l) => {
-                let leaf = l.iter_mut().find(|l| l.prim[1] != NO_PRIM).unwrap();
+        // or it is in no leaf (lean).
+        let lost = corrupt(mode, &|b| match &mut b.tree {
+            Tree::Wide { leaves, .. } => {
+                let leaf = leaves.iter_mut().find(|l| l.prim[1] != NO_PRIM).unwrap();
                 let last = leaf.prim.iter().rposition(|&p| p != NO_PRIM).unwrap();
                 leaf.prim[last] = NO_PRIM;
             }
-            Leaves::Compact(l) => {
-                let leaf = l.iter_mut().find(|l| l[1] != NO_PRIM).unwrap();
-                let last = leaf.iter().rposition(|&p| p != NO_PRIM).unwrap();
-                leaf[last] = NO_PRIM;
+            Tree::Lean { nodes, .. } => {
+                let r = nodes
+                    .iter_mut()
+                    .flat_map(|n| n.child.iter_mut())
+                    .find(|r| **r & super::wide::LEAF != 0 && super::quantized::range_of(**r).1 > 1);
+                let r = r.unwrap();
+                let (first, count) = super::quantized::range_of(*r);
+                *r = super::quantized::range_reference(first as u32, count as u32 - 1);
             }
         });
         let expected = if mode.compact { "is in no leaf" } else { "padding lanes that could hit" };

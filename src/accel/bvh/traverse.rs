@@ -8,9 +8,10 @@
 //! CPU reports (the `multiversion` crate), as Embree picks its ISA. No build flag such as
 //! `-C target-cpu=native` is needed or used.
 
+use super::quantized::{self, QNode};
 use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
-use super::{Bvh, Leaf, Leaves, Quadric, NO_PRIM};
-use crate::geometry::{TriangleRay, Triangles4};
+use super::{Bvh, Leaf, Quadric, Tree, NO_PRIM};
+use crate::geometry::{Hits4, TriangleRay, Triangles4};
 use crate::math::Vec4;
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
@@ -54,7 +55,8 @@ impl SlabRay {
         }
     }
 
-    /// Where the ray enters each of `n`'s child boxes within `[t_min, t_max]` (`+∞` for
+    /// Where the ray enters each of a node's child boxes, whose planes `plane(p, lane)` gives
+    /// (`p` as in [`Node::planes`]) within `[t_min, t_max]` (`+∞` for
     /// the boxes it misses), and the hit lanes as a bit mask: per lane
     /// `t_near = max(t_min, (near plane − o)·(1/d))` over the axes, `t_far` likewise with
     /// `min`, widened by [`WIDEN`], and a hit where `t_near ≤ t_far`. The planes are
@@ -68,19 +70,19 @@ impl SlabRay {
     /// instruction each (with AVX2); the mask comes from two 4-lane compares (glam's
     /// SSE `movemask`), which it fuses into one.
     #[inline(always)]
-    fn enter(&self, n: &Node, t_max: f32) -> (u32, [f32; WIDTH]) {
+    fn enter(&self, plane: impl Fn(usize, usize) -> f32, t_max: f32) -> (u32, [f32; WIDTH]) {
         let mut near = [self.t_min; WIDTH];
         let mut far = [t_max; WIDTH];
         for k in 0..3 {
             let (o, inv) = (self.origin[k], self.inv_dir[k]);
-            let (lo, hi) = (&n.planes[self.near[k]], &n.planes[self.far[k]]);
-            for l in 0..WIDTH {
-                let t0 = (lo[l] - o) * inv;
-                near[l] = if t0 > near[l] { t0 } else { near[l] };
+            let (lo, hi) = (self.near[k], self.far[k]);
+            for (l, near) in near.iter_mut().enumerate() {
+                let t0 = (plane(lo, l) - o) * inv;
+                *near = if t0 > *near { t0 } else { *near };
             }
-            for l in 0..WIDTH {
-                let t1 = (hi[l] - o) * inv * self.widen;
-                far[l] = if t1 < far[l] { t1 } else { far[l] };
+            for (l, far) in far.iter_mut().enumerate() {
+                let t1 = (plane(hi, l) - o) * inv * self.widen;
+                *far = if t1 < *far { t1 } else { *far };
             }
         }
         let entry: [f32; WIDTH] =
@@ -94,11 +96,181 @@ impl SlabRay {
 #[multiversion(targets("x86_64+avx2"))]
 pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     // The arrays once (a mapped file's are views: not looked up again per node).
-    let nodes: &[Node] = &bvh.nodes;
-    let (corners, ids): (&[Leaf], &[[u32; 4]]) = match &bvh.leaves {
-        Leaves::Corners(leaves) => (leaves, &[]),
-        Leaves::Compact(leaves) => (&[], leaves),
-    };
+    match &bvh.tree {
+        Tree::Wide { nodes, leaves } => walk::<ANY, _>(bvh, ray, &Wide { nodes, leaves }),
+        Tree::Lean { nodes, order } => walk::<ANY, _>(bvh, ray, &Lean { nodes, order }),
+    }
+}
+
+/// What the walk reads of a tree of one form.
+trait Form {
+    type Node;
+    fn nodes(&self) -> &[Self::Node];
+    /// The hit lanes and entry distances of `node`'s children ([`SlabRay::enter`]).
+    fn enter(slab: &SlabRay, node: &Self::Node, t_max: f32) -> (u32, [f32; WIDTH]);
+    fn child(node: &Self::Node, lane: usize) -> u32;
+    /// Pushes the children of `node` in `hit` (at least two lanes) onto `stack`, farthest
+    /// first (the nearest on top).
+    fn push_ordered(
+        bvh: &Bvh,
+        slab: &SlabRay,
+        node: &Self::Node,
+        hit: u32,
+        near: &[f32; WIDTH],
+        stack: &mut Stack,
+    );
+    /// Tests leaf `r`: a quadric's index, or the triangle hits (with how to name a lane).
+    fn leaf(&self, bvh: &Bvh, r: u32, tri: &TriangleRay) -> LeafHits;
+}
+
+/// What a leaf test found.
+enum LeafHits {
+    Quadric(usize),
+    /// The hits and, per lane, the triangle's geometry and primitive ids (read when named).
+    Triangles(Hits4, Names),
+}
+
+/// How a leaf's lanes are named: the copied ids of a [`Leaf`], or four primitive ids.
+enum Names {
+    Copied([u32; 4], [u32; 4]),
+    Ids([u32; 4]),
+}
+
+impl Names {
+    fn name(&self, bvh: &Bvh, l: usize) -> (u32, u32) {
+        match self {
+            Names::Copied(geom, prim) => (geom[l], prim[l]),
+            Names::Ids(ids) => bvh.name_of(ids[l]),
+        }
+    }
+}
+
+/// (child reference, entry distance); an ArrayVec, so the stack is not zeroed per ray (a
+/// memset of the whole stack per ray showed in the throughput).
+type Stack = ArrayVec<(u32, f32), STACK>;
+
+/// Wide nodes over leaves of copied corners.
+struct Wide<'a> {
+    nodes: &'a [Node],
+    leaves: &'a [Leaf],
+}
+
+impl Form for Wide<'_> {
+    type Node = Node;
+
+    fn nodes(&self) -> &[Node] {
+        self.nodes
+    }
+
+    #[inline(always)]
+    fn enter(slab: &SlabRay, node: &Node, t_max: f32) -> (u32, [f32; WIDTH]) {
+        slab.enter(|p, l| node.planes[p][l], t_max)
+    }
+
+    #[inline(always)]
+    fn child(node: &Node, lane: usize) -> u32 {
+        node.child[lane]
+    }
+
+    /// In the node's precomputed order for the ray's octant.
+    #[inline(always)]
+    fn push_ordered(
+        bvh: &Bvh,
+        slab: &SlabRay,
+        node: &Node,
+        hit: u32,
+        near: &[f32; WIDTH],
+        stack: &mut Stack,
+    ) {
+        let order = node.order[slab.octant];
+        for j in (0..WIDTH).rev() {
+            let lane = (order >> (3 * j) & 7) as usize;
+            if hit & 1 << lane != 0 {
+                stack.push((node.child[lane], bvh.entry(near, lane, j)));
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn leaf(&self, _: &Bvh, r: u32, tri: &TriangleRay) -> LeafHits {
+        if r & QUADRICS != 0 {
+            return LeafHits::Quadric((r & INDEX) as usize);
+        }
+        let leaf = &self.leaves[(r & INDEX) as usize];
+        LeafHits::Triangles(tri.intersect4(&leaf.corners), Names::Copied(leaf.geom, leaf.prim))
+    }
+}
+
+/// Quantized nodes over ranges of the primitive order.
+struct Lean<'a> {
+    nodes: &'a [QNode],
+    order: &'a [u32],
+}
+
+impl Form for Lean<'_> {
+    type Node = QNode;
+
+    fn nodes(&self) -> &[QNode] {
+        self.nodes
+    }
+
+    /// On the decoded planes ([`quantized::decode`], 8 lanes at once), with the lanes
+    /// past the used ones masked off.
+    #[inline(always)]
+    fn enter(slab: &SlabRay, node: &QNode, t_max: f32) -> (u32, [f32; WIDTH]) {
+        let scale = node.exponent.map(quantized::scale);
+        let plane = |p: usize, l: usize| quantized::decode(node.origin[p / 2], scale[p / 2], node.q[p][l]);
+        let (mask, near) = slab.enter(plane, t_max);
+        (mask & ((1u32 << node.lanes) - 1), near)
+    }
+
+    #[inline(always)]
+    fn child(node: &QNode, lane: usize) -> u32 {
+        node.child[lane]
+    }
+
+    /// Sorted by entry distance (insertion into the few hit lanes, farthest first).
+    #[inline(always)]
+    fn push_ordered(bvh: &Bvh, _: &SlabRay, node: &QNode, hit: u32, near: &[f32; WIDTH], stack: &mut Stack) {
+        let (first, rest) = (hit.trailing_zeros() as usize, hit & (hit - 1));
+        if rest & (rest - 1) == 0 {
+            // Two, the most common case: one comparison.
+            let second = rest.trailing_zeros() as usize;
+            let (a, b) = if near[second] < near[first] { (second, first) } else { (first, second) };
+            stack.push((node.child[b], bvh.entry(near, b, b)));
+            stack.push((node.child[a], bvh.entry(near, a, b)));
+            return;
+        }
+        let mut lanes: ArrayVec<usize, WIDTH> = ArrayVec::new();
+        let mut mask = hit;
+        while mask != 0 {
+            let lane = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let at = lanes.iter().position(|&o| near[o] < near[lane]).unwrap_or(lanes.len());
+            lanes.insert(at, lane);
+        }
+        for &lane in &lanes {
+            stack.push((node.child[lane], bvh.entry(near, lane, lanes[0])));
+        }
+    }
+
+    #[inline(always)]
+    fn leaf(&self, bvh: &Bvh, r: u32, tri: &TriangleRay) -> LeafHits {
+        let (first, count) = quantized::range_of(r);
+        let ids = &self.order[first..first + count];
+        if ids[0] >= bvh.triangles {
+            return LeafHits::Quadric((ids[0] - bvh.triangles) as usize);
+        }
+        let mut padded = [NO_PRIM; 4];
+        padded[..count].copy_from_slice(ids);
+        LeafHits::Triangles(tri.intersect4(&bvh.gather(&padded)), Names::Ids(padded))
+    }
+}
+
+/// The walk over a tree of form `F`.
+#[inline(always)]
+fn walk<const ANY: bool, F: Form>(bvh: &Bvh, ray: &Ray, form: &F) -> Option<Hit> {
+    let nodes = form.nodes();
     if nodes.is_empty() {
         return None;
     }
@@ -109,77 +281,62 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     let mut tri = TriangleRay::new(ray);
     let mut t_max = ray.t_max;
     let mut best = None;
-    // (child reference, entry distance); an ArrayVec, so the stack is not zeroed per ray
-    // (a memset of the whole stack per ray showed in the throughput).
-    let mut stack: ArrayVec<(u32, f32), STACK> = ArrayVec::new();
+    let mut stack = Stack::new();
     let mut current = 0u32;
     loop {
         if current & LEAF == 0 {
             let node = &nodes[current as usize];
-            let (mut mask, near) = slab.enter(node, t_max);
+            let (mut mask, near) = F::enter(&slab, node, t_max);
             if mask != 0 {
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 if mask == 0 {
                     // One child hit: straight on, the stack untouched.
-                    current = node.child[first];
+                    current = F::child(node, first);
                     continue;
                 }
                 if ANY {
                     // Any hit ends the search: no order, no entry distances.
-                    current = node.child[first];
+                    current = F::child(node, first);
                     while mask != 0 {
-                        stack.push((node.child[mask.trailing_zeros() as usize], 0.0));
+                        stack.push((F::child(node, mask.trailing_zeros() as usize), 0.0));
                         mask &= mask - 1;
                     }
                     continue;
                 }
                 // Push the hit children back to front, then go on with the nearest.
-                let order = node.order[slab.octant];
-                let hit = mask | 1 << first;
-                for j in (0..WIDTH).rev() {
-                    let lane = (order >> (3 * j) & 7) as usize;
-                    if hit & 1 << lane != 0 {
-                        #[cfg(not(test))]
-                        let entry = near[lane];
-                        #[cfg(test)]
-                        let entry = bvh.mutation.entry(&near, lane, j);
-                        stack.push((node.child[lane], entry));
-                    }
-                }
+                F::push_ordered(bvh, &slab, node, mask | 1 << first, &near, &mut stack);
                 current = stack.pop().map_or(0, |(r, _)| r);
                 continue;
             }
         } else {
-            if current & QUADRICS != 0 {
-                if let Some(hit) = quadric::<ANY>(bvh, (current & INDEX) as usize, ray, t_max) {
-                    if ANY {
-                        return Some(hit);
+            match form.leaf(bvh, current, &tri) {
+                LeafHits::Quadric(q) => {
+                    if let Some(hit) = quadric::<ANY>(bvh, q, ray, t_max) {
+                        if ANY {
+                            return Some(hit);
+                        }
+                        t_max = hit.t;
+                        tri.set_t_max(t_max);
+                        best = Some(hit);
                     }
-                    t_max = hit.t;
-                    tri.set_t_max(t_max);
-                    best = Some(hit);
                 }
-            } else {
-                let k = (current & INDEX) as usize;
-                let hits = match corners.get(k) {
-                    Some(leaf) => tri.intersect4(&leaf.corners),
-                    None => tri.intersect4(&bvh.gather(&ids[k])),
-                };
-                #[cfg(test)]
-                let hits = bvh.mutation.triangles(hits);
-                let named = |l: usize| {
-                    let (t, uv, ng) = hits.lane(l);
-                    let (geom, prim) = bvh.name(k, l);
-                    Hit { t, geom, prim, uv, ng }
-                };
-                if ANY && hits.mask != 0 {
-                    return Some(named(hits.mask.trailing_zeros() as usize));
-                }
-                if let Some(l) = hits.nearest() {
-                    t_max = hits.t[l];
-                    tri.set_t_max(t_max);
-                    best = Some(named(l));
+                LeafHits::Triangles(hits, names) => {
+                    #[cfg(test)]
+                    let hits = bvh.mutation.triangles(hits);
+                    let named = |l: usize| {
+                        let (t, uv, ng) = hits.lane(l);
+                        let (geom, prim) = names.name(bvh, l);
+                        Hit { t, geom, prim, uv, ng }
+                    };
+                    if ANY && hits.mask != 0 {
+                        return Some(named(hits.mask.trailing_zeros() as usize));
+                    }
+                    if let Some(l) = hits.nearest() {
+                        t_max = hits.t[l];
+                        tri.set_t_max(t_max);
+                        best = Some(named(l));
+                    }
                 }
             }
         }
@@ -198,8 +355,21 @@ pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
 }
 
 impl Bvh {
-    /// The corners of compact leaf `ids` in SoA lanes, read from the meshes (NaN in the
-    /// padding lanes, which never hit).
+    /// The entry distance a pushed child is filed under: its lane's, `near[lane]` (the
+    /// tests' mutation mixes it up with `near[other]`: its order slot's, or the farthest's).
+    #[inline(always)]
+    fn entry(&self, near: &[f32; WIDTH], lane: usize, other: usize) -> f32 {
+        #[cfg(test)]
+        return self.mutation.entry(near, lane, other);
+        #[cfg(not(test))]
+        {
+            let _ = other;
+            near[lane]
+        }
+    }
+
+    /// The corners of the triangles `ids` in SoA lanes, read from the meshes (NaN in the
+    /// padding lanes, `NO_PRIM`, which never hit).
     #[inline(always)]
     fn gather(&self, ids: &[u32; 4]) -> Triangles4 {
         let mut lanes = [[Vec4::NAN; 3]; 3];
@@ -211,14 +381,6 @@ impl Bvh {
             }
         }
         lanes
-    }
-
-    /// The geometry and primitive ids of lane `l` of triangle leaf `k`.
-    fn name(&self, k: usize, l: usize) -> (u32, u32) {
-        match &self.leaves {
-            Leaves::Corners(leaves) => (leaves[k].geom[l], leaves[k].prim[l]),
-            Leaves::Compact(leaves) => self.triangle(leaves[k][l]).1,
-        }
     }
 }
 

@@ -1,14 +1,93 @@
 //! [`Bvh::validate`]: the structural invariants of a hierarchy, checked by the tests after
 //! every build they make and by [`super::file`] before a mapped file is used.
 
+use super::emit::WideNode;
+use super::quantized::{self, QNode};
 use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
-use super::{Bvh, Leaves, Quadric, NO_PRIM};
+use super::{Bvh, Quadric, Tree, NO_PRIM};
 use crate::geometry::{Aabb, Geometry, Shape};
 use crate::math::Vec3;
 use arrayvec::ArrayVec;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
+
+/// What the checks read of a node of either form.
+trait Checked: WideNode {
+    /// What is wrong with the node's lanes, if anything: a node uses its first lanes (at
+    /// least one), leaves the others empty and has finite boxes.
+    fn check_lanes(&self) -> Result<(), String>;
+    /// A lane of this node that does not lie inside `b`, its box in the parent.
+    fn outside(&self, b: &Aabb) -> Option<usize>;
+}
+
+impl Checked for Node {
+    /// Also: its order per octant is a permutation, the used lanes first.
+    fn check_lanes(&self) -> Result<(), String> {
+        let used = self.lanes();
+        if used == 0 || (used..WIDTH).any(|l| self.bounds(l) != Aabb::EMPTY) {
+            return Err(format!("uses {used} lanes, or an unused lane has a box"));
+        }
+        if self.planes.iter().any(|axis| axis[..used].iter().any(|v| !v.is_finite())) {
+            return Err("has a box that is not finite".to_string());
+        }
+        for (octant, &order) in self.order.iter().enumerate() {
+            let lanes = (0..WIDTH).map(|j| (order >> (3 * j) & 7) as usize);
+            let all = lanes.clone().fold(0u32, |m, l| m | 1 << l) == (1 << WIDTH) - 1;
+            if !all || lanes.take(used).any(|l| l >= used) {
+                return Err(format!(
+                    "has an order for octant {octant} that is no permutation, used lanes first"
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn outside(&self, b: &Aabb) -> Option<usize> {
+        (0..self.lanes()).find(|&l| !inside(&self.bounds(l), b))
+    }
+}
+
+impl Checked for QNode {
+    /// Also: its scale exponents are normal ones.
+    fn check_lanes(&self) -> Result<(), String> {
+        let used = self.lanes();
+        if !(1..=WIDTH).contains(&used) || self.child[used..].iter().any(|&c| c != 0) {
+            return Err(format!("uses {used} lanes, or an unused lane has a child"));
+        }
+        if self.origin.iter().any(|o| !o.is_finite()) || self.exponent.contains(&i8::MIN) {
+            return Err("has a lattice that is not finite".to_string());
+        }
+        Ok(())
+    }
+
+    /// Its lattice origin, the lower corner of its true boxes' union (quantized boxes
+    /// reach past the true ones, so a child's need not lie inside its parent's).
+    fn outside(&self, b: &Aabb) -> Option<usize> {
+        let origin = Vec3::from_array(self.origin);
+        (!inside(&Aabb::new(origin, origin), b)).then_some(0)
+    }
+}
+
+/// The SAH cost of the tree of `nodes` whose leaf `r` holds `triangles(r)` primitives.
+#[cfg(test)]
+fn cost<N: WideNode>(nodes: &[N], triangles: impl Fn(u32) -> usize) -> f64 {
+    let area = |b: &Aabb| super::build::area(b) as f64;
+    let root = (0..nodes[0].lanes()).fold(Aabb::EMPTY, |a, l| a.union(nodes[0].bounds(l)));
+    let (mut cost, mut stack) = (1.0, vec![0usize]);
+    while let Some(n) = stack.pop() {
+        let node = &nodes[n];
+        for lane in 0..node.lanes() {
+            let r = node.child(lane);
+            let count = if r & LEAF != 0 { triangles(r) } else { 1 };
+            cost += area(&node.bounds(lane)) * count as f64 / area(&root);
+            if r & LEAF == 0 {
+                stack.push(r as usize);
+            }
+        }
+    }
+    cost
+}
 
 /// Whether `inner` lies inside `outer` (closed boxes).
 fn inside(inner: &Aabb, outer: &Aabb) -> bool {
@@ -55,12 +134,13 @@ const PARALLEL_NODES: usize = 4096;
 impl Bvh {
     /// Checks the hierarchy built over `geometry`: every primitive is reachable exactly
     /// once (an instance as one primitive), in a leaf whose box in its parent holds it,
-    /// and a triangle leaf holds the shape's own corners; every child node's boxes lie
-    /// inside the parent's box for it; nodes use their first lanes, leave the others empty
-    /// and order the used ones per octant as a permutation; triangle leaves hold 1–4
-    /// triangles, padding after (NaN, no primitive); no path is deeper than the traversal
-    /// stack allows. Instances' own hierarchies are checked too, each once. A large tree's
-    /// subtrees are walked in parallel.
+    /// and a triangle leaf holds the shape's own corners; every child node lies inside the
+    /// parent's box for it (a wide node's boxes, a quantized node's lattice origin); nodes
+    /// use their first lanes, leave the others empty and (wide) order the used ones per
+    /// octant as a permutation; triangle leaves hold 1–4 triangles, padding after (NaN, no
+    /// primitive), and a lean leaf of a quadric that one alone; no path is deeper than the
+    /// traversal stack allows. Instances' own hierarchies are checked too, each once. A
+    /// large tree's subtrees are walked in parallel.
     pub fn validate(&self, geometry: &Geometry) -> Result<(), String> {
         self.check(geometry, true)
     }
@@ -82,7 +162,7 @@ impl Bvh {
             total += expected(s);
         }
         first.push(total);
-        if self.nodes.is_empty() {
+        if self.tree.node_count() == 0 {
             return if total == 0 { Ok(()) } else { Err("primitives but no nodes".into()) };
         }
         self.check_instanced(geometry, corners)?;
@@ -91,30 +171,38 @@ impl Bvh {
             corners,
             first,
             seen: Bits::new(total)?,
-            visited: Bits::new(self.nodes.len())?,
+            visited: Bits::new(self.tree.node_count())?,
         };
-        // Breadth first from the root until there are enough subtrees to share out.
+        match &self.tree {
+            Tree::Wide { nodes, .. } => self.walk(&check, nodes)?,
+            Tree::Lean { nodes, .. } => self.walk(&check, nodes)?,
+        }
+        if let Some(i) = check.seen.first_clear(total) {
+            let g = check.first.partition_point(|&f| f <= i) - 1;
+            return Err(format!("primitive {} of shape {g} is in no leaf", i - check.first[g]));
+        }
+        Ok(())
+    }
+
+    /// Checks every node of `nodes` from the root: breadth first until there are enough
+    /// subtrees to share out, then those in parallel.
+    fn walk<N: Checked>(&self, check: &Check, nodes: &[N]) -> Result<(), String> {
         let mut frontier = vec![(0usize, 1usize)];
-        let wide = self.nodes.len() >= PARALLEL_NODES;
+        let wide = nodes.len() >= PARALLEL_NODES;
         while wide && !frontier.is_empty() && frontier.len() < 64 * rayon::current_num_threads() {
             let mut next = Vec::new();
             for (n, depth) in frontier {
-                self.check_node(&check, n, depth, &mut next)?;
+                self.check_node(check, nodes, n, depth, &mut next)?;
             }
             frontier = next;
         }
         frontier.into_par_iter().try_for_each(|root| {
             let mut stack = vec![root];
             while let Some((n, depth)) = stack.pop() {
-                self.check_node(&check, n, depth, &mut stack)?;
+                self.check_node(check, nodes, n, depth, &mut stack)?;
             }
             Ok::<(), String>(())
-        })?;
-        if let Some(i) = check.seen.first_clear(total) {
-            let g = check.first.partition_point(|&f| f <= i) - 1;
-            return Err(format!("primitive {} of shape {g} is in no leaf", i - check.first[g]));
-        }
-        Ok(())
+        })
     }
 
     /// Checks each instanced mesh's own hierarchy, once.
@@ -134,9 +222,10 @@ impl Bvh {
     }
 
     /// Checks node `n` (at `depth`) and its leaves, and pushes its child nodes to `below`.
-    fn check_node(
+    fn check_node<N: Checked>(
         &self,
         check: &Check,
+        nodes: &[N],
         n: usize,
         depth: usize,
         below: &mut Vec<(usize, usize)>,
@@ -147,21 +236,16 @@ impl Bvh {
         if check.visited.set(n) {
             return Err(format!("node {n} is reached twice"));
         }
-        let node = &self.nodes[n];
-        self.check_lanes(n, node)?;
+        let node = &nodes[n];
+        node.check_lanes().map_err(|e| format!("node {n} {e}"))?;
         for lane in 0..node.lanes() {
-            let (r, b) = (node.child[lane], node.bounds(lane));
+            let (r, b) = (node.child(lane), node.bounds(lane));
             if r & LEAF == 0 {
-                let child =
-                    self.nodes.get(r as usize).ok_or_else(|| format!("node {n} points past the nodes"))?;
-                for l in 0..child.lanes() {
-                    if !inside(&child.bounds(l), &b) {
-                        return Err(format!("node {r} lane {l} sticks out of its box in node {n}"));
-                    }
+                let child = nodes.get(r as usize).ok_or_else(|| format!("node {n} points past the nodes"))?;
+                if let Some(l) = child.outside(&b) {
+                    return Err(format!("node {r} lane {l} sticks out of its box in node {n}"));
                 }
                 below.push((r as usize, depth + 1));
-            } else if r & QUADRICS != 0 {
-                self.check_quadric((r & INDEX) as usize, &b, check)?;
             } else {
                 self.check_leaf(r, &b, check)?;
             }
@@ -175,49 +259,13 @@ impl Bvh {
     /// a traversal step and a triangle test costing alike).
     #[cfg(test)]
     pub fn sah_cost(&self) -> f64 {
-        let area = |b: &Aabb| super::build::area(b) as f64;
-        let root = (0..self.nodes[0].lanes()).fold(Aabb::EMPTY, |a, l| a.union(self.nodes[0].bounds(l)));
-        let (mut cost, mut stack) = (1.0, vec![0usize]);
-        while let Some(n) = stack.pop() {
-            let node = &self.nodes[n];
-            for lane in 0..node.lanes() {
-                let r = node.child[lane];
-                let triangles = match (&self.leaves, r & LEAF != 0 && r & QUADRICS == 0) {
-                    (_, false) => 1,
-                    (Leaves::Corners(l), true) => {
-                        l[(r & INDEX) as usize].prim.iter().filter(|&&p| p != NO_PRIM).count()
-                    }
-                    (Leaves::Compact(l), true) => {
-                        l[(r & INDEX) as usize].iter().filter(|&&p| p != NO_PRIM).count()
-                    }
-                };
-                cost += area(&node.bounds(lane)) * triangles as f64 / area(&root);
-                if r & LEAF == 0 {
-                    stack.push(r as usize);
-                }
-            }
+        match &self.tree {
+            Tree::Wide { nodes, leaves } => cost(nodes, |r| match r & QUADRICS {
+                0 => leaves[(r & INDEX) as usize].prim.iter().filter(|&&p| p != NO_PRIM).count(),
+                _ => 1,
+            }),
+            Tree::Lean { nodes, .. } => cost(nodes, |r| quantized::range_of(r).1),
         }
-        cost
-    }
-
-    fn check_lanes(&self, n: usize, node: &Node) -> Result<(), String> {
-        let used = node.lanes();
-        if used == 0 || (used..WIDTH).any(|l| node.bounds(l) != Aabb::EMPTY) {
-            return Err(format!("node {n} uses {used} lanes, or an unused lane has a box"));
-        }
-        if node.planes.iter().any(|axis| axis[..used].iter().any(|v| !v.is_finite())) {
-            return Err(format!("node {n} has a box that is not finite"));
-        }
-        for (octant, &order) in node.order.iter().enumerate() {
-            let lanes = (0..WIDTH).map(|j| (order >> (3 * j) & 7) as usize);
-            let all = lanes.clone().fold(0u32, |m, l| m | 1 << l) == (1 << WIDTH) - 1;
-            if !all || lanes.take(used).any(|l| l >= used) {
-                return Err(format!(
-                    "node {n}: the order for octant {octant} is no permutation, used lanes first"
-                ));
-            }
-        }
-        Ok(())
     }
 
     /// Marks primitive `(g, p)` as seen, once.
@@ -242,13 +290,8 @@ impl Bvh {
             {
                 self.shapes[*k].bounds(*p as usize)
             }
-            (Quadric::Instance(child, transform), Shape::Instance(_)) => {
-                // (Its own hierarchy was checked first, `check_instanced`.)
-                let root =
-                    child.nodes.first().ok_or_else(|| format!("quadric {q}'s instance has no nodes"))?;
-                let object = (0..root.lanes()).fold(Aabb::EMPTY, |a, l| a.union(root.bounds(l)));
-                object.transformed(&transform.world_from_object)
-            }
+            // (Its own hierarchy was checked first, `check_instanced`.)
+            (Quadric::Instance(..), Shape::Instance(i)) => i.bounds(),
             _ => return Err(format!("quadric {q} is not what shape {g} holds")),
         };
         if inside(&bounds, b) {
@@ -258,12 +301,14 @@ impl Bvh {
         }
     }
 
+    /// Checks leaf reference `r` with box `b`: a quadric or a leaf of triangles.
     fn check_leaf(&self, r: u32, b: &Aabb, check: &Check) -> Result<(), String> {
         let k = (r & INDEX) as usize;
         let past = || format!("leaf {r:#x} points past the leaves");
         // Each lane's ids and corners as the leaf holds them.
-        let lanes: ArrayVec<((u32, u32), [Vec3; 3]), 4> = match &self.leaves {
-            Leaves::Corners(leaves) => {
+        let lanes: ArrayVec<((u32, u32), [Vec3; 3]), 4> = match &self.tree {
+            Tree::Wide { .. } if r & QUADRICS != 0 => return self.check_quadric(k, b, check),
+            Tree::Wide { leaves, .. } => {
                 let leaf = leaves.get(k).ok_or_else(past)?;
                 let count = leaf.prim.iter().take_while(|&&i| i != NO_PRIM).count();
                 if count == 0 || leaf.prim[count..].iter().any(|&i| i != NO_PRIM) {
@@ -275,18 +320,20 @@ impl Bvh {
                 let corner = |c: usize, l: usize| Vec3::from_array([0, 1, 2].map(|k| leaf.corners[c][k][l]));
                 (0..count).map(|l| ((leaf.geom[l], leaf.prim[l]), [0, 1, 2].map(|c| corner(c, l)))).collect()
             }
-            Leaves::Compact(leaves) => {
-                let ids = leaves.get(k).ok_or_else(past)?;
-                let count = ids.iter().take_while(|&&i| i != NO_PRIM).count();
-                if count == 0 || ids[count..].iter().any(|&i| i != NO_PRIM) {
-                    return Err(format!("leaf {r:#x} holds no primitive or has a gap"));
+            Tree::Lean { order, .. } => {
+                let (first, count) = quantized::range_of(r);
+                let ids = order.get(first..first + count).ok_or_else(past)?;
+                let quadrics = self.quadrics.len() as u32;
+                if let Some(&id) = ids.iter().find(|&&id| id >= self.triangles.saturating_add(quadrics)) {
+                    return Err(format!("leaf {r:#x} names primitive {id}, which does not exist"));
                 }
-                let triangles = self.spans.last().map_or(0, |s| s.start + s.triangles.len() as u32);
-                if let Some(&id) = ids[..count].iter().find(|&&id| id >= triangles) {
-                    return Err(format!("leaf {r:#x} names triangle {id}, which does not exist"));
+                if ids[0] >= self.triangles && count == 1 {
+                    return self.check_quadric((ids[0] - self.triangles) as usize, b, check);
                 }
-                ids[..count]
-                    .iter()
+                if ids.iter().any(|&id| id >= self.triangles) {
+                    return Err(format!("leaf {r:#x} holds a quadric among other primitives"));
+                }
+                ids.iter()
                     .map(|&id| match check.corners {
                         true => {
                             let (c, name) = self.triangle(id);
