@@ -156,8 +156,9 @@ fn build_quality_is_chosen_or_overridden_and_not_for_parts() {
 
 #[test]
 fn a_memory_budget_picks_a_compact_structure_or_refuses_one_that_cannot_fit() {
-    // The dragon: 871k triangles (16 MB of arrays); Embree's fast layout takes ~96 MB, its
-    // compact one ~56 MB, the BVH ~100 MB. The process holds ~25 MB before building.
+    // The dragon: 871k triangles (16 MB of arrays); Embree's fast layout is estimated at
+    // ~96 MB, its compact one ~56 MB, each with up to 32 MB of its allocator's blocks; the
+    // BVH's fast layout ~87 MB, its lean one ~19 MB. The process holds ~25 MB before building.
     let dir = scratch("cli-memory");
     let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dragon.xml");
     let run = |extra: &[&str]| {
@@ -170,7 +171,7 @@ fn a_memory_budget_picks_a_compact_structure_or_refuses_one_that_cannot_fit() {
     assert_eq!(roomy.contains(", Embree "), cfg!(feature = "embree"), "Embree's memory is reported: {roomy}");
     let png = |f: &str| std::fs::read(dir.join(f)).unwrap();
     if cfg!(feature = "embree") {
-        let (code, tight) = run(&["-o", "tight.png", "--memory", "140M"]);
+        let (code, tight) = run(&["-o", "tight.png", "--memory", "160M"]);
         assert_eq!(code, Some(0), "{tight}");
         assert!(tight.contains(", Embree fast build, compact, Embree "), "{tight}");
         assert!(png("roomy.png") == png("tight.png"), "the same image from either layout");

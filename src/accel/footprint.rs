@@ -66,13 +66,27 @@ pub fn estimate(kind: AccelKind, mode: BuildMode, geometry: &Geometry) -> u64 {
         AccelKind::Bvh => bvh_bytes_per_primitive(mode),
         AccelKind::Naive => NAIVE_BYTES_PER_PRIMITIVE,
     };
-    built_primitives(geometry).saturating_mul(per)
+    built_primitives(geometry).saturating_mul(per).saturating_add(fixed(kind, geometry))
 }
 
 /// What `kind` keeps over `geometry` once built in `mode`, in bytes.
 fn resident(kind: AccelKind, mode: BuildMode, geometry: &Geometry) -> u64 {
-    built_primitives(geometry).saturating_mul(resident_bytes_per_primitive(kind, mode))
+    let per = resident_bytes_per_primitive(kind, mode);
+    built_primitives(geometry).saturating_mul(per).saturating_add(fixed(kind, geometry))
 }
+
+/// What Embree's allocator takes beyond its bytes per primitive: its blocks, up to
+/// [`EMBREE_BLOCKS`], 40 bytes a primitive below that (Embree's memory monitor, compact
+/// full build: the dragon, 871 k triangles, 64 MB, 27 MB above 43 bytes a primitive; the
+/// 16 merged dragons 42.6 bytes a primitive in all).
+fn fixed(kind: AccelKind, geometry: &Geometry) -> u64 {
+    match kind {
+        AccelKind::Embree => EMBREE_BLOCKS.min(built_primitives(geometry).saturating_mul(40)),
+        _ => 0,
+    }
+}
+
+const EMBREE_BLOCKS: u64 = 32 << 20;
 
 /// The build mode for `kind` over `geometry` with `budget` bytes of memory to spare
 /// ([`fit_in_turn`] for one structure).
@@ -172,7 +186,7 @@ mod tests {
         let cube = cuboid_mesh(Vec3::ZERO, Vec3::ONE).unwrap(); // 12 triangles
         let geometry = Geometry { shapes: vec![Shape::Mesh(cube)] };
         let fast = BuildMode::from(BuildQuality::Fast);
-        let per = |m: BuildMode| 12 * embree_bytes_per_primitive(m);
+        let per = |m: BuildMode| estimate(AccelKind::Embree, m, &geometry);
         let embree = |budget| fit(AccelKind::Embree, fast, &geometry, budget);
         assert_eq!(embree(1 << 30).unwrap(), fast);
         let compact = BuildMode { compact: true, ..fast };
@@ -207,20 +221,22 @@ mod tests {
         let roomy = fit_in_turn(&[Embree, Bvh], full, &geometry, 1 << 40).unwrap();
         assert_eq!(roomy.iter().map(|p| p.1).collect::<Vec<_>>(), vec![full, full]);
         // The leanest forms, the BVH first (it keeps 14 of its 22 peak bytes a primitive,
-        // Embree 43 of 44): BVH peak 22, then 14 + Embree's 44 = 58 bytes a primitive.
-        let lean = n * 58;
+        // Embree 43 of 44, and its blocks, 40): BVH peak 22, then 14 + Embree's 44 + 40 = 98
+        // bytes a primitive.
+        let lean = n * 98;
         let plan = fit_in_turn(&[Embree, Bvh], full, &geometry, lean).unwrap();
         assert_eq!(plan, vec![(Bvh, compact(BuildQuality::Fast)), (Embree, compact(BuildQuality::Full))]);
         let e = fit_in_turn(&[Embree, Bvh], full, &geometry, lean - 1).unwrap_err().to_string();
         let said = format!(
-            "the acceleration structures (Bvh, Embree, built one after the other) over {n} primitives need about 6 MB, more than the 6 MB of memory available"
+            "the acceleration structures (Bvh, Embree, built one after the other) over {n} primitives need about 10 MB, more than the 10 MB of memory available"
         );
         assert_eq!(e, said);
         // In between, the first keeps room for the second's leanest build.
-        let plan = fit_in_turn(&[Embree, Bvh], full, &geometry, n * 150).unwrap();
+        let between = n * 190;
+        let plan = fit_in_turn(&[Embree, Bvh], full, &geometry, between).unwrap();
         for (i, &(kind, mode)) in plan.iter().enumerate() {
             let held: u64 = plan[..i].iter().map(|&(k, m)| resident(k, m, &geometry)).sum();
-            assert!(held + estimate(kind, mode, &geometry) <= n * 150, "{plan:?}");
+            assert!(held + estimate(kind, mode, &geometry) <= between, "{plan:?}");
         }
     }
 }

@@ -177,9 +177,11 @@ impl Scene {
 
     /// The scene's fingerprint, in hex: SHA-256 over the digest of its XML and, for each
     /// file it read, the file's name (not its folder: a copy of the scene elsewhere is the
-    /// same scene), its length and the SHA-256 of each of its [`FINGERPRINT_CHUNK`]-byte
-    /// pieces in order (hashed in parallel: a mesh of gigabytes in a fraction of the time
-    /// of one stream, and without a second copy in memory). Parts of one render and a BVH
+    /// same scene), its length and the XXH3-128 digest of each of its
+    /// [`FINGERPRINT_CHUNK`]-byte pieces in order (hashed in parallel: a mesh of gigabytes
+    /// in a fraction of the time of one stream, and without a second copy in memory;
+    /// XXH3 rather than SHA-256 for the pieces, which only tell contents apart: the 4.2 GB
+    /// of the 256 merged dragons took 1.5 s more with SHA-256, SHA-NI and all). Parts of one render and a BVH
     /// file carry it, so a merge can refuse parts of different scenes and a render a BVH
     /// file of another.
     pub fn fingerprint(&self) -> Result<String, LoadError> {
@@ -268,11 +270,11 @@ impl Scene {
 /// The pieces a file is hashed in for [`Scene::fingerprint`]: 64 MiB.
 pub const FINGERPRINT_CHUNK: u64 = 64 << 20;
 
-/// The SHA-256 of the `len` bytes of `file` from `offset`, read in 1 MiB pieces; an error
-/// when they cannot all be read (the file changed since the scene was loaded).
-fn chunk_digest(file: &std::fs::File, offset: u64, len: u64) -> Result<[u8; 32], String> {
+/// The XXH3-128 digest of the `len` bytes of `file` from `offset`, read in 1 MiB pieces;
+/// an error when they cannot all be read (the file changed since the scene was loaded).
+fn chunk_digest(file: &std::fs::File, offset: u64, len: u64) -> Result<[u8; 16], String> {
     use std::os::unix::fs::FileExt;
-    let mut h = Sha256::new();
+    let mut h = xxhash_rust::xxh3::Xxh3::new();
     let mut buffer =
         crate::memory::try_vec((1usize << 20).min(len as usize), 0u8, "hashing the scene's files")?;
     let mut at = 0;
@@ -285,5 +287,5 @@ fn chunk_digest(file: &std::fs::File, offset: u64, len: u64) -> Result<[u8; 32],
         h.update(&buffer[..n]);
         at += n as u64;
     }
-    Ok(h.finalize().into())
+    Ok(h.digest128().to_le_bytes())
 }

@@ -20,7 +20,8 @@
 //! A file is used only when all of that holds: the magic, the version, the fingerprint of
 //! the scene being rendered, the size, the checksum; then the trees' structure is checked
 //! in parallel ([`Bvh::validate_structure`]: every child, leaf and triangle reference in
-//! bounds, every primitive in exactly one leaf, every box finite and inside its parent's,
+//! bounds, every primitive (the lean form: every position of its order, each id in range)
+//! in exactly one leaf, every box finite and inside its parent's,
 //! no node reached twice, no path deeper than the traversal's stack), so a truncated,
 //! corrupt or foreign file is an error, never a panic or a hang. The file is mapped
 //! through [`crate::mapped`], so one that shrinks while it is in use ends the run in one

@@ -259,6 +259,40 @@ fn validate_catches_corruption() {
     }
 }
 
+#[test]
+fn the_lean_structure_check_counts_order_positions() {
+    let mut rng = Pcg64Mcg::seed_from_u64(13);
+    let tris: Vec<[Vec3; 3]> = (0..500).map(|_| [0, 1, 2].map(|_| point(&mut rng, 1.0))).collect();
+    let geometry = meshes(vec![soup(&tris)]);
+    let mode = BuildMode { quality: BuildQuality::Fast, compact: true };
+    let broken = |f: &dyn Fn(&mut [super::QNode], &mut [u32])| {
+        let mut bvh = Bvh::new(&geometry, mode).unwrap();
+        let Tree::Lean { nodes, order } = &mut bvh.tree else { panic!("the lean form") };
+        f(nodes, order);
+        (bvh.validate_structure(&geometry), bvh.validate(&geometry))
+    };
+    assert!(matches!(broken(&|_, _| {}), (Ok(()), Ok(()))));
+    // A duplicate id traces safely (the file's checksum vouches for a permutation); the
+    // full check finds it.
+    let (structure, full) = broken(&|_, order| order[1] = order[0]);
+    assert!(structure.is_ok() && full.unwrap_err().contains("two leaves"));
+    let (structure, _) = broken(&|_, order| order[7] = 500);
+    assert!(structure.unwrap_err().contains("names primitive 500, which does not exist"));
+    // A leaf's range grown over the next position, which another leaf holds.
+    let (structure, _) = broken(&|nodes, _| {
+        let r = nodes.iter_mut().flat_map(|n| n.child.iter_mut()).find(|r| {
+            **r & super::wide::LEAF != 0 && {
+                let (first, count) = super::quantized::range_of(**r);
+                count < 4 && first + count < 500
+            }
+        });
+        let r = r.unwrap();
+        let (first, count) = super::quantized::range_of(*r);
+        *r = super::quantized::range_reference(first as u32, count as u32 + 1);
+    });
+    assert!(structure.unwrap_err().contains("is in two leaves"));
+}
+
 /// A deliberate bug in the traversal, switched on per BVH by the mutation test.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mutation {

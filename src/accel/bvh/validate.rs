@@ -123,6 +123,11 @@ struct Check<'a> {
     corners: bool,
     /// Per shape, the index of its first primitive in `seen`.
     first: Vec<usize>,
+    /// `seen` counts the lean form's order positions rather than primitives: the
+    /// structure's check (without corners), which then needs no scattered bit per
+    /// primitive. Each position in one leaf and every id in range is what tracing needs;
+    /// that the order is a permutation, the file's checksum vouches for.
+    positions: bool,
     seen: Bits,
     visited: Bits,
 }
@@ -148,7 +153,10 @@ impl Bvh {
     /// [`Bvh::validate`] but for the triangle leaves' corners, which are not read: what
     /// makes a hierarchy from a file safe to trace (every reference in bounds, every
     /// primitive in one leaf, finite boxes, a tree no deeper than the stack), in a time
-    /// that grows with the tree, not with scattered reads of the mesh.
+    /// that grows with the tree, not with scattered reads of the mesh. Of the lean form it
+    /// checks each order position in one leaf and each id in range (in tree order, no
+    /// scattered bit per primitive); its order being a permutation is left to the file's
+    /// checksum.
     pub fn validate_structure(&self, geometry: &Geometry) -> Result<(), String> {
         self.check(geometry, false)
     }
@@ -166,10 +174,20 @@ impl Bvh {
             return if total == 0 { Ok(()) } else { Err("primitives but no nodes".into()) };
         }
         self.check_instanced(geometry, corners)?;
+        let positions = match &self.tree {
+            Tree::Lean { order, .. } if !corners => {
+                if order.len() != total {
+                    return Err(format!("its order holds {} primitives, the scene {total}", order.len()));
+                }
+                true
+            }
+            _ => false,
+        };
         let check = Check {
             geometry,
             corners,
             first,
+            positions,
             seen: Bits::new(total)?,
             visited: Bits::new(self.tree.node_count())?,
         };
@@ -178,6 +196,9 @@ impl Bvh {
             Tree::Lean { nodes, .. } => self.walk(&check, nodes)?,
         }
         if let Some(i) = check.seen.first_clear(total) {
+            if check.positions {
+                return Err(format!("order position {i} is in no leaf"));
+            }
             let g = check.first.partition_point(|&f| f <= i) - 1;
             return Err(format!("primitive {} of shape {g} is in no leaf", i - check.first[g]));
         }
@@ -283,7 +304,9 @@ impl Bvh {
 
     fn check_quadric(&self, q: usize, b: &Aabb, check: &Check) -> Result<(), String> {
         let (g, p, quadric) = self.quadrics.get(q).ok_or_else(|| format!("quadric {q} does not exist"))?;
-        Self::see(check, *g, *p)?;
+        if !check.positions {
+            Self::see(check, *g, *p)?;
+        }
         let bounds = match (quadric, &check.geometry.shapes[*g as usize]) {
             (Quadric::Listed(k), shape)
                 if std::mem::discriminant(shape) == std::mem::discriminant(&self.shapes[*k]) =>
@@ -323,6 +346,11 @@ impl Bvh {
             Tree::Lean { order, .. } => {
                 let (first, count) = quantized::range_of(r);
                 let ids = order.get(first..first + count).ok_or_else(past)?;
+                if check.positions {
+                    if let Some(i) = (first..first + count).find(|&i| check.seen.set(i)) {
+                        return Err(format!("order position {i} is in two leaves"));
+                    }
+                }
                 let quadrics = self.quadrics.len() as u32;
                 if let Some(&id) = ids.iter().find(|&&id| id >= self.triangles.saturating_add(quadrics)) {
                     return Err(format!("leaf {r:#x} names primitive {id}, which does not exist"));
@@ -332,6 +360,10 @@ impl Bvh {
                 }
                 if ids.iter().any(|&id| id >= self.triangles) {
                     return Err(format!("leaf {r:#x} holds a quadric among other primitives"));
+                }
+                if check.positions {
+                    // Ids in range name triangles of meshes (the spans are the meshes').
+                    return Ok(());
                 }
                 ids.iter()
                     .map(|&id| match check.corners {
