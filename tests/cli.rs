@@ -214,7 +214,8 @@ fn a_2018_scene_named_from_its_own_folder_finds_the_framework_files() {
 fn crossval_and_bench_fit_their_structures_together_or_refuse_before_building() {
     // The dragon (871k triangles): at 150 MB in all, the two structures are built one
     // after the other in compact forms (the BVH first: it keeps less of its peak) and still
-    // agree; at 60 MB even their leanest forms cannot be held together, refused at once.
+    // agree; at 40 MB even their leanest forms cannot be held together (nor, without the
+    // embree feature, the BVH's alone), refused at once: by the loader or before building.
     let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dragon.xml");
     let run = |args: &[&str]| {
         let out = ray2_bin().args(args).arg(&scene).output().unwrap();
@@ -239,11 +240,13 @@ fn crossval_and_bench_fit_their_structures_together_or_refuse_before_building() 
     assert_eq!(code, Some(0));
     assert!(!stdout.contains("compact"), "{stdout}");
     for command in ["crossval", "bench"] {
-        let (code, stdout, stderr) = run(&[command, "--memory", "60M"]);
+        let (code, stdout, stderr) = run(&[command, "--memory", "40M"]);
         assert_eq!(code, Some(2), "{command}: {stdout}{stderr}");
         assert_eq!(stderr.lines().count(), 1, "{stderr}");
         assert!(
-            stderr.contains("dragon.xml: the acceleration structure") && stderr.contains(" available"),
+            stderr.contains("dragon.xml")
+                && stderr.contains("acceleration structure")
+                && stderr.contains(" available"),
             "{stderr}"
         );
         assert!(stdout.is_empty(), "nothing built or measured: {stdout}");
