@@ -167,6 +167,10 @@ impl<S: Source> Emitter<'_, S> {
         if !self.source.parallel(part) {
             let mut recorded = Recorded { counts: Vec::new(), parts: Vec::new() };
             let (nodes, leaves) = self.record(part, &mut recorded)?;
+            // The growth's slack (up to half of each) would stay until the fill: ~1 byte a
+            // triangle of the build's peak.
+            recorded.counts.shrink_to_fit();
+            recorded.parts.shrink_to_fit();
             return Ok(Plan { nodes, leaves, below: Below::Recorded(recorded) });
         }
         let kids = self.source.kids(part);
