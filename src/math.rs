@@ -3,7 +3,7 @@
 //! Geometry is single precision (`Vec3`, `Affine3A`): Embree works in `f32`, and the
 //! in-house code uses the same numbers so both see the same scene.
 
-pub use glam::{Affine3A, BVec4A, Mat3, Mat3A, Vec2, Vec3, Vec3A, Vec4};
+pub use glam::{Affine3A, BVec4A, Mat3, Mat3A, Mat4, Vec2, Vec3, Vec3A, Vec4};
 
 /// A linear RGB colour or radiance. Kept apart from `Vec3` so points and colours never mix.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

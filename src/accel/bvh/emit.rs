@@ -6,9 +6,9 @@
 //! leaves take over a buffer the builder is done with where it has one (the SAH build's
 //! references: pages already faulted in, 0.11 M fewer faults for the 16 dragons), zeroed
 //! memory beyond. Nothing is copied, and each leaf is written once, in place. The plan
-//! records each small subtree's children as it finds them (8 bytes a part with either
-//! builder, about 3 bytes a triangle), so the fill asks the builder for them only at the
-//! few parallel levels.
+//! records each small subtree's children as it finds them (4 bytes a part, as the builder
+//! packs it: about 1.5 bytes a triangle), so the fill asks the builder for them only at
+//! the few parallel levels.
 //!
 //! Layout: a planned (large) node first, then its own triangle leaves, then each interior
 //! child's subtree in lane order; below that, depth first. Node references are indices
@@ -99,6 +99,13 @@ pub trait Source: Sync {
     fn leaf(&self, part: Self::Part, leaf: &mut Self::Leaf) -> Aabb;
     /// Whether `part`'s children are worth building in parallel.
     fn parallel(&self, part: Self::Part) -> bool;
+    /// A part not built in parallel, as the plan records it.
+    fn record(&self, part: Self::Part) -> u32;
+    /// Where `part`'s children begin, as [`Source::restore`] reads it for the first child.
+    fn start(&self, part: Self::Part) -> u32;
+    /// The part recorded as `record`, whose previous sibling was recorded as `previous`
+    /// (the first child: its parent's [`Source::start`]).
+    fn restore(&self, previous: u32, record: u32) -> Self::Part;
 }
 
 /// The nodes (root first) and triangle leaves of the tree from `root`; the leaves are
@@ -125,24 +132,25 @@ pub fn emit<S: Source, T: bytemuck::Pod>(
 pub type Emitted<S> = (Vec<<S as Source>::Node>, Vec<<S as Source>::Leaf>);
 
 /// How many nodes and triangle leaves a subtree has, and what lies below its root.
-struct Plan<P> {
+struct Plan {
     nodes: u32,
     leaves: u32,
-    below: Below<P>,
+    below: Below,
 }
 
-enum Below<P> {
+enum Below {
     /// A part built in parallel: the plan of each interior child (lane order).
-    Parallel(Vec<Plan<P>>),
+    Parallel(Vec<Plan>),
     /// A subtree built depth first: each node's children, node after node in the order
     /// [`Emitter::depth_first`] writes them.
-    Recorded(Recorded<P>),
+    Recorded(Recorded),
 }
 
-/// Nodes' children, node after node: `counts[i]` children of node `i`, in `parts`.
-struct Recorded<P> {
+/// Nodes' children, node after node: `counts[i]` children of node `i`, in `parts` (as
+/// [`Source::record`] packs them).
+struct Recorded {
     counts: Vec<u8>,
-    parts: Vec<P>,
+    parts: Vec<u32>,
 }
 
 /// The part of the node and leaf arrays a subtree fills; `base` is where both start in the
@@ -163,7 +171,7 @@ impl<S: Source> Emitter<'_, S> {
     }
 
     /// The plan of the subtree from `part` (counted in parallel where large).
-    fn plan(&self, part: S::Part) -> Result<Plan<S::Part>, String> {
+    fn plan(&self, part: S::Part) -> Result<Plan, String> {
         if !self.source.parallel(part) {
             let mut recorded = Recorded { counts: Vec::new(), parts: Vec::new() };
             let (nodes, leaves) = self.record(part, &mut recorded)?;
@@ -184,11 +192,11 @@ impl<S: Source> Emitter<'_, S> {
 
     /// Appends the children of every node of the subtree from `part` to `recorded`, depth
     /// first; returns the subtree's node and triangle leaf counts.
-    fn record(&self, part: S::Part, recorded: &mut Recorded<S::Part>) -> Result<(u32, u32), String> {
+    fn record(&self, part: S::Part, recorded: &mut Recorded) -> Result<(u32, u32), String> {
         let kids = self.source.kids(part);
         // Grown as pushes grow (amortized), fallibly.
         let room = try_push(&mut recorded.counts, kids.len() as u8)
-            && kids.iter().all(|&k| try_push(&mut recorded.parts, k));
+            && kids.iter().all(|&k| try_push(&mut recorded.parts, self.source.record(k)));
         if !room {
             return Err("out of memory: the BVH's plan".to_string());
         }
@@ -206,11 +214,11 @@ impl<S: Source> Emitter<'_, S> {
 
     /// Writes the subtree from `part`, planned by `plan`, into `out` (exactly its size);
     /// returns its bounds.
-    fn fill(&self, part: S::Part, plan: Plan<S::Part>, out: Out<S::Node, S::Leaf>) -> Aabb {
+    fn fill(&self, part: S::Part, plan: Plan, out: Out<S::Node, S::Leaf>) -> Aabb {
         let planned = match plan.below {
             Below::Recorded(recorded) => {
                 let mut reader = Reader { recorded: &recorded, at: (0, 0) };
-                return self.depth_first(&mut reader, out.nodes, out.leaves, &mut (0, 0), out.base);
+                return self.depth_first(part, &mut reader, out.nodes, out.leaves, &mut (0, 0), out.base);
             }
             Below::Parallel(planned) => planned,
         };
@@ -247,18 +255,19 @@ impl<S: Source> Emitter<'_, S> {
         node.write(kids.len(), &refs, &boxes)
     }
 
-    /// Writes the next recorded subtree depth first: its node at `nodes[at.0]`, its leaves
-    /// from `leaves[at.1]` on, advancing `at`; `base` is where `nodes` and `leaves` start
-    /// in the whole arrays. Returns its bounds.
+    /// Writes the next recorded subtree, from `part`, depth first: its node at
+    /// `nodes[at.0]`, its leaves from `leaves[at.1]` on, advancing `at`; `base` is where
+    /// `nodes` and `leaves` start in the whole arrays. Returns its bounds.
     fn depth_first(
         &self,
-        reader: &mut Reader<S::Part>,
+        part: S::Part,
+        reader: &mut Reader,
         nodes: &mut [S::Node],
         leaves: &mut [S::Leaf],
         at: &mut (usize, usize),
         base: (u32, u32),
     ) -> Aabb {
-        let kids = reader.next();
+        let kids = reader.next(self.source, part);
         let here = at.0;
         at.0 += 1;
         let mut refs = [0u32; WIDTH];
@@ -270,7 +279,7 @@ impl<S: Source> Emitter<'_, S> {
                 at.1 = (leaf_at - base.1) as usize;
             } else {
                 refs[lane] = base.0 + at.0 as u32;
-                boxes[lane] = self.depth_first(reader, nodes, leaves, at, base);
+                boxes[lane] = self.depth_first(k, reader, nodes, leaves, at, base);
             }
         }
         nodes[here].write(kids.len(), &refs, &boxes)
@@ -295,18 +304,27 @@ impl<S: Source> Emitter<'_, S> {
 }
 
 /// Reads [`Recorded`] children node after node.
-struct Reader<'a, P> {
-    recorded: &'a Recorded<P>,
+struct Reader<'a> {
+    recorded: &'a Recorded,
     /// The next node's count and its first part.
     at: (usize, usize),
 }
 
-impl<'a, P> Reader<'a, P> {
-    /// The next node's children.
-    fn next(&mut self) -> &'a [P] {
+impl Reader<'_> {
+    /// The next node's children, those of `parent`.
+    fn next<S: Source>(&mut self, source: &S, parent: S::Part) -> ArrayVec<S::Part, WIDTH> {
         let (c, p) = self.at;
         let count = self.recorded.counts[c] as usize;
         self.at = (c + 1, p + count);
-        &self.recorded.parts[p..p + count]
+        let mut previous = source.start(parent);
+        let records = &self.recorded.parts[p..p + count];
+        records
+            .iter()
+            .map(|&r| {
+                let kid = source.restore(previous, r);
+                previous = r;
+                kid
+            })
+            .collect()
     }
 }

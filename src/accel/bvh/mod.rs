@@ -441,6 +441,20 @@ impl<L: Layout> emit::Source for Collapse<'_, L> {
     fn parallel(&self, (_, depth): (u32, u32)) -> bool {
         depth < PARALLEL_DEPTH
     }
+
+    /// A binary node by its index: the depth only decides [`Self::parallel`], false for
+    /// every recorded part (all at [`PARALLEL_DEPTH`] or deeper).
+    fn record(&self, (b, _): (u32, u32)) -> u32 {
+        b
+    }
+
+    fn start(&self, _: (u32, u32)) -> u32 {
+        0
+    }
+
+    fn restore(&self, _: u32, b: u32) -> (u32, u32) {
+        (b, PARALLEL_DEPTH)
+    }
 }
 
 impl Bvh {

@@ -349,6 +349,20 @@ impl<P: Prims> Source for Builder<'_, P> {
     fn parallel(&self, (first, end): (u32, u32)) -> bool {
         (end - first) as usize >= PARALLEL_MIN
     }
+
+    /// A child range by its end: it begins where its previous sibling ends (the first
+    /// child, where its parent begins).
+    fn record(&self, (_, end): (u32, u32)) -> u32 {
+        end
+    }
+
+    fn start(&self, (first, _): (u32, u32)) -> u32 {
+        first
+    }
+
+    fn restore(&self, previous: u32, end: u32) -> (u32, u32) {
+        (previous, end)
+    }
 }
 
 #[cfg(test)]

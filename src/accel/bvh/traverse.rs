@@ -12,7 +12,7 @@ use super::quantized::{self, QNode};
 use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
 use super::{Bvh, Leaf, Quadric, Tree, NO_PRIM};
 use crate::geometry::{Hits4, TriangleRay, Triangles4};
-use crate::math::Vec4;
+use crate::math::{Mat4, Vec4};
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
 use multiversion::multiversion;
@@ -263,7 +263,7 @@ impl Form for Lean<'_> {
         }
         let mut padded = [NO_PRIM; 4];
         padded[..count].copy_from_slice(ids);
-        LeafHits::Triangles(tri.intersect4(&bvh.gather(&padded)), Names::Ids(padded))
+        LeafHits::Triangles(tri.intersect4(&bvh.gather(ids)), Names::Ids(padded))
     }
 }
 
@@ -368,19 +368,37 @@ impl Bvh {
         }
     }
 
-    /// The corners of the triangles `ids` in SoA lanes, read from the meshes (NaN in the
-    /// padding lanes, `NO_PRIM`, which never hit).
+    /// The corners of the triangles `ids` (the 1 to 4 of one leaf) in SoA
+    /// lanes, read from the meshes (NaN in the lanes past them, which never hit). The span
+    /// is looked up once when the leaf lies in one (always in a Morton tree; a SAH leaf may
+    /// mix meshes); each corner is one 16-byte load (the position array's padding
+    /// entry keeps the last one inside it), and each corner's four loads are transposed into
+    /// its x, y and z lanes.
     #[inline(always)]
-    fn gather(&self, ids: &[u32; 4]) -> Triangles4 {
-        let mut lanes = [[Vec4::NAN; 3]; 3];
-        for (l, &id) in ids.iter().enumerate().take_while(|(_, &id)| id != NO_PRIM) {
-            for (c, corner) in self.triangle(id).0.iter().enumerate() {
-                for k in 0..3 {
-                    lanes[c][k][l] = corner[k];
+    fn gather(&self, ids: &[u32]) -> Triangles4 {
+        let span = super::span_of(&self.spans, ids[0]);
+        let inside = |id: u32| (id.wrapping_sub(span.start) as usize) < span.triangles.len();
+        let mut lanes = [[Vec4::NAN; 4]; 3];
+        if ids.iter().all(|&id| inside(id)) {
+            let flat: &[f32] = bytemuck::cast_slice(&span.positions[..]);
+            for (l, &id) in ids.iter().enumerate() {
+                let t = span.triangles[(id - span.start) as usize];
+                for c in 0..3 {
+                    let k = 3 * t[c] as usize;
+                    lanes[c][l] = Vec4::from_slice(&flat[k..k + 4]);
+                }
+            }
+        } else {
+            for (l, &id) in ids.iter().enumerate() {
+                for (c, p) in self.triangle(id).0.into_iter().enumerate() {
+                    lanes[c][l] = p.extend(0.0);
                 }
             }
         }
-        lanes
+        lanes.map(|[a, b, c, d]| {
+            let t = Mat4::from_cols(a, b, c, d).transpose();
+            [t.x_axis, t.y_axis, t.z_axis]
+        })
     }
 }
 
