@@ -122,6 +122,9 @@ fn best<T>(repeats: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
     let mut out = None;
     let mut best = Duration::MAX;
     for _ in 0..repeats.max(1) {
+        // The last run's result goes before the next run starts: a structure built again
+        // must not share the memory with the copy it replaces.
+        drop(out.take());
         let (t, v) = timed(&mut f);
         best = best.min(t);
         out = Some(v);

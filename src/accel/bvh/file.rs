@@ -83,10 +83,20 @@ impl Checksum {
 /// The checksum of `bytes` (see the module docs): what a BVH file's header holds for its
 /// bytes from 128 on (public for tools and tests that forge or repair a file).
 pub fn checksum(bytes: &[u8]) -> u64 {
+    checksum_then(bytes, |_| {})
+}
+
+/// [`checksum`], calling `done(range)` with each piece's byte range once it is hashed.
+fn checksum_then(bytes: &[u8], done: impl Fn(std::ops::Range<usize>) + Sync) -> u64 {
     use rayon::prelude::*;
     let digests: Vec<u8> = bytes
         .par_chunks(CHECKSUM_CHUNK)
-        .map(xxhash_rust::xxh3::xxh3_64)
+        .enumerate()
+        .map(|(i, piece)| {
+            let digest = xxhash_rust::xxh3::xxh3_64(piece);
+            done(i * CHECKSUM_CHUNK..i * CHECKSUM_CHUNK + piece.len());
+            digest
+        })
         .collect::<Vec<u64>>()
         .iter()
         .flat_map(|d| d.to_le_bytes())
@@ -118,8 +128,9 @@ impl Header {
         b
     }
 
-    /// The header of `bytes`, with what makes it unusable for `fingerprint` as the error.
-    fn parse(bytes: &[u8], fingerprint: &str) -> Result<Header, String> {
+    /// The header of the mapped file `bytes`, with what makes it unusable for `fingerprint`
+    /// as the error.
+    fn parse(bytes: &crate::mapped::Mapped, fingerprint: &str) -> Result<Header, String> {
         if bytes.len() < HEADER || &bytes[0..8] != MAGIC {
             return Err("not a ray2 BVH file".to_string());
         }
@@ -152,7 +163,10 @@ impl Header {
                 header.size
             ));
         }
-        if checksum(&bytes[HEADER..]) != header.checksum {
+        // Each piece's pages go back to the page cache once hashed: the check that follows
+        // and the render map in again what they read.
+        let release = |r: std::ops::Range<usize>| bytes.release(HEADER + r.start..HEADER + r.end);
+        if checksum_then(&bytes[HEADER..], release) != header.checksum {
             return Err("corrupt: its checksum does not match its contents".to_string());
         }
         Ok(header)

@@ -84,6 +84,15 @@ impl Tree {
         }
     }
 
+    /// Hands back the pages of nodes `nodes` and leaves `leaves` (a lean tree's order
+    /// positions) of a mapped tree (see [`Store::release`]).
+    fn release(&self, nodes: Range<usize>, leaves: Range<usize>) {
+        match self {
+            Tree::Wide { nodes: n, leaves: l } => (n.release(nodes), l.release(leaves)),
+            Tree::Lean { nodes: n, order } => (n.release(nodes), order.release(leaves)),
+        };
+    }
+
     fn node_count(&self) -> usize {
         match self {
             Tree::Wide { nodes, .. } => nodes.len(),

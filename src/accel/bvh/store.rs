@@ -42,6 +42,18 @@ impl<T: bytemuck::Pod> std::ops::Deref for Store<T> {
     }
 }
 
+impl<T> Store<T> {
+    /// Hands the file's pages under values `range` back to the page cache (a mapped store
+    /// done with them for now; see [`Mapped::release`]); nothing for an owned one.
+    pub(super) fn release(&self, range: std::ops::Range<usize>) {
+        if let Store::Mapped { file, offset, len } = self {
+            let size = std::mem::size_of::<T>();
+            let (start, end) = (range.start.min(*len), range.end.min(*len));
+            file.release(offset + start * size..offset + end * size);
+        }
+    }
+}
+
 /// The tests break built trees on purpose (`tests::Mutation`): only owned arrays.
 #[cfg(test)]
 impl<T: bytemuck::Pod> std::ops::DerefMut for Store<T> {

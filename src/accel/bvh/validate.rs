@@ -19,6 +19,9 @@ trait Checked: WideNode {
     fn check_lanes(&self) -> Result<(), String>;
     /// A lane of this node that does not lie inside `b`, its box in the parent.
     fn outside(&self, b: &Aabb) -> Option<usize>;
+    /// The leaf entries that leaf reference `r` (of this form) names: leaf indices of the
+    /// wide form (none for a quadric), order positions of the lean one.
+    fn entries(r: u32) -> std::ops::Range<usize>;
 }
 
 impl Checked for Node {
@@ -46,6 +49,15 @@ impl Checked for Node {
     fn outside(&self, b: &Aabb) -> Option<usize> {
         (0..self.lanes()).find(|&l| !inside(&self.bounds(l), b))
     }
+
+    fn entries(r: u32) -> std::ops::Range<usize> {
+        let k = (r & INDEX) as usize;
+        if r & QUADRICS != 0 {
+            k..k
+        } else {
+            k..k + 1
+        }
+    }
 }
 
 impl Checked for QNode {
@@ -66,6 +78,11 @@ impl Checked for QNode {
     fn outside(&self, b: &Aabb) -> Option<usize> {
         let origin = Vec3::from_array(self.origin);
         (!inside(&Aabb::new(origin, origin), b)).then_some(0)
+    }
+
+    fn entries(r: u32) -> std::ops::Range<usize> {
+        let (first, count) = quantized::range_of(r);
+        first..first + count
     }
 }
 
@@ -206,7 +223,10 @@ impl Bvh {
     }
 
     /// Checks every node of `nodes` from the root: breadth first until there are enough
-    /// subtrees to share out, then those in parallel.
+    /// subtrees to share out, then those in parallel. A subtree's nodes and leaf entries
+    /// lie in one range of each array (the emitter's layout): once checked, a mapped
+    /// file's pages under them go back to the page cache, so the check does not hold the
+    /// whole file in the process's memory (the render maps in again what it reads).
     fn walk<N: Checked>(&self, check: &Check, nodes: &[N]) -> Result<(), String> {
         let mut frontier = vec![(0usize, 1usize)];
         let wide = nodes.len() >= PARALLEL_NODES;
@@ -219,9 +239,18 @@ impl Bvh {
         }
         frontier.into_par_iter().try_for_each(|root| {
             let mut stack = vec![root];
+            // The lowest and the highest-plus-one node and leaf entry seen.
+            let (mut seen, mut entries) = ((root.0, root.0), (usize::MAX, 0));
             while let Some((n, depth)) = stack.pop() {
                 self.check_node(check, nodes, n, depth, &mut stack)?;
+                seen = (seen.0.min(n), seen.1.max(n + 1));
+                let node = &nodes[n];
+                for r in (0..node.lanes()).map(|l| node.child(l)).filter(|r| r & LEAF != 0) {
+                    let e = N::entries(r);
+                    entries = (entries.0.min(e.start), entries.1.max(e.end));
+                }
             }
+            self.tree.release(seen.0..seen.1, entries.0..entries.1);
             Ok::<(), String>(())
         })
     }
