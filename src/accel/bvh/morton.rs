@@ -309,16 +309,28 @@ impl<P: Prims> Source for Builder<'_, P> {
     }
 
     /// The range split, then its largest child that is no leaf, until there are eight or
-    /// only leaves.
+    /// only leaves. In a range of more than [`FULL_LEAVES`], the children of at most that
+    /// many come after every larger one, and the smallest first: each such child becomes
+    /// one node of up to eight full leaves, and a lane left over goes to the child nearest
+    /// to being leaves. Always opening the largest filled the eight lanes with ranges of 5
+    /// to 8 triangles, each then a node of two leaves: 7.0 M of the 223 M dragons' 18.6 M
+    /// nodes had two lanes, 3.2 leaves a node on average.
     fn kids(&self, range: (u32, u32)) -> ArrayVec<(u32, u32), WIDTH> {
-        // Each child with its size, 0 for a leaf (known once it is made).
-        let open = |(a, b): (u32, u32)| if self.is_leaf((a, b)) { 0 } else { b - a };
-        let mut kids: ArrayVec<((u32, u32), u32), WIDTH> = ArrayVec::new();
+        // Each child with its priority to be opened, 0 for a leaf (known once it is made).
+        let whole = (range.1 - range.0) as usize <= FULL_LEAVES;
+        let open = |r: (u32, u32)| -> u64 {
+            let size = u64::from(r.1 - r.0);
+            match () {
+                _ if self.is_leaf(r) => 0,
+                _ if whole || size > FULL_LEAVES as u64 => (2 << 32) + size,
+                _ => (1 << 32) + FULL_LEAVES as u64 - size,
+            }
+        };
+        let mut kids: ArrayVec<((u32, u32), u64), WIDTH> = ArrayVec::new();
         kids.push((range, open(range)));
         while !kids.is_full() {
-            let (k, &(_, size)) =
-                kids.iter().enumerate().max_by_key(|(_, &(_, size))| size).expect("a child");
-            if size == 0 {
+            let (k, &(_, priority)) = kids.iter().enumerate().max_by_key(|(_, &(_, p))| p).expect("a child");
+            if priority == 0 {
                 break;
             }
             let (a, b) = kids[k].0;
