@@ -13,21 +13,40 @@ struct Point {
     bytes: f64,
 }
 
+/// The runs' colours, in the order the CSV first names them.
+const COLOURS: [RGBColor; 7] = [
+    RGBColor(200, 30, 45),
+    RGBColor(230, 140, 20),
+    RGBColor(30, 90, 200),
+    RGBColor(90, 170, 230),
+    RGBColor(20, 140, 60),
+    RGBColor(130, 60, 170),
+    RGBColor(90, 90, 90),
+];
+
+/// What a panel draws of a point.
+type Value = dyn Fn(&Point) -> f64;
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
     let [input, output] = args.as_slice() else {
         eprintln!("usage: huge_plot IN.csv OUT.svg");
         std::process::exit(2);
     };
-    // Columns as scripts/bench-huge writes them: triangles 1, run 2, wall 10, bytes per
-    // triangle 12.
+    // Columns as scripts/bench-huge writes them: triangles 1, run 2 (quoted: it holds
+    // commas), wall 10, bytes per triangle 12.
     let points: Vec<Point> = std::fs::read_to_string(input)?
         .lines()
         .skip(1)
         .filter_map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
+            let f = fields(l);
             let number = |i: usize| f.get(i)?.trim().parse::<f64>().ok().filter(|v| *v > 0.0);
-            Some(Point { run: f.get(2)?.to_string(), triangles: number(1)?, wall: number(10)?, bytes: number(12)? })
+            Some(Point {
+                run: f.get(2)?.to_string(),
+                triangles: number(1)?,
+                wall: number(10)?,
+                bytes: number(12)?,
+            })
         })
         .collect();
     let mut runs: Vec<&str> = Vec::new();
@@ -36,14 +55,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             runs.push(&p.run);
         }
     }
-    let span = |v: &dyn Fn(&Point) -> f64| {
+    let span = |v: &Value| {
         let (lo, hi) = points.iter().map(v).fold((f64::MAX, 0.0f64), |(a, b), x| (a.min(x), b.max(x)));
         (lo / 1.5)..(hi * 1.5)
     };
     let root = SVGBackend::new(output, (1100, 480)).into_drawing_area();
     root.fill(&WHITE)?;
     let panels = root.split_evenly((1, 2));
-    let charts: [(&str, &str, &dyn Fn(&Point) -> f64); 2] = [
+    let charts: [(&str, &str, &Value); 2] = [
         ("wall time, load to written image (2 threads)", "seconds", &|p| p.wall),
         ("peak resident memory per triangle", "bytes / triangle", &|p| p.bytes),
     ];
@@ -54,9 +73,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .x_label_area_size(40)
             .y_label_area_size(55)
             .build_cartesian_2d(span(&|p| p.triangles).log_scale(), span(value).log_scale())?;
-        chart.configure_mesh().x_desc("triangles").y_desc(unit).draw()?;
+        chart
+            .configure_mesh()
+            .light_line_style(TRANSPARENT)
+            .x_labels(5)
+            .y_labels(8)
+            .x_desc("triangles")
+            .y_desc(unit)
+            .x_label_formatter(&|t| format!("{:.0} M", t / 1e6))
+            .y_label_formatter(&|v| format!("{v:.0}"))
+            .draw()?;
         for (k, run) in runs.iter().enumerate() {
-            let colour = Palette99::pick(k).to_rgba();
+            let colour = COLOURS[k % COLOURS.len()];
             let line: Vec<(f64, f64)> =
                 points.iter().filter(|p| p.run == *run).map(|p| (p.triangles, value(p))).collect();
             chart
@@ -65,9 +93,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], colour));
             chart.draw_series(line.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
         }
+        // One legend, in the first panel: the colours are the same in both.
+        if unit != "seconds" {
+            continue;
+        }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            .position(SeriesLabelPosition::LowerRight)
             .label_font(("sans-serif", 11))
             .border_style(BLACK)
             .background_style(WHITE.mix(0.8))
@@ -75,4 +107,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     root.present()?;
     Ok(())
+}
+
+/// The fields of CSV line `line`: split at commas, a field in double quotes kept whole
+/// (the writer never puts a quote inside one).
+fn fields(line: &str) -> Vec<String> {
+    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
+    for c in line.chars() {
+        match c {
+            '"' => quoted = !quoted,
+            ',' if !quoted => out.push(std::mem::take(&mut field)),
+            c => field.push(c),
+        }
+    }
+    out.push(field);
+    out
 }
