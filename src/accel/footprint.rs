@@ -33,7 +33,9 @@ pub fn bvh_bytes_per_primitive(mode: BuildMode) -> u64 {
 }
 
 /// The least any accelerator takes per built primitive (the BVH's lean form, fast build:
-/// 17.6 measured), what the loader counts for every primitive against the memory budget.
+/// 13.4 measured on the 16 merged dragons and 14.8 on the 256, the whole process's peak
+/// less the mesh's 18.1, at e44bfb7), what the loader counts for every primitive against
+/// the memory budget.
 pub const MIN_BYTES_PER_PRIMITIVE: u64 = 22;
 
 /// Bytes per built primitive that stay once the structure is built (its build's
@@ -41,7 +43,9 @@ pub const MIN_BYTES_PER_PRIMITIVE: u64 = 22;
 /// Measured (`cargo bench --bench footprint`) as resident memory after each build less
 /// before it, on the 16 merged dragons (13.9 M triangles, `scripts/merge-dragons.py`;
 /// Embree's compact figure is its memory monitor's, which counts its whole allocation),
-/// rounded up; never above the peak.
+/// rounded up; never above the peak. The BVH's fuller Morton nodes of e44bfb7 keep less
+/// than these (fast 62, fast compact 9.4 bytes a primitive measured): they stay as a margin
+/// for the largest meshes, whose build plan grows with them.
 pub fn resident_bytes_per_primitive(kind: AccelKind, mode: BuildMode) -> u64 {
     match (kind, mode.quality, mode.compact) {
         (AccelKind::Naive, ..) => NAIVE_BYTES_PER_PRIMITIVE,
