@@ -34,6 +34,25 @@ impl Cluster {
         String::from_utf8_lossy(&out.stdout).trim().to_string()
     }
 
+    /// The memory (`MinMemoryNode`, e.g. `89M`) the newest job named `name` asked for.
+    fn memory_of_newest(&self, name: &str) -> String {
+        let out = Command::new("scontrol")
+            .args(["show", "job", "-o"])
+            .env("SLURM_CONF", self.dir.join("slurm.conf"))
+            .output()
+            .unwrap();
+        let jobs = String::from_utf8_lossy(&out.stdout).into_owned();
+        let field = |line: &str, key: &str| {
+            line.split_whitespace().find_map(|f| f.strip_prefix(key)).unwrap_or_default().to_string()
+        };
+        let newest = jobs
+            .lines()
+            .filter(|l| field(l, "JobName=") == name)
+            .max_by_key(|l| field(l, "JobId=").parse::<u64>().unwrap_or(0))
+            .unwrap_or_else(|| panic!("no job {name} in: {jobs}"));
+        field(newest, "MinMemoryNode=")
+    }
+
     /// `scripts/slurm-render ARGS` on this cluster with `ray2` as the binary.
     fn render(&self, ray2: &Path, args: &[&str]) -> Output {
         script("slurm-render")
@@ -110,6 +129,29 @@ fn array_jobs_render_retry_and_merge_byte_identically() {
         assert!(std::fs::read(&tiled).unwrap() == std::fs::read(&whole).unwrap(), "{}", scene.display());
         assert!(!odd.join(format!(".tiled-{k}.png.parts")).exists(), "the work folder is removed");
     }
+    // The last scene's jobs asked for the memory the dry run estimates for the in-house
+    // BVH (the build job builds it; a tile that maps its file needs that less the
+    // structure), not for the scene's own accelerator: the two requests differ by the
+    // BVH's structure estimate (7 MB here; Embree's 10 MB). That estimate is a function of
+    // the primitives alone; the whole figure also counts the process's own memory, which
+    // differs by a megabyte between runs, so only the difference is compared.
+    let dry = ray2_bin()
+        .args(["render", &scenes[2].display().to_string(), "--dry-run", "--tile", "0/7", "--accel", "bvh"])
+        .args(["-o", &dir.join("part.exr").display().to_string()])
+        .output()
+        .unwrap();
+    let dry = String::from_utf8_lossy(&dry.stdout).into_owned();
+    let structure: u64 = dry
+        .split(" MB (")
+        .nth(1)
+        .and_then(|rest| rest.split(' ').next()?.parse().ok())
+        .unwrap_or_else(|| panic!("no structure estimate in {dry}"));
+    let asked = |name: &str| -> u64 {
+        let m = cluster.memory_of_newest(name);
+        m.strip_suffix('M').and_then(|m| m.parse().ok()).unwrap_or_else(|| panic!("{name}: {m}"))
+    };
+    assert_eq!(asked("ray2-build") - asked("ray2-tiles"), structure, "{dry}");
+
     // Without the file, each task builds the scene's own accelerator (Embree by default).
     let (own, whole) = (dir.join("own.png"), dir.join("own-whole.png"));
     let scene = scenes[1].display().to_string();
