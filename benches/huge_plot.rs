@@ -34,21 +34,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         std::process::exit(2);
     };
     // Columns as scripts/bench-huge writes them: triangles 1, run 2 (quoted: it holds
-    // commas), wall 10, bytes per triangle 12.
-    let points: Vec<Point> = std::fs::read_to_string(input)?
-        .lines()
-        .skip(1)
-        .filter_map(|l| {
-            let f = fields(l);
-            let number = |i: usize| f.get(i)?.trim().parse::<f64>().ok().filter(|v| *v > 0.0);
-            Some(Point {
-                run: f.get(2)?.to_string(),
-                triangles: number(1)?,
-                wall: number(10)?,
-                bytes: number(12)?,
-            })
-        })
-        .collect();
+    // commas), wall 10, bytes per triangle 12. Refused runs leave their numbers empty.
+    let mut points = Vec::new();
+    for record in csv::Reader::from_path(input)?.records() {
+        let f = record?;
+        let number = |i: usize| f.get(i)?.trim().parse::<f64>().ok().filter(|v| *v > 0.0);
+        let (Some(run), Some(triangles), Some(wall), Some(bytes)) =
+            (f.get(2), number(1), number(10), number(12))
+        else {
+            continue;
+        };
+        points.push(Point { run: run.to_string(), triangles, wall, bytes });
+    }
     let mut runs: Vec<&str> = Vec::new();
     for p in &points {
         if !runs.contains(&p.run.as_str()) {
@@ -107,19 +104,4 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     root.present()?;
     Ok(())
-}
-
-/// The fields of CSV line `line`: split at commas, a field in double quotes kept whole
-/// (the writer never puts a quote inside one).
-fn fields(line: &str) -> Vec<String> {
-    let (mut out, mut field, mut quoted) = (Vec::new(), String::new(), false);
-    for c in line.chars() {
-        match c {
-            '"' => quoted = !quoted,
-            ',' if !quoted => out.push(std::mem::take(&mut field)),
-            c => field.push(c),
-        }
-    }
-    out.push(field);
-    out
 }

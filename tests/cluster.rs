@@ -34,8 +34,8 @@ impl Cluster {
         String::from_utf8_lossy(&out.stdout).trim().to_string()
     }
 
-    /// The memory (`MinMemoryNode`, e.g. `89M`) the newest job named `name` asked for.
-    fn memory_of_newest(&self, name: &str) -> String {
+    /// The memory in MB (`MinMemoryNode`, e.g. `89M`) the newest job named `name` asked for.
+    fn memory_of_newest(&self, name: &str) -> u64 {
         let out = Command::new("scontrol")
             .args(["show", "job", "-o"])
             .env("SLURM_CONF", self.dir.join("slurm.conf"))
@@ -50,7 +50,8 @@ impl Cluster {
             .filter(|l| field(l, "JobName=") == name)
             .max_by_key(|l| field(l, "JobId=").parse::<u64>().unwrap_or(0))
             .unwrap_or_else(|| panic!("no job {name} in: {jobs}"));
-        field(newest, "MinMemoryNode=")
+        let memory = field(newest, "MinMemoryNode=");
+        memory.strip_suffix('M').and_then(|m| m.parse().ok()).unwrap_or_else(|| panic!("{name}: {memory}"))
     }
 
     /// `scripts/slurm-render ARGS` on this cluster with `ray2` as the binary.
@@ -146,10 +147,7 @@ fn array_jobs_render_retry_and_merge_byte_identically() {
         .nth(1)
         .and_then(|rest| rest.split(' ').next()?.parse().ok())
         .unwrap_or_else(|| panic!("no structure estimate in {dry}"));
-    let asked = |name: &str| -> u64 {
-        let m = cluster.memory_of_newest(name);
-        m.strip_suffix('M').and_then(|m| m.parse().ok()).unwrap_or_else(|| panic!("{name}: {m}"))
-    };
+    let asked = |name: &str| cluster.memory_of_newest(name);
     assert_eq!(asked("ray2-build") - asked("ray2-tiles"), structure, "{dry}");
 
     // Without the file, each task builds the scene's own accelerator (Embree by default).

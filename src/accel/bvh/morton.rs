@@ -320,10 +320,12 @@ impl<P: Prims> Source for Builder<'_, P> {
         let whole = (range.1 - range.0) as usize <= FULL_LEAVES;
         let open = |r: (u32, u32)| -> u64 {
             let size = u64::from(r.1 - r.0);
-            match () {
-                _ if self.is_leaf(r) => 0,
-                _ if whole || size > FULL_LEAVES as u64 => (2 << 32) + size,
-                _ => (1 << 32) + FULL_LEAVES as u64 - size,
+            if self.is_leaf(r) {
+                0
+            } else if whole || size > FULL_LEAVES as u64 {
+                (2 << 32) + size
+            } else {
+                (1 << 32) + FULL_LEAVES as u64 - size
             }
         };
         let mut kids: ArrayVec<((u32, u32), u64), WIDTH> = ArrayVec::new();
