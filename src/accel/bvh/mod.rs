@@ -27,6 +27,7 @@ mod quantized;
 mod store;
 #[cfg(test)]
 mod tests;
+mod packet;
 mod traverse;
 mod validate;
 mod wide;
@@ -525,5 +526,20 @@ impl Accel for Bvh {
 
     fn occluded(&self, ray: &Ray) -> bool {
         traverse::traverse::<true>(self, ray).is_some()
+    }
+
+    /// In packets ([`packet`]): the same answers.
+    fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
+        for (rays, hits) in rays.chunks(packet::PACKET).zip(hits.chunks_mut(packet::PACKET)) {
+            hits.copy_from_slice(&packet::trace::<false>(self, rays));
+        }
+    }
+
+    fn occluded_all(&self, rays: &[Ray], blocked: &mut [bool]) {
+        for (rays, blocked) in rays.chunks(packet::PACKET).zip(blocked.chunks_mut(packet::PACKET)) {
+            for (b, hit) in blocked.iter_mut().zip(packet::trace::<true>(self, rays)) {
+                *b = hit.is_some();
+            }
+        }
     }
 }

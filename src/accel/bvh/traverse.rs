@@ -11,7 +11,7 @@
 use super::quantized::{self, QNode};
 use super::wide::{Node, INDEX, LEAF, MAX_DEPTH, QUADRICS, WIDTH};
 use super::{Bvh, Leaf, Quadric, Tree, NO_PRIM};
-use crate::geometry::{Hits4, TriangleRay, Triangles4};
+use crate::geometry::{TriangleRay, Triangles4};
 use crate::math::{Mat4, Vec4};
 use crate::ray::{Hit, Ray};
 use arrayvec::ArrayVec;
@@ -26,7 +26,7 @@ pub const STACK: usize = (WIDTH - 1) * MAX_DEPTH + WIDTH;
 pub(super) const WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
 /// The ray's constants for the slab tests.
-struct SlabRay {
+pub(super) struct SlabRay {
     /// Scales the exit distances: [`WIDEN`] (the tests narrow it to break the test).
     widen: f32,
     origin: [f32; 3],
@@ -92,18 +92,22 @@ impl SlabRay {
     }
 }
 
-/// The closest hit (or, with `ANY`, the first found).
+/// The closest hit (or, with `ANY`, the first found); among hits at the same distance the
+/// one of the smallest (geometry, primitive) ids, so the answer does not depend on the
+/// order the leaves are met in (the packet walk's differs).
 #[multiversion(targets("x86_64+avx2"))]
 pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     // The arrays once (a mapped file's are views: not looked up again per node).
+    let mut w = Walker::new(bvh, ray);
     match &bvh.tree {
-        Tree::Wide { nodes, leaves } => walk::<ANY, _>(bvh, ray, &Wide { nodes, leaves }),
-        Tree::Lean { nodes, order } => walk::<ANY, _>(bvh, ray, &Lean { nodes, order }),
-    }
+        Tree::Wide { nodes, leaves } => walk_from::<ANY, _>(bvh, &Wide { nodes, leaves }, &mut w, 0),
+        Tree::Lean { nodes, order } => walk_from::<ANY, _>(bvh, &Lean { nodes, order }, &mut w, 0),
+    };
+    w.best
 }
 
 /// What the walk reads of a tree of one form.
-trait Form {
+pub(super) trait Form {
     type Node;
     fn nodes(&self) -> &[Self::Node];
     /// The hit lanes and entry distances of `node`'s children ([`SlabRay::enter`]).
@@ -119,19 +123,35 @@ trait Form {
         near: &[f32; WIDTH],
         stack: &mut Stack,
     );
-    /// Tests leaf `r`: a quadric's index, or the triangle hits (with how to name a lane).
-    fn leaf(&self, bvh: &Bvh, r: u32, tri: &TriangleRay) -> LeafHits;
+    /// Leaf `r`'s contents: a quadric's index, or its triangles' corners with how to name
+    /// a lane.
+    fn load(&self, bvh: &Bvh, r: u32) -> Loaded<'_>;
 }
 
-/// What a leaf test found.
-enum LeafHits {
+/// A leaf's contents, read once for every ray that tests it.
+pub(super) enum Loaded<'a> {
     Quadric(usize),
-    /// The hits and, per lane, the triangle's geometry and primitive ids (read when named).
-    Triangles(Hits4, Names),
+    Triangles(Corners<'a>, Names),
+}
+
+/// A leaf's corners: its copy in the tree's leaf, or gathered from the meshes.
+pub(super) enum Corners<'a> {
+    Copied(&'a Triangles4),
+    Gathered(Triangles4),
+}
+
+impl Corners<'_> {
+    #[inline(always)]
+    fn get(&self) -> &Triangles4 {
+        match self {
+            Corners::Copied(c) => c,
+            Corners::Gathered(c) => c,
+        }
+    }
 }
 
 /// How a leaf's lanes are named: the copied ids of a [`Leaf`], or four primitive ids.
-enum Names {
+pub(super) enum Names {
     Copied([u32; 4], [u32; 4]),
     Ids([u32; 4]),
 }
@@ -147,12 +167,12 @@ impl Names {
 
 /// (child reference, entry distance); an ArrayVec, so the stack is not zeroed per ray (a
 /// memset of the whole stack per ray showed in the throughput).
-type Stack = ArrayVec<(u32, f32), STACK>;
+pub(super) type Stack = ArrayVec<(u32, f32), STACK>;
 
 /// Wide nodes over leaves of copied corners.
-struct Wide<'a> {
-    nodes: &'a [Node],
-    leaves: &'a [Leaf],
+pub(super) struct Wide<'a> {
+    pub nodes: &'a [Node],
+    pub leaves: &'a [Leaf],
 }
 
 impl Form for Wide<'_> {
@@ -192,19 +212,19 @@ impl Form for Wide<'_> {
     }
 
     #[inline(always)]
-    fn leaf(&self, _: &Bvh, r: u32, tri: &TriangleRay) -> LeafHits {
+    fn load(&self, _: &Bvh, r: u32) -> Loaded<'_> {
         if r & QUADRICS != 0 {
-            return LeafHits::Quadric((r & INDEX) as usize);
+            return Loaded::Quadric((r & INDEX) as usize);
         }
         let leaf = &self.leaves[(r & INDEX) as usize];
-        LeafHits::Triangles(tri.intersect4(&leaf.corners), Names::Copied(leaf.geom, leaf.prim))
+        Loaded::Triangles(Corners::Copied(&leaf.corners), Names::Copied(leaf.geom, leaf.prim))
     }
 }
 
 /// Quantized nodes over ranges of the primitive order.
-struct Lean<'a> {
-    nodes: &'a [QNode],
-    order: &'a [u32],
+pub(super) struct Lean<'a> {
+    pub nodes: &'a [QNode],
+    pub order: &'a [u32],
 }
 
 impl Form for Lean<'_> {
@@ -229,64 +249,122 @@ impl Form for Lean<'_> {
         node.child[lane]
     }
 
-    /// Sorted by entry distance (insertion into the few hit lanes, farthest first).
+    /// Sorted by entry distance ([`by_distance`]).
     #[inline(always)]
     fn push_ordered(bvh: &Bvh, _: &SlabRay, node: &QNode, hit: u32, near: &[f32; WIDTH], stack: &mut Stack) {
-        let (first, rest) = (hit.trailing_zeros() as usize, hit & (hit - 1));
-        if rest & (rest - 1) == 0 {
-            // Two, the most common case: one comparison.
-            let second = rest.trailing_zeros() as usize;
-            let (a, b) = if near[second] < near[first] { (second, first) } else { (first, second) };
-            stack.push((node.child[b], bvh.entry(near, b, b)));
-            stack.push((node.child[a], bvh.entry(near, a, b)));
-            return;
-        }
-        let mut lanes: ArrayVec<usize, WIDTH> = ArrayVec::new();
-        let mut mask = hit;
-        while mask != 0 {
-            let lane = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            let at = lanes.iter().position(|&o| near[o] < near[lane]).unwrap_or(lanes.len());
-            lanes.insert(at, lane);
-        }
-        for &lane in &lanes {
-            stack.push((node.child[lane], bvh.entry(near, lane, lanes[0])));
+        let lanes = by_distance(hit, near);
+        for &lane in lanes.iter().rev() {
+            stack.push((node.child[lane], bvh.entry(near, lane, lanes[lanes.len() - 1])));
         }
     }
 
     #[inline(always)]
-    fn leaf(&self, bvh: &Bvh, r: u32, tri: &TriangleRay) -> LeafHits {
+    fn load(&self, bvh: &Bvh, r: u32) -> Loaded<'_> {
         let (first, count) = quantized::range_of(r);
         let ids = &self.order[first..first + count];
         if ids[0] >= bvh.triangles {
-            return LeafHits::Quadric((ids[0] - bvh.triangles) as usize);
+            return Loaded::Quadric((ids[0] - bvh.triangles) as usize);
         }
         let mut padded = [NO_PRIM; 4];
         padded[..count].copy_from_slice(ids);
-        LeafHits::Triangles(tri.intersect4(&bvh.gather(ids)), Names::Ids(padded))
+        Loaded::Triangles(Corners::Gathered(bvh.gather(ids)), Names::Ids(padded))
     }
 }
 
-/// The walk over a tree of form `F`.
+/// The lanes of `hit` (at least two) nearest first by `near` (insertion into the few hit
+/// lanes; two, the most common case, take one comparison).
 #[inline(always)]
-fn walk<const ANY: bool, F: Form>(bvh: &Bvh, ray: &Ray, form: &F) -> Option<Hit> {
+pub(super) fn by_distance(hit: u32, near: &[f32; WIDTH]) -> ArrayVec<usize, WIDTH> {
+    let mut lanes: ArrayVec<usize, WIDTH> = ArrayVec::new();
+    let (first, rest) = (hit.trailing_zeros() as usize, hit & (hit - 1));
+    if rest & (rest - 1) == 0 {
+        let second = rest.trailing_zeros() as usize;
+        let (a, b) = if near[second] < near[first] { (second, first) } else { (first, second) };
+        lanes.push(a);
+        lanes.push(b);
+        return lanes;
+    }
+    let mut mask = hit;
+    while mask != 0 {
+        let lane = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let at = lanes.iter().position(|&o| near[o] > near[lane]).unwrap_or(lanes.len());
+        lanes.insert(at, lane);
+    }
+    lanes
+}
+
+/// One ray's walk: its constants and what it found so far.
+pub(super) struct Walker<'r> {
+    ray: &'r Ray,
+    pub slab: SlabRay,
+    tri: TriangleRay,
+    /// The far end of the search: the ray's, then the best hit's distance.
+    pub t_max: f32,
+    pub best: Option<Hit>,
+}
+
+impl<'r> Walker<'r> {
+    #[inline(always)]
+    pub fn new(bvh: &Bvh, ray: &'r Ray) -> Walker<'r> {
+        #[cfg(not(test))]
+        let slab = SlabRay::new(ray, WIDEN);
+        #[cfg(test)]
+        let slab = SlabRay::new(ray, bvh.mutation.widen());
+        let _ = bvh;
+        Walker { ray, slab, tri: TriangleRay::new(ray), t_max: ray.t_max, best: None }
+    }
+
+    /// Keeps `hit` (within `t_max`) if it is the first, nearer than the best, or as near
+    /// with smaller ids; true when an any-hit search is over.
+    #[inline(always)]
+    fn take<const ANY: bool>(&mut self, hit: Hit) -> bool {
+        if ANY || self.best.is_none_or(|b| hit.t < b.t || (hit.geom, hit.prim) < (b.geom, b.prim)) {
+            self.t_max = hit.t;
+            self.tri.set_t_max(hit.t);
+            self.best = Some(hit);
+        }
+        ANY
+    }
+
+    /// Tests the ray against a leaf's contents; true when an any-hit search is over.
+    #[inline(always)]
+    pub fn leaf<const ANY: bool>(&mut self, bvh: &Bvh, leaf: &Loaded) -> bool {
+        match leaf {
+            Loaded::Quadric(q) => match quadric::<ANY>(bvh, *q, self.ray, self.t_max) {
+                Some(hit) => self.take::<ANY>(hit),
+                None => false,
+            },
+            Loaded::Triangles(corners, names) => {
+                let hits = self.tri.intersect4(corners.get());
+                #[cfg(test)]
+                let hits = bvh.mutation.triangles(hits);
+                let named = |l: usize| {
+                    let (t, uv, ng) = hits.lane(l);
+                    let (geom, prim) = names.name(bvh, l);
+                    Hit { t, geom, prim, uv, ng }
+                };
+                let lane = if ANY { (hits.mask != 0).then(|| hits.mask.trailing_zeros() as usize) } else { hits.nearest() };
+                lane.is_some_and(|l| self.take::<ANY>(named(l)))
+            }
+        }
+    }
+}
+
+/// The walk of `w`'s ray over a tree of form `F` from node `start` (the root, or where a
+/// packet left the ray to go on alone); true when an any-hit search found one.
+#[inline(always)]
+pub(super) fn walk_from<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, w: &mut Walker, start: u32) -> bool {
     let nodes = form.nodes();
     if nodes.is_empty() {
-        return None;
+        return false;
     }
-    #[cfg(not(test))]
-    let slab = SlabRay::new(ray, WIDEN);
-    #[cfg(test)]
-    let slab = SlabRay::new(ray, bvh.mutation.widen());
-    let mut tri = TriangleRay::new(ray);
-    let mut t_max = ray.t_max;
-    let mut best = None;
     let mut stack = Stack::new();
-    let mut current = 0u32;
+    let mut current = start;
     loop {
         if current & LEAF == 0 {
             let node = &nodes[current as usize];
-            let (mut mask, near) = F::enter(&slab, node, t_max);
+            let (mut mask, near) = F::enter(&w.slab, node, w.t_max);
             if mask != 0 {
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -305,46 +383,18 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, ray: &Ray, form: &F) -> Option<Hit>
                     continue;
                 }
                 // Push the hit children back to front, then go on with the nearest.
-                F::push_ordered(bvh, &slab, node, mask | 1 << first, &near, &mut stack);
+                F::push_ordered(bvh, &w.slab, node, mask | 1 << first, &near, &mut stack);
                 current = stack.pop().map_or(0, |(r, _)| r);
                 continue;
             }
-        } else {
-            match form.leaf(bvh, current, &tri) {
-                LeafHits::Quadric(q) => {
-                    if let Some(hit) = quadric::<ANY>(bvh, q, ray, t_max) {
-                        if ANY {
-                            return Some(hit);
-                        }
-                        t_max = hit.t;
-                        tri.set_t_max(t_max);
-                        best = Some(hit);
-                    }
-                }
-                LeafHits::Triangles(hits, names) => {
-                    #[cfg(test)]
-                    let hits = bvh.mutation.triangles(hits);
-                    let named = |l: usize| {
-                        let (t, uv, ng) = hits.lane(l);
-                        let (geom, prim) = names.name(bvh, l);
-                        Hit { t, geom, prim, uv, ng }
-                    };
-                    if ANY && hits.mask != 0 {
-                        return Some(named(hits.mask.trailing_zeros() as usize));
-                    }
-                    if let Some(l) = hits.nearest() {
-                        t_max = hits.t[l];
-                        tri.set_t_max(t_max);
-                        best = Some(named(l));
-                    }
-                }
-            }
+        } else if w.leaf::<ANY>(bvh, &form.load(bvh, current)) {
+            return true;
         }
         // Next: the nearest pending child not beyond the current hit.
         loop {
             match stack.pop() {
-                None => return best,
-                Some((r, t_enter)) if ANY || t_enter <= t_max => {
+                None => return false,
+                Some((r, t_enter)) if ANY || t_enter <= w.t_max => {
                     current = r;
                     break;
                 }
@@ -358,7 +408,7 @@ impl Bvh {
     /// The entry distance a pushed child is filed under: its lane's, `near[lane]` (the
     /// tests' mutation mixes it up with `near[other]`: its order slot's, or the farthest's).
     #[inline(always)]
-    fn entry(&self, near: &[f32; WIDTH], lane: usize, other: usize) -> f32 {
+    pub(super) fn entry(&self, near: &[f32; WIDTH], lane: usize, other: usize) -> f32 {
         #[cfg(test)]
         return self.mutation.entry(near, lane, other);
         #[cfg(not(test))]
