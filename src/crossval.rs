@@ -133,6 +133,9 @@ pub struct Report {
     pub occlusion: usize,
     /// Different primitives at the same `t` (allowed).
     pub ties: usize,
+    /// Rays a side answered in a batch ([`Accel::intersect_all`], [`Accel::occluded_all`]:
+    /// runs of [`BATCH`] consecutive rays) otherwise than alone ([`batch_report`]).
+    pub batch: usize,
     /// Disagreements where the nearer hit lies within [`GRAZE_ULPS`] of a triangle's
     /// edge (allowed: see the module docs).
     pub grazes: usize,
@@ -144,7 +147,7 @@ pub struct Report {
 
 impl Report {
     pub fn mismatches(&self) -> usize {
-        self.hit_miss + self.t + self.normal + self.primitive + self.occlusion
+        self.hit_miss + self.t + self.normal + self.primitive + self.occlusion + self.batch
     }
 }
 
@@ -223,7 +226,8 @@ fn edge_ulps(geometry: &Geometry, ray: &Ray, hit: &Hit) -> f32 {
 }
 
 /// Traces every ray through `reference` and `other` (both built over `geometry`) and
-/// counts disagreements.
+/// counts disagreements; `batch` counts those between each side's answers in batches and
+/// alone ([`batch_report`]).
 pub fn compare(
     geometry: &Geometry,
     reference: &dyn Accel,
@@ -231,63 +235,109 @@ pub fn compare(
     rays: &[(RayKind, Ray)],
 ) -> Report {
     use rayon::prelude::*;
-    let one = |&(kind, ray): &(RayKind, Ray)| {
-        let mut r = Report { rays: 1, ..Report::default() };
-        let (a, b) = (reference.intersect(&ray), other.intersect(&ray));
-        let (oa, ob) = (reference.occluded(&ray), other.occluded(&ray));
-        let mut bad = false;
-        match (a, b) {
-            (Some(x), Some(y)) if (x.geom, x.prim) == (y.geom, y.prim) => {
-                let rel = (x.t - y.t).abs() / x.t.abs().max(1.0);
-                r.worst_t = rel;
-                if !same_t(&ray, x.t, y.t) {
-                    r.t = 1;
-                    bad = true;
-                }
-                if !same_normal(x.ng, y.ng, || conditioning(geometry, &ray, &x)) {
-                    r.normal = 1;
-                    bad = true;
-                }
-            }
-            (Some(x), Some(y)) if same_t(&ray, x.t, y.t) => r.ties = 1,
-            (Some(_), Some(_)) => {
-                r.primitive = 1;
+    let answers = |a: &dyn Accel, ray: &Ray| (a.intersect(ray), a.occluded(ray));
+    let batch = |a: &dyn Accel| batch_report(geometry, a, rays).mismatches();
+    let batch = batch(reference) + batch(other);
+    let singles = rays
+        .par_iter()
+        .map(|&(kind, ray)| judge(geometry, kind, &ray, answers(reference, &ray), answers(other, &ray)))
+        .reduce(Report::default, Report::add);
+    Report { batch, ..singles }
+}
+
+/// One ray's report: the reference's answers `(a, oa)` (closest hit, occlusion) against the
+/// other's `(b, ob)`.
+fn judge(
+    geometry: &Geometry,
+    kind: RayKind,
+    ray: &Ray,
+    (a, oa): (Option<Hit>, bool),
+    (b, ob): (Option<Hit>, bool),
+) -> Report {
+    let mut r = Report { rays: 1, ..Report::default() };
+    let mut bad = false;
+    match (a, b) {
+        (Some(x), Some(y)) if (x.geom, x.prim) == (y.geom, y.prim) => {
+            let rel = (x.t - y.t).abs() / x.t.abs().max(1.0);
+            r.worst_t = rel;
+            if !same_t(ray, x.t, y.t) {
+                r.t = 1;
                 bad = true;
             }
-            (None, None) => {}
-            _ => {
-                r.hit_miss = 1;
+            if !same_normal(x.ng, y.ng, || conditioning(geometry, ray, &x)) {
+                r.normal = 1;
                 bad = true;
             }
         }
-        if oa != ob || ob != b.is_some() {
-            r.occlusion = 1;
+        (Some(x), Some(y)) if same_t(ray, x.t, y.t) => r.ties = 1,
+        (Some(_), Some(_)) => {
+            r.primitive = 1;
             bad = true;
         }
-        let nearer = match (a, b) {
-            (Some(x), Some(y)) => Some(if x.t <= y.t { x } else { y }),
-            (x, y) => x.or(y),
-        };
-        if bad && nearer.is_some_and(|h| edge_ulps(geometry, &ray, &h) <= GRAZE_ULPS) {
-            return Report { rays: 1, grazes: 1, ..Report::default() };
+        (None, None) => {}
+        _ => {
+            r.hit_miss = 1;
+            bad = true;
         }
-        if bad {
-            r.examples.push((kind, ray, a, b));
-        }
-        r
+    }
+    if oa != ob || ob != b.is_some() {
+        r.occlusion = 1;
+        bad = true;
+    }
+    let nearer = match (a, b) {
+        (Some(x), Some(y)) => Some(if x.t <= y.t { x } else { y }),
+        (x, y) => x.or(y),
     };
-    rays.par_iter().map(one).reduce(Report::default, |mut x, y| {
-        x.rays += y.rays;
-        x.hit_miss += y.hit_miss;
-        x.t += y.t;
-        x.normal += y.normal;
-        x.primitive += y.primitive;
-        x.occlusion += y.occlusion;
-        x.ties += y.ties;
-        x.grazes += y.grazes;
-        x.worst_t = x.worst_t.max(y.worst_t);
-        x.examples.extend(y.examples);
-        x.examples.truncate(5);
-        x
-    })
+    if bad && nearer.is_some_and(|h| edge_ulps(geometry, ray, &h) <= GRAZE_ULPS) {
+        return Report { rays: 1, grazes: 1, ..Report::default() };
+    }
+    if bad {
+        r.examples.push((kind, *ray, a, b));
+    }
+    r
 }
+
+impl Report {
+    /// The reports of two sets of rays as one.
+    fn add(mut self, y: Report) -> Report {
+        self.rays += y.rays;
+        self.hit_miss += y.hit_miss;
+        self.t += y.t;
+        self.normal += y.normal;
+        self.primitive += y.primitive;
+        self.occlusion += y.occlusion;
+        self.batch += y.batch;
+        self.ties += y.ties;
+        self.grazes += y.grazes;
+        self.worst_t = self.worst_t.max(y.worst_t);
+        self.examples.extend(y.examples);
+        self.examples.truncate(5);
+        self
+    }
+}
+
+/// The rays of a batch in [`batch_differences`].
+pub const BATCH: usize = 64;
+
+/// `accel`'s answers to `rays` in batches of [`BATCH`] consecutive rays
+/// ([`Accel::intersect_all`], [`Accel::occluded_all`]) against its answers one by one, as
+/// [`compare`] judges two accelerators: the BVH's packets may break ties otherwise, and
+/// decide otherwise where rounding puts a hit at its leaf's box boundary.
+pub fn batch_report(geometry: &Geometry, accel: &dyn Accel, rays: &[(RayKind, Ray)]) -> Report {
+    use rayon::prelude::*;
+    rays.par_chunks(BATCH)
+        .map(|chunk| {
+            let rays: arrayvec::ArrayVec<Ray, BATCH> = chunk.iter().map(|(_, r)| *r).collect();
+            let (mut hits, mut blocked) = ([None; BATCH], [false; BATCH]);
+            accel.intersect_all(&rays, &mut hits[..rays.len()]);
+            accel.occluded_all(&rays, &mut blocked[..rays.len()]);
+            let alone = |r: &Ray| (accel.intersect(r), accel.occluded(r));
+            chunk
+                .iter()
+                .zip(hits.iter().zip(&blocked))
+                .map(|(&(kind, ray), (&h, &b))| judge(geometry, kind, &ray, alone(&ray), (h, b)))
+                .fold(Report::default(), Report::add)
+        })
+        .reduce(Report::default, Report::add)
+}
+

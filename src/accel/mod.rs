@@ -32,8 +32,10 @@ pub trait Accel: Send + Sync {
     fn intersect(&self, ray: &Ray) -> Option<Hit>;
     /// Whether any hit exists with `t ∈ [ray.t_min, ray.t_max]`.
     fn occluded(&self, ray: &Ray) -> bool;
-    /// [`Accel::intersect`] for each of `rays`, into `hits` (as long), with exactly its
-    /// answers. Embree answers them as one ray stream per 64 rays, saving the per-call cost.
+    /// [`Accel::intersect`] for each of `rays`, into `hits` (as long), with its answers
+    /// (up to ties and rounding at box boundaries: [`crate::crossval::batch_report`]).
+    /// Embree answers them as one ray stream per 64 rays (exactly `rtcIntersect1`'s
+    /// answers), saving the per-call cost; the BVH in packets of 8 rays.
     fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         for (ray, hit) in rays.iter().zip(hits) {
             *hit = self.intersect(ray);

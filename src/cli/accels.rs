@@ -118,7 +118,7 @@ pub(crate) fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
     for (accel, name) in accels.iter().zip(&names).skip(1) {
         let r = crossval::compare(&scene.geometry, &accels[0], accel, &rays);
         println!(
-            "{name} vs {}: {} mismatches (hit/miss {}, t {}, normal {}, primitive {}, occlusion {}); {} ties; {} grazes; worst relative t difference {:.2e}",
+            "{name} vs {}: {} mismatches (hit/miss {}, t {}, normal {}, primitive {}, occlusion {}, batched otherwise than alone {}); {} ties; {} grazes; worst relative t difference {:.2e}",
             names[0],
             r.mismatches(),
             r.hit_miss,
@@ -126,6 +126,7 @@ pub(crate) fn crossval(args: CrossvalArgs) -> Result<(), Failure> {
             r.normal,
             r.primitive,
             r.occlusion,
+            r.batch,
             r.ties,
             r.grazes,
             r.worst_t,

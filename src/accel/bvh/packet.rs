@@ -7,9 +7,11 @@
 //! than [`ALONE`] rays are left active, each goes on by itself from the node
 //! ([`walk_from`]): incoherent rays lose little, as in Embree's hybrid traversal.
 //!
-//! The answers are the single walk's exactly: the nearest hit, ties between hits at the
-//! same distance going to the smallest (geometry, primitive) ids whatever the order
-//! ([`super::traverse::traverse`]).
+//! The answers are the single walk's but where the order of the visits decides: a tie
+//! between hits at the same distance, and a hit that rounding puts just beyond its leaf
+//! box's entry distance (skipped once a ray's best hit lies before it, which the single
+//! walk and the packet may reach at different times). Crossval judges the two as it
+//! judges two accelerators ([`crate::crossval::batch_report`]).
 
 use super::traverse::{by_distance, walk_from, Form, Lean, Walker, Wide, STACK};
 use super::wide::{LEAF, WIDTH};
@@ -81,9 +83,11 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
             let mut lanes_of = 0u64;
             let mut near = [f32::INFINITY; WIDTH];
             let mut hit = 0;
+            let (planes, used) = F::planes(node);
             for i in bits(active) {
                 let w = &walkers[i];
-                let (mask, entry) = F::enter(&w.slab, node, w.t_max);
+                let (mask, entry) = w.slab.enter(|p, l| planes[p][l], w.t_max);
+                let mask = mask & used;
                 hit |= mask;
                 lanes_of |= u64::from(mask) << (8 * i);
                 for (n, e) in near.iter_mut().zip(entry) {

@@ -397,3 +397,57 @@ fn crossval_catches_each_small_break_of_the_bvh() {
         }
     }
 }
+
+/// Coherent rays as a render makes them, in the order it traces them: camera rays through
+/// a grid of pixels, row by row; shadow rays from their hits to a light; and rays along an
+/// axis (zero direction components) through the globe's vertices, where six triangles tie.
+fn coherent_rays(bvh: &Bvh) -> Vec<Ray> {
+    let eye = Vec3::new(0.3, 0.2, 4.0);
+    let camera: Vec<Ray> = (0..96 * 96)
+        .map(|k| {
+            let target = Vec3::new((k % 96) as f32 / 40.0 - 1.2, (k / 96) as f32 / 40.0 - 1.2, 0.0);
+            Ray::new(eye, target - eye)
+        })
+        .collect();
+    let light = Vec3::new(2.0, 3.0, 3.0);
+    let shadows = camera.iter().filter_map(|r| bvh.intersect(r).map(|h| (r.origin + h.t * r.dir, light))).map(
+        |(p, light)| Ray { t_min: 1e-3, t_max: 1.0, ..Ray::new(p, light - p) },
+    );
+    let globe = globe(40, 80);
+    let axial = (0..globe.positions().len()).map(|v| {
+        let p = globe.positions()[v];
+        Ray::new(Vec3::new(p.x, p.y, 3.0), Vec3::new(0.0, 0.0, -1.0))
+    });
+    camera.iter().copied().chain(shadows).chain(axial).collect()
+}
+
+#[test]
+fn packets_answer_as_single_rays_do() {
+    use crate::crossval::{batch_report, RayKind};
+    let mut rng = Pcg64Mcg::seed_from_u64(13);
+    let inside: Vec<[Vec3; 3]> = (0..3000)
+        .map(|_| {
+            let c = point(&mut rng, 0.7);
+            [c + point(&mut rng, 0.05), c + point(&mut rng, 0.05), c + point(&mut rng, 0.05)]
+        })
+        .collect();
+    let spheres = (0..50)
+        .map(|_| Sphere { center: point(&mut rng, 1.2), radius: 0.1, transform: Transform::IDENTITY })
+        .collect();
+    let geometry = Geometry {
+        shapes: vec![Shape::Mesh(globe(40, 80)), Shape::Mesh(soup(&inside)), Shape::Spheres(spheres)],
+    };
+    for mode in MODES {
+        let bvh = Bvh::new(&geometry, mode).unwrap();
+        let rays: Vec<_> = coherent_rays(&bvh).into_iter().map(|r| (RayKind::Camera, r)).collect();
+        let report = batch_report(&geometry, &bvh, &rays);
+        assert_eq!(report.mismatches(), 0, "{mode:?}: {report:?}");
+        // Most rays hit; grazes (a hit the packet's other order of visits let in at its
+        // box's boundary) are rare. Ties (the axial rays' shared vertices) go to the first
+        // found, which the order decides.
+        let hits = rays.iter().filter(|(_, r)| bvh.intersect(r).is_some()).count();
+        assert!(hits > rays.len() / 2, "{mode:?}: {hits} hits of {}", rays.len());
+        assert!(report.grazes < rays.len() / 1000, "{mode:?}: {report:?}");
+        eprintln!("{mode:?}: {} rays, {} ties, {} grazes", rays.len(), report.ties, report.grazes);
+    }
+}

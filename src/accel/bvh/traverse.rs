@@ -70,7 +70,7 @@ impl SlabRay {
     /// instruction each (with AVX2); the mask comes from two 4-lane compares (glam's
     /// SSE `movemask`), which it fuses into one.
     #[inline(always)]
-    fn enter(&self, plane: impl Fn(usize, usize) -> f32, t_max: f32) -> (u32, [f32; WIDTH]) {
+    pub(super) fn enter(&self, plane: impl Fn(usize, usize) -> f32, t_max: f32) -> (u32, [f32; WIDTH]) {
         let mut near = [self.t_min; WIDTH];
         let mut far = [t_max; WIDTH];
         for k in 0..3 {
@@ -92,9 +92,7 @@ impl SlabRay {
     }
 }
 
-/// The closest hit (or, with `ANY`, the first found); among hits at the same distance the
-/// one of the smallest (geometry, primitive) ids, so the answer does not depend on the
-/// order the leaves are met in (the packet walk's differs).
+/// The closest hit (or, with `ANY`, the first found).
 #[multiversion(targets("x86_64+avx2"))]
 pub fn traverse<const ANY: bool>(bvh: &Bvh, ray: &Ray) -> Option<Hit> {
     // The arrays once (a mapped file's are views: not looked up again per node).
@@ -113,6 +111,9 @@ pub(super) trait Form {
     /// The hit lanes and entry distances of `node`'s children ([`SlabRay::enter`]).
     fn enter(slab: &SlabRay, node: &Self::Node, t_max: f32) -> (u32, [f32; WIDTH]);
     fn child(node: &Self::Node, lane: usize) -> u32;
+    /// `node`'s child boxes as planes (as [`Node::planes`]) and the mask of its used lanes:
+    /// decoded once for the rays of a packet.
+    fn planes(node: &Self::Node) -> ([[f32; WIDTH]; 6], u32);
     /// Pushes the children of `node` in `hit` (at least two lanes) onto `stack`, farthest
     /// first (the nearest on top).
     fn push_ordered(
@@ -192,6 +193,12 @@ impl Form for Wide<'_> {
         node.child[lane]
     }
 
+    /// All lanes: an unused one's empty box is never hit.
+    #[inline(always)]
+    fn planes(node: &Node) -> ([[f32; WIDTH]; 6], u32) {
+        (node.planes, (1 << WIDTH) - 1)
+    }
+
     /// In the node's precomputed order for the ray's octant.
     #[inline(always)]
     fn push_ordered(
@@ -247,6 +254,13 @@ impl Form for Lean<'_> {
     #[inline(always)]
     fn child(node: &QNode, lane: usize) -> u32 {
         node.child[lane]
+    }
+
+    #[inline(always)]
+    fn planes(node: &QNode) -> ([[f32; WIDTH]; 6], u32) {
+        let scale = node.exponent.map(quantized::scale);
+        let planes = std::array::from_fn(|p| node.q[p].map(|q| quantized::decode(node.origin[p / 2], scale[p / 2], q)));
+        (planes, (1u32 << node.lanes) - 1)
     }
 
     /// Sorted by entry distance ([`by_distance`]).
@@ -315,15 +329,12 @@ impl<'r> Walker<'r> {
         Walker { ray, slab, tri: TriangleRay::new(ray), t_max: ray.t_max, best: None }
     }
 
-    /// Keeps `hit` (within `t_max`) if it is the first, nearer than the best, or as near
-    /// with smaller ids; true when an any-hit search is over.
+    /// Keeps `hit` (within `t_max`: the nearest yet); true when an any-hit search is over.
     #[inline(always)]
     fn take<const ANY: bool>(&mut self, hit: Hit) -> bool {
-        if ANY || self.best.is_none_or(|b| hit.t < b.t || (hit.geom, hit.prim) < (b.geom, b.prim)) {
-            self.t_max = hit.t;
-            self.tri.set_t_max(hit.t);
-            self.best = Some(hit);
-        }
+        self.t_max = hit.t;
+        self.tri.set_t_max(hit.t);
+        self.best = Some(hit);
         ANY
     }
 
