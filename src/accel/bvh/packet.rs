@@ -21,13 +21,13 @@ use arrayvec::ArrayVec;
 use multiversion::multiversion;
 
 /// The rays of a packet: one per bit of its masks.
-pub const PACKET: usize = 8;
+pub const PACKET: usize = 32;
 
 /// A packet with this many active rays or fewer hands them to the single walk.
 const ALONE: u32 = 2;
 
 /// (child reference, the rays that hit its box, their least entry distance).
-type PacketStack = ArrayVec<(u32, u8, f32), STACK>;
+type PacketStack = ArrayVec<(u32, u32, f32), STACK>;
 
 /// [`super::traverse::traverse`] for each of `rays` (at most [`PACKET`]), walking together.
 #[multiversion(targets("x86_64+avx2"))]
@@ -60,7 +60,7 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
         return;
     }
     // The rays still searching (an any-hit search ends a ray at its first hit).
-    let mut live = (1u32 << walkers.len()) - 1;
+    let mut live = u32::MAX >> (32 - walkers.len());
     let mut stack = PacketStack::new();
     let (mut current, mut active) = (0u32, live);
     loop {
@@ -80,7 +80,7 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
         } else {
             let node = &nodes[current as usize];
             // Ray i's hit lanes in byte i, turned into lane l's rays in byte l.
-            let mut lanes_of = 0u64;
+            let mut lanes_of = [0u64; 4];
             let mut near = [f32::INFINITY; WIDTH];
             let mut hit = 0;
             let (planes, used) = F::planes(node);
@@ -89,12 +89,13 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
                 let (mask, entry) = w.slab.enter(|p, l| planes[p][l], w.t_max);
                 let mask = mask & used;
                 hit |= mask;
-                lanes_of |= u64::from(mask) << (8 * i);
+                lanes_of[i / 8] |= u64::from(mask) << (8 * (i % 8));
                 for (n, e) in near.iter_mut().zip(entry) {
                     *n = if e < *n { e } else { *n };
                 }
             }
-            let rays_of = transpose(lanes_of).to_le_bytes();
+            let t = lanes_of.map(|x| transpose(x).to_le_bytes());
+            let rays_of: [u32; WIDTH] = std::array::from_fn(|l| u32::from_le_bytes([t[0][l], t[1][l], t[2][l], t[3][l]]));
             if hit != 0 {
                 let lanes = if hit & (hit - 1) == 0 || ANY {
                     bits(hit).collect()
@@ -104,7 +105,7 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
                 for &l in lanes[1..].iter().rev() {
                     stack.push((F::child(node, l), rays_of[l], bvh.entry(&near, l, lanes[lanes.len() - 1])));
                 }
-                (current, active) = (F::child(node, lanes[0]), u32::from(rays_of[lanes[0]]));
+                (current, active) = (F::child(node, lanes[0]), rays_of[lanes[0]]);
                 continue;
             }
         }
@@ -112,7 +113,7 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
         // before it.
         loop {
             let Some((r, rays, t_enter)) = stack.pop() else { return };
-            let mut m = u32::from(rays) & live;
+            let mut m = rays & live;
             if !ANY {
                 for i in bits(m) {
                     if t_enter > walkers[i].t_max {
