@@ -340,4 +340,3 @@ pub fn batch_report(geometry: &Geometry, accel: &dyn Accel, rays: &[(RayKind, Ra
         })
         .reduce(Report::default, Report::add)
 }
-

@@ -495,7 +495,10 @@ pub fn render<A: Accel + ?Sized>(
 ///
 /// The region is split into bands of rows, one parallel task each, written in place:
 /// `TILE` rows, fewer when needed for `BANDS_PER_THREAD` bands per thread. A band is
-/// traced tile by tile (`TILE` pixels wide), so neighbouring rays stay coherent.
+/// traced tile by tile (`TILE` pixels wide, aligned to the image's tiles), so neighbouring
+/// rays stay coherent and a row of a tile is always one batch of rays: the BVH's packets
+/// (whose answers at ties may depend on the rays they go with) are the same in a part
+/// as in the whole render.
 pub fn render_region<A: Accel + ?Sized>(
     scene: &Scene,
     accel: &A,
@@ -524,12 +527,19 @@ pub fn render_region<A: Accel + ?Sized>(
             let mut non_finite = 0;
             let row0 = band as u32 * band_rows;
             let rows = pixels.len() as u32 / w;
-            for x0 in (0..w).step_by(TILE as usize) {
-                let x1 = (x0 + TILE).min(w);
+            // Whole tiles of the image (`TILE`-aligned), so a part's rays go in the same
+            // batches as the whole render's; a part keeps only its own pixels of them.
+            let mut traced = [Rgb::BLACK; TILE as usize];
+            for tx0 in (region.x0 / TILE * TILE..region.x1).step_by(TILE as usize) {
+                let tx1 = (tx0 + TILE).min(scene.width);
+                let (x0, x1) = (tx0.max(region.x0), tx1.min(region.x1));
                 for row in 0..rows {
                     let y = scene.height - 1 - (region.y0 + row0 + row);
-                    let out = &mut pixels[(row * w + x0) as usize..(row * w + x1) as usize];
-                    tracer.row(&mut levels, region.x0 + x0, region.x0 + x1, y, out);
+                    let traced = &mut traced[..(tx1 - tx0) as usize];
+                    tracer.row(&mut levels, tx0, tx1, y, traced);
+                    let at = (row * w + x0 - region.x0) as usize;
+                    let out = &mut pixels[at..at + (x1 - x0) as usize];
+                    out.copy_from_slice(&traced[(x0 - tx0) as usize..(x1 - tx0) as usize]);
                     for c in out.iter_mut().filter(|c| !c.is_finite()) {
                         non_finite += 1;
                         *c = Rgb::BLACK;

@@ -76,6 +76,48 @@ fn tiles_of_a_fast_built_scene_merge_bit_identically() {
     tiles_merge_exactly(&dir.join("bunny.xml"), 5, &dir);
 }
 
+/// Crops at offsets off the image's 32-pixel tiles, traced through the in-house BVH (whose
+/// packets take a row of a whole tile at a time), merge into exactly the whole render: a
+/// folded mesh seen head-on, every other camera ray through a vertex its faces share.
+#[test]
+fn crops_through_the_bvh_merge_bit_identically() {
+    let dir = scratch("tiles-bvh-crops");
+    let (w, h) = (48, 40);
+    let mut obj = String::new();
+    for j in 0..=h {
+        for i in 0..=w {
+            obj += &format!("v {i} {j} {}\n", f64::from((i * 7 + j * 3) % 5) * 0.25);
+        }
+    }
+    let at = |i: u32, j: u32| j * (w + 1) + i + 1;
+    for (i, j) in (0..h).flat_map(|j| (0..w).map(move |i| (i, j))) {
+        let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1));
+        obj += &format!("f {a} {b} {c}\nf {a} {c} {d}\n");
+    }
+    std::fs::write(dir.join("fold.obj"), obj).unwrap();
+    let scene = format!(
+        "<scene><camera type=\"ParallelCamera\"><viewPoint>{} {} 5</viewPoint><viewDir>0 0 -1</viewDir>\
+         <viewWidth>{w}</viewWidth><viewHeight>{h}</viewHeight></camera><image>{} {}</image>\
+         <light><position>10 30 20</position></light><light><position>40 5 10</position></light>\
+         <surface type=\"Mesh\"><data>fold.obj</data></surface></scene>",
+        w / 2,
+        h / 2,
+        2 * w,
+        2 * h
+    );
+    std::fs::write(dir.join("fold.xml"), scene).unwrap();
+    let render = |extra: &[&str], out: &str| {
+        ok(ray2(&dir, &[&["render", "fold.xml", "-q", "--accel", "bvh", "-o", out][..], extra].concat()))
+    };
+    render(&[], "whole.exr");
+    let crops = ["0,5,0,80", "5,53,0,33", "5,53,33,80", "53,96,0,80"];
+    for (k, crop) in crops.iter().enumerate() {
+        render(&["--crop", crop], &format!("crop-{k}.exr"));
+    }
+    ok(ray2(&dir, &["merge", "-o", "merged.exr", "crop-0.exr", "crop-1.exr", "crop-2.exr", "crop-3.exr"]));
+    assert!(bits(&dir.join("merged.exr")) == bits(&dir.join("whole.exr")), "merged floats differ");
+}
+
 #[test]
 fn merge_refuses_holes_overlaps_and_other_renders() {
     let dir = scratch("tiles-refusals");

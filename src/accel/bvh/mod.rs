@@ -22,12 +22,12 @@ mod build;
 mod emit;
 pub mod file;
 mod morton;
+mod packet;
 mod prefetch;
 mod quantized;
 mod store;
 #[cfg(test)]
 mod tests;
-mod packet;
 mod traverse;
 mod validate;
 mod wide;

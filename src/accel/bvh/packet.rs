@@ -95,13 +95,11 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
                 }
             }
             let t = lanes_of.map(|x| transpose(x).to_le_bytes());
-            let rays_of: [u32; WIDTH] = std::array::from_fn(|l| u32::from_le_bytes([t[0][l], t[1][l], t[2][l], t[3][l]]));
+            let rays_of: [u32; WIDTH] =
+                std::array::from_fn(|l| u32::from_le_bytes([t[0][l], t[1][l], t[2][l], t[3][l]]));
             if hit != 0 {
-                let lanes = if hit & (hit - 1) == 0 || ANY {
-                    bits(hit).collect()
-                } else {
-                    by_distance(hit, &near)
-                };
+                let lanes =
+                    if hit & (hit - 1) == 0 || ANY { bits(hit).collect() } else { by_distance(hit, &near) };
                 for &l in lanes[1..].iter().rev() {
                     stack.push((F::child(node, l), rays_of[l], bvh.entry(&near, l, lanes[lanes.len() - 1])));
                 }

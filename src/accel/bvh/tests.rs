@@ -410,9 +410,10 @@ fn coherent_rays(bvh: &Bvh) -> Vec<Ray> {
         })
         .collect();
     let light = Vec3::new(2.0, 3.0, 3.0);
-    let shadows = camera.iter().filter_map(|r| bvh.intersect(r).map(|h| (r.origin + h.t * r.dir, light))).map(
-        |(p, light)| Ray { t_min: 1e-3, t_max: 1.0, ..Ray::new(p, light - p) },
-    );
+    let shadows = camera
+        .iter()
+        .filter_map(|r| bvh.intersect(r).map(|h| (r.origin + h.t * r.dir, light)))
+        .map(|(p, light)| Ray { t_min: 1e-3, t_max: 1.0, ..Ray::new(p, light - p) });
     let globe = globe(40, 80);
     let axial = (0..globe.positions().len()).map(|v| {
         let p = globe.positions()[v];

@@ -259,7 +259,9 @@ impl Form for Lean<'_> {
     #[inline(always)]
     fn planes(node: &QNode) -> ([[f32; WIDTH]; 6], u32) {
         let scale = node.exponent.map(quantized::scale);
-        let planes = std::array::from_fn(|p| node.q[p].map(|q| quantized::decode(node.origin[p / 2], scale[p / 2], q)));
+        let planes = std::array::from_fn(|p| {
+            node.q[p].map(|q| quantized::decode(node.origin[p / 2], scale[p / 2], q))
+        });
         (planes, (1u32 << node.lanes) - 1)
     }
 
@@ -355,7 +357,11 @@ impl<'r> Walker<'r> {
                     let (geom, prim) = names.name(bvh, l);
                     Hit { t, geom, prim, uv, ng }
                 };
-                let lane = if ANY { (hits.mask != 0).then(|| hits.mask.trailing_zeros() as usize) } else { hits.nearest() };
+                let lane = if ANY {
+                    (hits.mask != 0).then(|| hits.mask.trailing_zeros() as usize)
+                } else {
+                    hits.nearest()
+                };
                 lane.is_some_and(|l| self.take::<ANY>(named(l)))
             }
         }
