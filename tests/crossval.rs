@@ -165,31 +165,38 @@ fn instances_agree_with_the_oracle_and_with_flattened_copies() {
     }
 }
 
-/// Rays answered together (Embree traces them as ray streams) get exactly the answers
-/// they get one at a time: camera, random, secondary and shadow rays of scenes with
-/// meshes, spheres (user geometry) and instances, with rays Embree must not see mixed in.
+/// Rays answered together get the answers they get one at a time: exactly from Embree
+/// (its ray streams), and from the BVH (its packets) up to ties and box-boundary grazes
+/// ([`ray2::crossval::batch_report`]); camera, random, secondary and shadow rays of scenes
+/// with meshes, spheres (user geometry), instances and coincident surfaces, with rays
+/// Embree must not see mixed in.
 #[test]
 fn rays_answered_together_get_the_answers_they_get_one_at_a_time() {
     for name in ["ray1/bunny-norms", "ray2/groups", "ray2/glass-ball"] {
         let path = conformance_dir().join(format!("scenes/{name}.xml"));
         let scene = ray2::scene::Scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let naive = accel::build(AccelKind::Naive, &scene.geometry, None).unwrap();
-        let mut rays: Vec<Ray> =
-            ray2::crossval::ray_sets(&scene, &naive, 3000, 7).unwrap().into_iter().map(|(_, r)| r).collect();
+        let mut kinds = ray2::crossval::ray_sets(&scene, &naive, 3000, 7).unwrap();
         // Not finite, and zero: refused before Embree, answered as misses.
         for k in [5, 77, 1000] {
-            rays[k].dir = Vec3::new(f32::NAN, 0.0, 1.0);
-            rays[k + 1].dir = Vec3::ZERO;
+            kinds[k].1.dir = Vec3::new(f32::NAN, 0.0, 1.0);
+            kinds[k + 1].1.dir = Vec3::ZERO;
         }
+        let rays: Vec<Ray> = kinds.iter().map(|&(_, r)| r).collect();
         for kind in built_in() {
             let a = accel::build(kind, &scene.geometry, None).unwrap();
             let mut hits = vec![None; rays.len()];
             a.intersect_all(&rays, &mut hits);
             let mut blocked = vec![false; rays.len()];
             a.occluded_all(&rays, &mut blocked);
-            for (k, ray) in rays.iter().enumerate() {
-                assert_eq!(hits[k], a.intersect(ray), "{name} {kind:?}: ray {k} {ray:?}");
-                assert_eq!(blocked[k], a.occluded(ray), "{name} {kind:?}: ray {k} {ray:?}");
+            if kind == AccelKind::Bvh {
+                let report = ray2::crossval::batch_report(&scene.geometry, &a, &kinds);
+                assert_eq!(report.mismatches(), 0, "{name}: {report:?}");
+            } else {
+                for (k, ray) in rays.iter().enumerate() {
+                    assert_eq!(hits[k], a.intersect(ray), "{name} {kind:?}: ray {k} {ray:?}");
+                    assert_eq!(blocked[k], a.occluded(ray), "{name} {kind:?}: ray {k} {ray:?}");
+                }
             }
             assert!(hits.iter().filter(|h| h.is_some()).count() > rays.len() / 4, "{name}: too few hits");
             let refused = if kind == AccelKind::Embree { 4 * 6 } else { 0 };
