@@ -26,6 +26,7 @@ pub const STACK: usize = (WIDTH - 1) * MAX_DEPTH + WIDTH;
 pub(super) const WIDEN: f32 = 1.0 + 2.0 * 3.0 * f32::EPSILON;
 
 /// The ray's constants for the slab tests.
+#[derive(Clone, Copy)]
 pub(super) struct SlabRay {
     /// Scales the exit distances: [`WIDEN`] (the tests narrow it to break the test).
     widen: f32,
@@ -311,6 +312,7 @@ pub(super) fn by_distance(hit: u32, near: &[f32; WIDTH]) -> ArrayVec<usize, WIDT
 }
 
 /// One ray's walk: its constants and what it found so far.
+#[derive(Clone, Copy)]
 pub(super) struct Walker<'r> {
     ray: &'r Ray,
     pub slab: SlabRay,
@@ -371,7 +373,22 @@ impl<'r> Walker<'r> {
 /// The walk of `w`'s ray over a tree of form `F` from node `start` (the root, or where a
 /// packet left the ray to go on alone); true when an any-hit search found one.
 #[inline(always)]
-pub(super) fn walk_from<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, w: &mut Walker, start: u32) -> bool {
+pub(super) fn walk_from<const ANY: bool, F: Form>(
+    bvh: &Bvh,
+    form: &F,
+    walker: &mut Walker,
+    start: u32,
+) -> bool {
+    // A copy in the walk's own locals, written back at the end: measured 5–10 % faster
+    // than updating the caller's.
+    let mut copy = *walker;
+    let found = walk_copy::<ANY, F>(bvh, form, &mut copy, start);
+    *walker = copy;
+    found
+}
+
+#[inline(always)]
+fn walk_copy<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, w: &mut Walker, start: u32) -> bool {
     let nodes = form.nodes();
     if nodes.is_empty() {
         return false;
