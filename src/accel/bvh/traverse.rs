@@ -333,72 +333,67 @@ impl<'r> Walker<'r> {
         Walker { ray, slab, tri: TriangleRay::new(ray), t_max: ray.t_max, best: None }
     }
 
-    /// Keeps `hit` (within `t_max`: the nearest yet); true when an any-hit search is over.
-    #[inline(always)]
-    fn take<const ANY: bool>(&mut self, hit: Hit) -> bool {
-        self.t_max = hit.t;
-        self.tri.set_t_max(hit.t);
-        self.best = Some(hit);
-        ANY
-    }
-
     /// Tests the ray against a leaf's contents; true when an any-hit search is over.
     #[inline(always)]
     pub fn leaf<const ANY: bool>(&mut self, bvh: &Bvh, leaf: &Loaded) -> bool {
-        match leaf {
-            Loaded::Quadric(q) => match quadric::<ANY>(bvh, *q, self.ray, self.t_max) {
-                Some(hit) => self.take::<ANY>(hit),
-                None => false,
-            },
-            Loaded::Triangles(corners, names) => {
-                let hits = self.tri.intersect4(corners.get());
-                #[cfg(test)]
-                let hits = bvh.mutation.triangles(hits);
-                let named = |l: usize| {
-                    let (t, uv, ng) = hits.lane(l);
-                    let (geom, prim) = names.name(bvh, l);
-                    Hit { t, geom, prim, uv, ng }
-                };
-                let lane = if ANY {
-                    (hits.mask != 0).then(|| hits.mask.trailing_zeros() as usize)
-                } else {
-                    hits.nearest()
-                };
-                lane.is_some_and(|l| self.take::<ANY>(named(l)))
-            }
-        }
+        test_leaf::<ANY>(bvh, self.ray, &mut self.tri, &mut self.t_max, &mut self.best, leaf)
     }
+}
+
+/// Tests `ray` (its triangle constants `tri`) against a leaf's contents within `t_max`,
+/// keeping a hit in `best` and narrowing `t_max` to it; true when an any-hit search is
+/// over. (On separate locals: the single walk keeps them in registers.)
+#[inline(always)]
+fn test_leaf<const ANY: bool>(
+    bvh: &Bvh,
+    ray: &Ray,
+    tri: &mut TriangleRay,
+    t_max: &mut f32,
+    best: &mut Option<Hit>,
+    leaf: &Loaded,
+) -> bool {
+    let hit = match leaf {
+        Loaded::Quadric(q) => quadric::<ANY>(bvh, *q, ray, *t_max),
+        Loaded::Triangles(corners, names) => {
+            let hits = tri.intersect4(corners.get());
+            #[cfg(test)]
+            let hits = bvh.mutation.triangles(hits);
+            let lane = if ANY {
+                (hits.mask != 0).then(|| hits.mask.trailing_zeros() as usize)
+            } else {
+                hits.nearest()
+            };
+            lane.map(|l| {
+                let (t, uv, ng) = hits.lane(l);
+                let (geom, prim) = names.name(bvh, l);
+                Hit { t, geom, prim, uv, ng }
+            })
+        }
+    };
+    let Some(hit) = hit else { return false };
+    *t_max = hit.t;
+    tri.set_t_max(hit.t);
+    *best = Some(hit);
+    ANY
 }
 
 /// The walk of `w`'s ray over a tree of form `F` from node `start` (the root, or where a
 /// packet left the ray to go on alone); true when an any-hit search found one.
 #[inline(always)]
-pub(super) fn walk_from<const ANY: bool, F: Form>(
-    bvh: &Bvh,
-    form: &F,
-    walker: &mut Walker,
-    start: u32,
-) -> bool {
-    // A copy in the walk's own locals, written back at the end: measured 5–10 % faster
-    // than updating the caller's.
-    let mut copy = *walker;
-    let found = walk_copy::<ANY, F>(bvh, form, &mut copy, start);
-    *walker = copy;
-    found
-}
-
-#[inline(always)]
-fn walk_copy<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, w: &mut Walker, start: u32) -> bool {
+pub(super) fn walk_from<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, w: &mut Walker, start: u32) -> bool {
     let nodes = form.nodes();
     if nodes.is_empty() {
         return false;
     }
+    // The walker's state in locals, written back at the end: measured 5–10 % faster than
+    // updating it in place.
+    let Walker { ray, slab, mut tri, mut t_max, mut best } = *w;
     let mut stack = Stack::new();
     let mut current = start;
-    loop {
+    let found = loop {
         if current & LEAF == 0 {
             let node = &nodes[current as usize];
-            let (mut mask, near) = F::enter(&w.slab, node, w.t_max);
+            let (mut mask, near) = F::enter(&slab, node, t_max);
             if mask != 0 {
                 let first = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
@@ -417,25 +412,28 @@ fn walk_copy<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, w: &mut Walker, star
                     continue;
                 }
                 // Push the hit children back to front, then go on with the nearest.
-                F::push_ordered(bvh, &w.slab, node, mask | 1 << first, &near, &mut stack);
+                F::push_ordered(bvh, &slab, node, mask | 1 << first, &near, &mut stack);
                 current = stack.pop().map_or(0, |(r, _)| r);
                 continue;
             }
-        } else if w.leaf::<ANY>(bvh, &form.load(bvh, current)) {
-            return true;
+        } else if test_leaf::<ANY>(bvh, ray, &mut tri, &mut t_max, &mut best, &form.load(bvh, current)) {
+            break true;
         }
         // Next: the nearest pending child not beyond the current hit.
-        loop {
+        let next = loop {
             match stack.pop() {
-                None => return false,
-                Some((r, t_enter)) if ANY || t_enter <= w.t_max => {
-                    current = r;
-                    break;
-                }
+                None => break None,
+                Some((r, t_enter)) if ANY || t_enter <= t_max => break Some(r),
                 Some(_) => {}
             }
+        };
+        match next {
+            Some(r) => current = r,
+            None => break false,
         }
-    }
+    };
+    *w = Walker { ray, slab, tri, t_max, best };
+    found
 }
 
 impl Bvh {
