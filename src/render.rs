@@ -7,9 +7,10 @@
 //! plus the weighted radiance of the shader's continuation rays (mirror, refraction,
 //! glossy), traced one level deeper.
 //!
-//! One path for every scene: a row of a tile (up to 32 pixels) traces all its eye samples'
-//! camera rays together, then each light's shadow rays together, which Embree answers as
-//! ray streams (`Tracer::radiance`); a hit's continuation rays are the next depth,
+//! One path for every scene: a block of a tile (up to 32 × 4 pixels) traces all its eye
+//! samples' camera rays together, then each light's shadow rays together, which Embree
+//! answers as ray streams and the BVH in packets (`Tracer::radiance`); a hit's
+//! continuation rays are the next depth,
 //! traced the same way, depth first.
 //!
 //! Scenes with a lens, an area light or a rough Metal draw random numbers from a
@@ -39,6 +40,7 @@ use crate::region::Region;
 use crate::sampler::{balance, power_heuristic, Sampler, Strata};
 use crate::scene::{Scene, SurfacePoint};
 use crate::shader::{Continuation, Drawn, Local, Shader};
+use arrayvec::ArrayVec;
 use rayon::prelude::*;
 
 /// A ray of depth greater than this returns black (primary rays have depth 1).
@@ -61,7 +63,7 @@ const ENV_SAMPLES: u32 = ENV_SAMPLES_SIDE * ENV_SAMPLES_SIDE;
 /// parallel.
 const TILE: u32 = 32;
 
-/// The most eye samples traced together (a row of 32 pixels at up to 16 × 16 samples): the
+/// The most eye samples traced together (32 pixels at up to 16 × 16 samples): the
 /// buffers of a batch take some 300 bytes per sample, whatever the scene's sample count.
 const BATCH: usize = 8192;
 
@@ -73,6 +75,35 @@ pub const ESCAPES_AHEAD: usize = 32;
 /// At least this many bands per thread, so work-stealing can even out their costs (16
 /// rather than 4: 4 % off two-boxes-1light, whose upper half is sky, 20 alternating runs).
 const BANDS_PER_THREAD: u32 = 16;
+
+/// The rows of a block: traced together, as one batch.
+const GROUP: u32 = 4;
+
+/// The columns of a block's strip ([`Block::order`]).
+const STRIP: u32 = 8;
+
+/// Pixels `x` of rows `rows` (counted from the image's top) of one tile: at most
+/// [`TILE`] × [`GROUP`].
+struct Block {
+    x: std::ops::Range<u32>,
+    rows: std::ops::Range<u32>,
+}
+
+impl Block {
+    /// Its pixels `(x, row)` in the order they are traced: strips of [`STRIP`] columns,
+    /// row by row within a strip, so that consecutive rays (the BVH's packets of 32: an
+    /// 8 × 4 patch at one sample a pixel) cover a compact part of the image.
+    fn order(&self) -> ArrayVec<(u32, u32), { (TILE * GROUP) as usize }> {
+        let rows = self.rows.clone();
+        self.x
+            .clone()
+            .step_by(STRIP as usize)
+            .flat_map(|x0| {
+                rows.clone().flat_map(move |r| (x0..(x0 + STRIP).min(self.x.end)).map(move |x| (x, r)))
+            })
+            .collect()
+    }
+}
 
 /// Counts from one render.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -90,20 +121,20 @@ pub fn shadow_ray(sp: &SurfacePoint, wi: Vec3, distance: f32) -> Ray {
     Ray { origin, dir: wi, t_min: T_MIN, t_max: distance - (origin - sp.p).length() }
 }
 
-/// Eye sample `k = i·s + j` of pixel `x` of a row, stepped through the row's samples in
-/// order without a division.
+/// Eye sample `k = i·s + j` of the `p`-th pixel of a block, stepped through the block's
+/// samples in order without a division.
 struct EyeSample {
-    x: u32,
+    p: usize,
     i: u32,
     j: u32,
 }
 
 impl EyeSample {
-    /// The `g`-th eye sample of the row from pixel `x0`, `s×s` samples a pixel.
-    fn of(x0: u32, g: usize, s: u32) -> EyeSample {
+    /// The `g`-th eye sample of the block, `s×s` samples a pixel.
+    fn of(g: usize, s: u32) -> EyeSample {
         let n = (s * s) as usize;
         let k = (g % n) as u32;
-        EyeSample { x: x0 + (g / n) as u32, i: k / s, j: k % s }
+        EyeSample { p: g / n, i: k / s, j: k % s }
     }
 
     /// Its index `k` in its pixel.
@@ -117,7 +148,7 @@ impl EyeSample {
         if self.j == s {
             (self.i, self.j) = (self.i + 1, 0);
             if self.i == s {
-                (self.x, self.i) = (self.x + 1, 0);
+                (self.p, self.i) = (self.p + 1, 0);
             }
         }
     }
@@ -131,7 +162,7 @@ struct Tracer<'a, A: Accel + ?Sized> {
     traced: u64,
     /// Whether the scene needs random numbers (a lens, an area light or a rough shader).
     random: bool,
-    /// The random numbers of the current row's eye samples, one sampler each (filled only
+    /// The random numbers of the current batch's eye samples, one sampler each (filled only
     /// when `random`).
     samplers: Vec<Sampler>,
     /// `(i + ½)/s` for `i` in `0..s`: where sample row or column `i` sits in its pixel.
@@ -210,35 +241,36 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         }
     }
 
-    /// The values of pixels `x0..x1` of row `y` (counted from the bottom), into `out`:
-    /// their eye samples' camera rays as depth 1 ([`Tracer::radiance`]), at most
+    /// The values of `pixels` (`(x, y)`, `y` counted from the bottom), into `out` (as
+    /// long): their eye samples' camera rays as depth 1 ([`Tracer::radiance`]), at most
     /// [`BATCH`] at a time, each pixel the sum of its samples in order times
     /// `exposure / s²`.
     ///
-    /// `levels` holds one [`Level`] per depth, kept between rows so that a row allocates
-    /// nothing once they have grown.
-    fn row(&mut self, levels: &mut [Level<'a>], x0: u32, x1: u32, y: u32, out: &mut [Rgb]) {
+    /// `levels` holds one [`Level`] per depth, kept between blocks so that a block
+    /// allocates nothing once they have grown.
+    fn block(&mut self, levels: &mut [Level<'a>], pixels: &[(u32, u32)], out: &mut [Rgb]) {
         let s = self.scene.samples;
         let n = (s * s) as usize;
         out.fill(Rgb::BLACK);
-        let total = (x1 - x0) as usize * n;
+        let total = pixels.len() * n;
         for first in (0..total).step_by(BATCH) {
             let b = &mut levels[0];
             b.rays.clear();
             b.paths.clear();
             self.samplers.clear();
-            let mut at = EyeSample::of(x0, first, s);
+            let mut at = EyeSample::of(first, s);
             for _ in first..(first + BATCH).min(total) {
+                let (x, y) = pixels[at.p];
                 let ray = if self.random {
-                    let mut sampler = Sampler::new(self.scene.seed, at.x, y, self.strata);
+                    let mut sampler = Sampler::new(self.scene.seed, x, y, self.strata);
                     sampler.start(at.k(s));
                     let (u, v) = if self.scene.jittered {
                         // The sampler's first dimension: the pixel's strata, jittered.
                         let p = sampler.next_2d();
                         let (w, h) = (self.scene.width as f32, self.scene.height as f32);
-                        ((at.x as f32 + p.x) / w, (y as f32 + p.y) / h)
+                        ((x as f32 + p.x) / w, (y as f32 + p.y) / h)
                     } else {
-                        self.sample_position(&at, y)
+                        self.sample_position(&at, x, y)
                     };
                     let lens = if self.scene.camera.has_lens() {
                         sampler.next_2d()
@@ -249,7 +281,7 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                     self.samplers.push(sampler);
                     self.scene.camera.ray_through_lens(u, v, lens)
                 } else {
-                    let (u, v) = self.sample_position(&at, y);
+                    let (u, v) = self.sample_position(&at, x, y);
                     self.scene.camera.ray(u, v)
                 };
                 b.paths.push((b.rays.len(), Drawn::Alone, false));
@@ -257,9 +289,9 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
                 at.step(s);
             }
             self.radiance(levels);
-            let mut at = EyeSample::of(0, first, s);
+            let mut at = EyeSample::of(first, s);
             for &c in &levels[0].colors {
-                out[at.x as usize] += c;
+                out[at.p] += c;
                 at.step(s);
             }
         }
@@ -268,11 +300,11 @@ impl<'a, A: Accel + ?Sized> Tracer<'a, A> {
         }
     }
 
-    /// The image position `(U, V)` of eye sample `at` of row `y`:
+    /// The image position `(U, V)` of eye sample `at` of pixel `(x, y)`:
     /// `((x + (i + ½)/s)/W, (y + (j + ½)/s)/H)`.
-    fn sample_position(&self, at: &EyeSample, y: u32) -> (f32, f32) {
+    fn sample_position(&self, at: &EyeSample, x: u32, y: u32) -> (f32, f32) {
         let offset = |i: u32| self.offsets[i as usize];
-        let u = (at.x as f32 + offset(at.i)) / self.scene.width as f32;
+        let u = (x as f32 + offset(at.i)) / self.scene.width as f32;
         let v = (y as f32 + offset(at.j)) / self.scene.height as f32;
         (u, v)
     }
@@ -496,9 +528,9 @@ pub fn render<A: Accel + ?Sized>(
 /// The region is split into bands of rows, one parallel task each, written in place:
 /// `TILE` rows, fewer when needed for `BANDS_PER_THREAD` bands per thread. A band is
 /// traced tile by tile (`TILE` pixels wide, aligned to the image's tiles), so neighbouring
-/// rays stay coherent and a row of a tile is always one batch of rays: the BVH's packets
-/// (whose answers at ties may depend on the rays they go with) are the same in a part
-/// as in the whole render.
+/// rays stay coherent, in blocks of [`GROUP`] rows ([`Block`]) that are always traced
+/// whole, as one batch: the BVH's packets (whose answers at ties may depend on the rays
+/// they go with) are the same in a part as in the whole render.
 pub fn render_region<A: Accel + ?Sized>(
     scene: &Scene,
     accel: &A,
@@ -511,13 +543,21 @@ pub fn render_region<A: Accel + ?Sized>(
         || scene.shaders.iter().any(|s| s.samples_directions())
         || scene.env_sampling.is_some();
     let threads = rayon::current_num_threads() as u32;
-    let band_rows = (h / (BANDS_PER_THREAD * threads)).clamp(1, TILE);
+    let band_rows = (h / (BANDS_PER_THREAD * threads)).clamp(1, TILE).next_multiple_of(GROUP);
     let mut image = Image::try_new(w, h)?;
-    let stats = image
-        .pixels
-        .par_chunks_mut((w * band_rows) as usize)
-        .enumerate()
-        .map(|(band, pixels)| {
+    // Bands between the image's multiples of `band_rows` (so that no block straddles two),
+    // as (first row in the region, its pixels).
+    let mut bands = crate::memory::try_with_capacity(h.div_ceil(band_rows) as usize + 1, "the bands")?;
+    let (mut rest, mut row) = (&mut image.pixels[..], 0);
+    while row < h {
+        let end = ((region.y0 + row) / band_rows + 1) * band_rows - region.y0;
+        let (band, tail) = rest.split_at_mut((end.min(h) - row) as usize * w as usize);
+        bands.push((row, band));
+        (rest, row) = (tail, end);
+    }
+    let stats = bands
+        .into_par_iter()
+        .map(|(row0, pixels)| {
             let s = scene.samples;
             let offsets = (0..s).map(|i| (i as f32 + 0.5) / s as f32).collect();
             let (strata, env_strata) = (Strata::new(s, 1), Strata::new(s, ENV_SAMPLES_SIDE));
@@ -525,27 +565,29 @@ pub fn render_region<A: Accel + ?Sized>(
                 Tracer { scene, accel, traced: 0, random, samplers: Vec::new(), offsets, strata, env_strata };
             let mut levels: Vec<Level> = (0..MAX_DEPTH).map(|_| Level::default()).collect();
             let mut non_finite = 0;
-            let row0 = band as u32 * band_rows;
-            let rows = pixels.len() as u32 / w;
-            // Whole tiles of the image (`TILE`-aligned), so a part's rays go in the same
-            // batches as the whole render's; a part keeps only its own pixels of them.
-            let mut traced = [Rgb::BLACK; TILE as usize];
+            // The band's rows from the image's top.
+            let (top, rows) = (region.y0 + row0, pixels.len() as u32 / w);
+            let mut traced = [Rgb::BLACK; (TILE * GROUP) as usize];
             for tx0 in (region.x0 / TILE * TILE..region.x1).step_by(TILE as usize) {
                 let tx1 = (tx0 + TILE).min(scene.width);
-                let (x0, x1) = (tx0.max(region.x0), tx1.min(region.x1));
-                for row in 0..rows {
-                    let y = scene.height - 1 - (region.y0 + row0 + row);
-                    let traced = &mut traced[..(tx1 - tx0) as usize];
-                    tracer.row(&mut levels, tx0, tx1, y, traced);
-                    let at = (row * w + x0 - region.x0) as usize;
-                    let out = &mut pixels[at..at + (x1 - x0) as usize];
-                    out.copy_from_slice(&traced[(x0 - tx0) as usize..(x1 - tx0) as usize]);
-                    for c in out.iter_mut().filter(|c| !c.is_finite()) {
-                        non_finite += 1;
-                        *c = Rgb::BLACK;
+                for g in top / GROUP..(top + rows).div_ceil(GROUP) {
+                    let block = Block { x: tx0..tx1, rows: g * GROUP..((g + 1) * GROUP).min(scene.height) };
+                    let order = block.order();
+                    let traced = &mut traced[..order.len()];
+                    let flip = |(x, r): (u32, u32)| (x, scene.height - 1 - r);
+                    let pixels_of: ArrayVec<(u32, u32), { (TILE * GROUP) as usize }> =
+                        order.iter().copied().map(flip).collect();
+                    tracer.block(&mut levels, &pixels_of, traced);
+                    // The region's pixels of the block.
+                    for (&(x, r), c) in order.iter().zip(traced.iter()) {
+                        if (top..top + rows).contains(&r) && (region.x0..region.x1).contains(&x) {
+                            let out = &mut pixels[((r - top) * w + x - region.x0) as usize];
+                            *out = if c.is_finite() { *c } else { Rgb::BLACK };
+                            non_finite += u64::from(!c.is_finite());
+                        }
                     }
                 }
-                progress(u64::from((x1 - x0) * rows));
+                progress(u64::from((tx1.min(region.x1) - tx0.max(region.x0)) * rows));
             }
             RenderStats { rays: tracer.traced, non_finite }
         })
