@@ -227,7 +227,7 @@ fn edge_ulps(geometry: &Geometry, ray: &Ray, hit: &Hit) -> f32 {
 
 /// Traces every ray through `reference` and `other` (both built over `geometry`) and
 /// counts disagreements; `batch` counts those between each side's answers in batches and
-/// alone ([`batch_report`]).
+/// alone (as [`batch_report`] judges them).
 pub fn compare(
     geometry: &Geometry,
     reference: &dyn Accel,
@@ -235,14 +235,44 @@ pub fn compare(
     rays: &[(RayKind, Ray)],
 ) -> Report {
     use rayon::prelude::*;
-    let answers = |a: &dyn Accel, ray: &Ray| (a.intersect(ray), a.occluded(ray));
-    let batch = |a: &dyn Accel| batch_report(geometry, a, rays).mismatches();
-    let batch = batch(reference) + batch(other);
-    let singles = rays
-        .par_iter()
-        .map(|&(kind, ray)| judge(geometry, kind, &ray, answers(reference, &ray), answers(other, &ray)))
-        .reduce(Report::default, Report::add);
-    Report { batch, ..singles }
+    rays.par_chunks(BATCH)
+        .map(|chunk| {
+            let (ra, rb) = (Batched::of(reference, chunk), Batched::of(other, chunk));
+            let one = |(k, &(kind, ray)): (usize, &(RayKind, Ray))| {
+                let (a, b) = (alone(reference, &ray), alone(other, &ray));
+                let batch = judge(geometry, kind, &ray, a, ra.answer(k)).mismatches()
+                    + judge(geometry, kind, &ray, b, rb.answer(k)).mismatches();
+                Report { batch, ..judge(geometry, kind, &ray, a, b) }
+            };
+            chunk.iter().enumerate().map(one).fold(Report::default(), Report::add)
+        })
+        .reduce(Report::default, Report::add)
+}
+
+/// `accel`'s answers to `ray` alone: closest hit, occlusion.
+fn alone(accel: &dyn Accel, ray: &Ray) -> (Option<Hit>, bool) {
+    (accel.intersect(ray), accel.occluded(ray))
+}
+
+/// An accelerator's answers to a chunk of at most [`BATCH`] rays traced as one batch
+/// ([`Accel::intersect_all`], [`Accel::occluded_all`]).
+struct Batched {
+    hits: [Option<Hit>; BATCH],
+    blocked: [bool; BATCH],
+}
+
+impl Batched {
+    fn of(accel: &dyn Accel, chunk: &[(RayKind, Ray)]) -> Batched {
+        let rays: arrayvec::ArrayVec<Ray, BATCH> = chunk.iter().map(|(_, r)| *r).collect();
+        let mut b = Batched { hits: [None; BATCH], blocked: [false; BATCH] };
+        accel.intersect_all(&rays, &mut b.hits[..rays.len()]);
+        accel.occluded_all(&rays, &mut b.blocked[..rays.len()]);
+        b
+    }
+
+    fn answer(&self, k: usize) -> (Option<Hit>, bool) {
+        (self.hits[k], self.blocked[k])
+    }
 }
 
 /// One ray's report: the reference's answers `(a, oa)` (closest hit, occlusion) against the
@@ -316,7 +346,7 @@ impl Report {
     }
 }
 
-/// The rays of a batch in [`batch_differences`].
+/// The rays of a batch in [`compare`] and [`batch_report`].
 pub const BATCH: usize = 64;
 
 /// `accel`'s answers to `rays` in batches of [`BATCH`] consecutive rays
@@ -327,16 +357,11 @@ pub fn batch_report(geometry: &Geometry, accel: &dyn Accel, rays: &[(RayKind, Ra
     use rayon::prelude::*;
     rays.par_chunks(BATCH)
         .map(|chunk| {
-            let rays: arrayvec::ArrayVec<Ray, BATCH> = chunk.iter().map(|(_, r)| *r).collect();
-            let (mut hits, mut blocked) = ([None; BATCH], [false; BATCH]);
-            accel.intersect_all(&rays, &mut hits[..rays.len()]);
-            accel.occluded_all(&rays, &mut blocked[..rays.len()]);
-            let alone = |r: &Ray| (accel.intersect(r), accel.occluded(r));
-            chunk
-                .iter()
-                .zip(hits.iter().zip(&blocked))
-                .map(|(&(kind, ray), (&h, &b))| judge(geometry, kind, &ray, alone(&ray), (h, b)))
-                .fold(Report::default(), Report::add)
+            let batched = Batched::of(accel, chunk);
+            let one = |(k, &(kind, ray)): (usize, &(RayKind, Ray))| {
+                judge(geometry, kind, &ray, alone(accel, &ray), batched.answer(k))
+            };
+            chunk.iter().enumerate().map(one).fold(Report::default(), Report::add)
         })
         .reduce(Report::default, Report::add)
 }

@@ -90,16 +90,18 @@ struct Block {
 }
 
 impl Block {
-    /// Its pixels `(x, row)` in the order they are traced: strips of [`STRIP`] columns,
-    /// row by row within a strip, so that consecutive rays (the BVH's packets of 32: an
-    /// 8 × 4 patch at one sample a pixel) cover a compact part of the image.
-    fn order(&self) -> ArrayVec<(u32, u32), { (TILE * GROUP) as usize }> {
+    /// Its pixels `(x, y)` (`y` counted from the bottom of an image `height` rows high) in
+    /// the order they are traced: strips of [`STRIP`] columns, row by row within a strip,
+    /// so that consecutive rays (the BVH's packets of 32: an 8 × 4 patch at one sample a
+    /// pixel) cover a compact part of the image.
+    fn order(&self, height: u32) -> ArrayVec<(u32, u32), { (TILE * GROUP) as usize }> {
         let rows = self.rows.clone();
         self.x
             .clone()
             .step_by(STRIP as usize)
             .flat_map(|x0| {
-                rows.clone().flat_map(move |r| (x0..(x0 + STRIP).min(self.x.end)).map(move |x| (x, r)))
+                rows.clone()
+                    .flat_map(move |r| (x0..(x0 + STRIP).min(self.x.end)).map(move |x| (x, height - 1 - r)))
             })
             .collect()
     }
@@ -572,14 +574,12 @@ pub fn render_region<A: Accel + ?Sized>(
                 let tx1 = (tx0 + TILE).min(scene.width);
                 for g in top / GROUP..(top + rows).div_ceil(GROUP) {
                     let block = Block { x: tx0..tx1, rows: g * GROUP..((g + 1) * GROUP).min(scene.height) };
-                    let order = block.order();
+                    let order = block.order(scene.height);
                     let traced = &mut traced[..order.len()];
-                    let flip = |(x, r): (u32, u32)| (x, scene.height - 1 - r);
-                    let pixels_of: ArrayVec<(u32, u32), { (TILE * GROUP) as usize }> =
-                        order.iter().copied().map(flip).collect();
-                    tracer.block(&mut levels, &pixels_of, traced);
+                    tracer.block(&mut levels, &order, traced);
                     // The region's pixels of the block.
-                    for (&(x, r), c) in order.iter().zip(traced.iter()) {
+                    for (&(x, y), c) in order.iter().zip(traced.iter()) {
+                        let r = scene.height - 1 - y;
                         if (top..top + rows).contains(&r) && (region.x0..region.x1).contains(&x) {
                             let out = &mut pixels[((r - top) * w + x - region.x0) as usize];
                             *out = if c.is_finite() { *c } else { Rgb::BLACK };

@@ -35,7 +35,7 @@ pub trait Accel: Send + Sync {
     /// [`Accel::intersect`] for each of `rays`, into `hits` (as long), with its answers
     /// (up to ties and rounding at box boundaries: [`crate::crossval::batch_report`]).
     /// Embree answers them as one ray stream per 64 rays (exactly `rtcIntersect1`'s
-    /// answers), saving the per-call cost; the BVH in packets of 8 rays.
+    /// answers), saving the per-call cost; the BVH in packets of up to 32 rays.
     fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         for (ray, hit) in rays.iter().zip(hits) {
             *hit = self.intersect(ray);

@@ -528,7 +528,8 @@ impl Accel for Bvh {
         traverse::traverse::<true>(self, ray).is_some()
     }
 
-    /// In packets ([`packet`]): the same answers.
+    /// In packets ([`packet`]): the single walk's answers but at ties and box-boundary
+    /// grazes, where the order of the visits decides.
     fn intersect_all(&self, rays: &[Ray], hits: &mut [Option<Hit>]) {
         for (rays, hits) in rays.chunks(packet::PACKET).zip(hits.chunks_mut(packet::PACKET)) {
             hits.copy_from_slice(&packet::trace::<false>(self, rays));

@@ -1,7 +1,9 @@
 //! Packet traversal of the renderer's batches: up to [`PACKET`] rays walk the tree
 //! together (Wald et al. 2001's ray packets, over the wide nodes), so a node or a leaf
-//! read from memory serves every ray of the packet that reaches it. Each node is tested
-//! against each active ray ([`Form::enter`], the single walk's slab test); a child is
+//! read from memory serves every ray of the packet that reaches it. Each node's planes
+//! are decoded once ([`Form::planes`]) and tested against each active ray (the single
+//! walk's slab test); the rays that hit each child come from transposing the rays' hit
+//! masks ([`transpose`]); a child is
 //! visited with the rays that hit it, nearest first by the least entry distance among
 //! them, and skipped by a ray whose best hit lies before that distance. When no more
 //! than [`ALONE`] rays are left active, each goes on by itself from the node
@@ -94,10 +96,10 @@ fn walk<const ANY: bool, F: Form>(bvh: &Bvh, form: &F, walkers: &mut [Walker]) {
                     *n = if e < *n { e } else { *n };
                 }
             }
-            let t = lanes_of.map(|x| transpose(x).to_le_bytes());
-            let rays_of: [u32; WIDTH] =
-                std::array::from_fn(|l| u32::from_le_bytes([t[0][l], t[1][l], t[2][l], t[3][l]]));
             if hit != 0 {
+                let t = lanes_of.map(|x| transpose(x).to_le_bytes());
+                let rays_of: [u32; WIDTH] =
+                    std::array::from_fn(|l| u32::from_le_bytes([t[0][l], t[1][l], t[2][l], t[3][l]]));
                 let lanes =
                     if hit & (hit - 1) == 0 || ANY { bits(hit).collect() } else { by_distance(hit, &near) };
                 for &l in lanes[1..].iter().rev() {
