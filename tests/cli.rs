@@ -212,8 +212,10 @@ fn a_2018_scene_named_from_its_own_folder_finds_the_framework_files() {
 
 #[test]
 fn crossval_and_bench_fit_their_structures_together_or_refuse_before_building() {
-    // The dragon (871k triangles): at 150 MB in all, the two structures are built one
-    // after the other in compact forms (the BVH first: it keeps less of its peak) and still
+    // The dragon (871k triangles): at 130 MB in all, the two structures are built one
+    // after the other in compact forms (the BVH first: it keeps less of its peak; its
+    // leanest form since its full compact build would leave too little: the budget sits
+    // ~20 MB of resident memory from either edge of that choice and from refusal) and still
     // agree; at 40 MB even their leanest forms cannot be held together (nor, without the
     // embree feature, the BVH's alone), refused at once: by the loader or before building.
     let scene = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/dragon.xml");
@@ -225,7 +227,7 @@ fn crossval_and_bench_fit_their_structures_together_or_refuse_before_building() 
             String::from_utf8_lossy(&out.stderr).into_owned(),
         )
     };
-    let (code, stdout, stderr) = run(&["crossval", "--rays", "2000", "--memory", "150M"]);
+    let (code, stdout, stderr) = run(&["crossval", "--rays", "2000", "--memory", "130M"]);
     assert_eq!(code, Some(0), "{stdout}{stderr}");
     if cfg!(feature = "embree") {
         assert!(
