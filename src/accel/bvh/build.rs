@@ -112,7 +112,7 @@ impl PrimRef {
         self.max.w != 0.0
     }
 
-    fn index(&self) -> u32 {
+    pub fn index(&self) -> u32 {
         self.min.w.to_bits()
     }
 
@@ -142,7 +142,7 @@ pub fn area(b: &Aabb) -> f32 {
 
 /// A node's extent: its bounds and the bounds of its (doubled) centroids.
 #[derive(Clone, Copy)]
-struct Extent {
+pub struct Extent {
     bounds: Box4,
     centres: Box4,
 }
@@ -150,7 +150,7 @@ struct Extent {
 impl Extent {
     const EMPTY: Extent = Extent { bounds: Box4::EMPTY, centres: Box4::EMPTY };
 
-    fn of(refs: &[PrimRef]) -> Extent {
+    pub fn of(refs: &[PrimRef]) -> Extent {
         refs.iter().fold(Extent::EMPTY, |e, r| e.add(r))
     }
 
@@ -209,15 +209,7 @@ fn subtree(
     depth: usize,
 ) -> u32 {
     let bounds = extent.bounds.aabb();
-    let split = if depth < MAX_SAH_DEPTH { sah_split(refs, &extent) } else { None };
-    let split = split.or_else(|| {
-        (!is_leaf(refs)).then(|| {
-            // No useful SAH split but too many for a leaf: halve the list.
-            let mid = refs.len() / 2;
-            (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
-        })
-    });
-    let Some((mid, left_extent, right_extent)) = split else {
+    let Some((mid, left_extent, right_extent)) = split_or_halve(refs, &extent, depth < MAX_SAH_DEPTH) else {
         nodes[0] = BuildNode::leaf(bounds, offset, refs.len() as u32);
         return 1;
     };
@@ -242,6 +234,18 @@ fn subtree(
     };
     head[0] = BuildNode { bounds, a: left_base, b: left_base + left_slots };
     1 + left_slots + right_slots
+}
+
+/// The split of a node over `refs` (applied, as [`sah_split`]): by SAH when `sah` holds,
+/// else (or without a useful SAH split) in the middle of the list; `None` for a leaf.
+pub fn split_or_halve(refs: &mut [PrimRef], extent: &Extent, sah: bool) -> Option<(usize, Extent, Extent)> {
+    let split = if sah { sah_split(refs, extent) } else { None };
+    split.or_else(|| {
+        (!is_leaf(refs)).then(|| {
+            let mid = refs.len() / 2;
+            (mid, Extent::of(&refs[..mid]), Extent::of(&refs[mid..]))
+        })
+    })
 }
 
 /// Whether `refs` make one leaf: at most [`MAX_LEAF`] triangles, or one primitive that

@@ -29,6 +29,7 @@ mod store;
 #[cfg(test)]
 mod tests;
 mod traverse;
+mod treelet;
 mod validate;
 mod wide;
 

@@ -14,24 +14,29 @@
 //! boxes to the floor's size (the dragon over its floor box: a tree of SAH cost 10.4
 //! against 5.9 for the SAH build; per group, 6.3).
 //!
+//! The bottom of the tree is no Morton tree: each range of at most [`treelet::TREELET`]
+//! primitives of one group that the splits reach is ordered by a binned SAH tree of its own
+//! ([`treelet`]; the 16 merged dragons' tree SAH cost 16.1 → 7.7 against 7.4 for the full
+//! build, the fast build's time 1.0 → 2.2 s, its render a quarter quicker: BENCHMARKS.md).
+//!
 //! The 8-wide nodes are written directly ([`super::emit`]), without a binary tree in
 //! between: a node's range is split, and its largest child split again, until it has
 //! eight children or only leaves (ranges of at most four triangles, or one primitive that
 //! needs a leaf of its own); boxes come bottom up from the primitives. Ranges of at least
 //! [`PARALLEL_MIN`] primitives build their children's subtrees in parallel.
 //!
-//! Each split within a group of more than [`FULL_LEAVES`] primitives clears one code bit
-//! or halves a range of equal codes, and a range of at most [`FULL_LEAVES`] reaches its
-//! leaves within 10 levels (its children are whole leaves' worths, or smaller by at least
-//! [`MAX_LEAF`]), so no path is deeper than `30 + 27 + 10` binary levels below its group
-//! (27 halvings bring any range below 2³² to [`FULL_LEAVES`]); above the groups, ranges of
+//! Each split above the treelets within a group clears one code bit or halves a range of
+//! equal codes, so a treelet starts at most `30 + 24` binary levels below its group (24
+//! halvings bring any range below 2³² to [`treelet::TREELET`]); above the groups, ranges of
 //! more than [`SAH_GROUPS`] groups split the same way over the groups' codes (`30 + 32`
-//! levels at most), smaller ones by SAH (at most `SAH_GROUPS − 1` levels): within
+//! levels at most), smaller ones by SAH (at most `SAH_GROUPS − 1` levels). A treelet's SAH
+//! levels stop where its halvings ([`treelet::HALVINGS`]) would pass
 //! [`super::wide::MAX_DEPTH`].
 
-use super::build::{area, MAX_LEAF};
+use super::build::{area, PrimRef, MAX_LEAF};
 use super::emit::{Source, WideNode};
-use super::wide::WIDTH;
+use super::treelet;
+use super::wide::{MAX_DEPTH, WIDTH};
 use crate::geometry::Aabb;
 use crate::math::Vec3;
 use crate::memory::{try_with_capacity, try_zeroed};
@@ -43,12 +48,8 @@ use std::ops::Range;
 /// Ranges with at least this many primitives build their children in parallel.
 const PARALLEL_MIN: usize = 1 << 15;
 
-/// A range of at most this many primitives of one group splits at a multiple of
-/// [`MAX_LEAF`] (the one nearest its Morton split: at most three primitives move across
-/// it), so its leaves are full but the last, `⌈n/4⌉` of them: splitting at the code bit
-/// alone left the 16 dragons' leaves at 2.8 triangles on average (5.06 M leaves, 1.51 M
-/// nodes), this at 3.7 (3.75 M, 1.15 M), a fifth fewer bytes to write; the traversal's
-/// speed stayed within its noise (BENCHMARKS.md, "Huge meshes").
+/// A child of at most this many primitives within a larger range is kept whole while the
+/// range's node is filled: it becomes one node of up to eight full leaves (`kids`).
 pub const FULL_LEAVES: usize = 8 * MAX_LEAF;
 
 /// A range of at most this many groups splits by the surface area heuristic; a larger one
@@ -113,10 +114,14 @@ pub fn build<P: Prims>(prims: &P) -> Result<Built<P>, String> {
         rest = tail;
     }
     parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
-    let builder = Builder { keys: &keys, prims, groups: &groups, starts, codes };
+    let splits = Splits { groups: &groups, starts, codes };
+    let mut gaps = try_zeroed(keys.len(), "the BVH's treelets")?;
+    order_treelets((&splits, prims), &mut keys, &mut gaps, &mut [], 0, 0);
+    let builder = Builder { keys: &keys, gaps: &gaps, prims, splits };
     // No buffer is free for the leaves: the keys are read while they are made.
     let (nodes, leaves) = super::emit::emit(&builder, (0, keys.len() as u32), Vec::<u8>::new())?;
     drop(builder);
+    drop(gaps);
     Ok((nodes, leaves, if P::RANGES { order_in_place(keys) } else { Vec::new() }))
 }
 
@@ -218,9 +223,65 @@ fn spread(x: u32) -> u32 {
     (x | x << 2) & 0x0924_9249
 }
 
-struct Builder<'a, P> {
-    keys: &'a [Key],
-    prims: &'a P,
+/// Ranges of at least this many primitives order their halves' treelets in parallel.
+const PARALLEL_TREELETS: usize = 1 << 15;
+
+/// Orders every treelet within `keys` (the range starting at key `first`, `depth` binary
+/// levels below the root) by its SAH tree, writing its splits into `gaps`
+/// ([`treelet::order`]); ranges above the treelets split as the emitter will split them.
+/// `refs` are the range's references once gathered: within one group, [`treelet::BLOCK`]
+/// primitives at a time, in key order (the mesh's reads hinted ahead, as the leaves'), and
+/// their ids written back into the keys once the block's treelets are ordered (the codes
+/// stay where they are: only ranges above the treelets read them).
+fn order_treelets<P: Prims>(
+    (splits, prims): (&Splits, &P),
+    keys: &mut [Key],
+    gaps: &mut [u8],
+    refs: &mut [PrimRef],
+    first: usize,
+    depth: usize,
+) {
+    if refs.is_empty() && keys.len() <= treelet::BLOCK && splits.groups_of(first, keys.len()) == 1 {
+        let id = |i: usize| keys.get(i).map(|k| k.id);
+        let mut refs: Vec<PrimRef> = (0..keys.len())
+            .map(|i| {
+                super::prefetch::ahead(i..i + 1, id, |id, corners| prims.prefetch(id, corners));
+                let id = keys[i].id;
+                PrimRef::new(&prims.bounds(id), id, prims.quadric(id).is_some())
+            })
+            .collect();
+        order_treelets((splits, prims), keys, gaps, &mut refs, first, depth);
+        for (k, r) in keys.iter_mut().zip(&refs) {
+            k.id = r.index();
+        }
+        return;
+    }
+    let Some(mid) = splits.split(keys, first) else {
+        // The SAH levels leave room for the halvings below them within `MAX_DEPTH`; the
+        // Morton splits above a treelet take at most `62 + 31 + 54` levels.
+        let sah_levels = (MAX_DEPTH - treelet::HALVINGS).saturating_sub(depth);
+        treelet::order(refs, gaps, sah_levels);
+        return;
+    };
+    let n = keys.len();
+    let at = mid - first;
+    let (left, right) = keys.split_at_mut(at);
+    let (left_gaps, right_gaps) = gaps.split_at_mut(at);
+    let (left_refs, right_refs) = refs.split_at_mut(at.min(refs.len()));
+    let (mut l, mut r) = (
+        move || order_treelets((splits, prims), left, left_gaps, left_refs, first, depth + 1),
+        move || order_treelets((splits, prims), right, right_gaps, right_refs, mid, depth + 1),
+    );
+    if n >= PARALLEL_TREELETS {
+        rayon::join(l, r);
+    } else {
+        l();
+        r();
+    }
+}
+
+/// How the ranges above the treelets split: by the groups, and within one by the codes.
+struct Splits<'a> {
     /// The groups in key order, where their keys start (and, last, the end of all), and
     /// the codes of their centres.
     groups: &'a [Group],
@@ -228,33 +289,30 @@ struct Builder<'a, P> {
     codes: Vec<u32>,
 }
 
-impl<P: Prims> Builder<'_, P> {
-    fn id(&self, i: usize) -> u32 {
-        self.keys[i].id()
-    }
-
-    /// Where `first..end` (not a leaf) splits.
-    fn split(&self, first: usize, end: usize) -> usize {
-        // The groups the range touches: all of each when it touches several.
-        let a = self.starts.partition_point(|&s| s <= first) - 1;
-        let b = self.starts.partition_point(|&s| s < end);
+impl Splits<'_> {
+    /// Where the range of `keys` (not a leaf) that starts at key `first` splits; `None`
+    /// for a treelet: at most [`treelet::TREELET`] primitives of one group.
+    fn split(&self, keys: &[Key], first: usize) -> Option<usize> {
+        let (a, b) = self.groups_touched(first, keys.len());
         match b - a {
-            1 => self.split_group(first, end),
-            n if n <= SAH_GROUPS => self.split_by_sah(a, b),
-            _ => self.starts[a + split_sorted(&self.codes[a..b], |&c| c)],
+            1 if keys.len() <= treelet::TREELET => None,
+            1 => Some(first + split_sorted(keys, |k| k.code())),
+            n if n <= SAH_GROUPS => Some(self.split_by_sah(a, b)),
+            _ => Some(self.starts[a + split_sorted(&self.codes[a..b], |&c| c)]),
         }
     }
 
-    /// Within one group, by its keys' codes ([`split_sorted`]); in a range of at most
-    /// [`FULL_LEAVES`], at the multiple of [`MAX_LEAF`] nearest that split (at least one
-    /// leaf's worth on the left, something on the right).
-    fn split_group(&self, first: usize, end: usize) -> usize {
-        let (n, at) = (end - first, split_sorted(&self.keys[first..end], |k| k.code()));
-        if n > FULL_LEAVES || n <= MAX_LEAF {
-            return first + at;
-        }
-        let whole = |k: usize| k / MAX_LEAF * MAX_LEAF;
-        first + whole(at + MAX_LEAF / 2).clamp(MAX_LEAF, whole(n - 1))
+    /// The groups `a..b` that the `n` keys from key `first` touch (all of each when they
+    /// touch several).
+    fn groups_touched(&self, first: usize, n: usize) -> (usize, usize) {
+        let a = self.starts.partition_point(|&s| s <= first) - 1;
+        (a, self.starts.partition_point(|&s| s < first + n))
+    }
+
+    /// How many groups the `n` keys from key `first` touch.
+    fn groups_of(&self, first: usize, n: usize) -> usize {
+        let (a, b) = self.groups_touched(first, n);
+        b - a
     }
 
     /// Between groups `a..b` (2 to [`SAH_GROUPS`] of them): after the group `k` that
@@ -276,6 +334,26 @@ impl<P: Prims> Builder<'_, P> {
             }
         }
         self.starts[best.1]
+    }
+}
+
+struct Builder<'a, P> {
+    keys: &'a [Key],
+    /// The treelets' splits ([`treelet`]).
+    gaps: &'a [u8],
+    prims: &'a P,
+    splits: Splits<'a>,
+}
+
+impl<P: Prims> Builder<'_, P> {
+    fn id(&self, i: usize) -> u32 {
+        self.keys[i].id()
+    }
+
+    /// Where `first..end` (not a leaf) splits.
+    fn split(&self, first: usize, end: usize) -> usize {
+        let split = self.splits.split(&self.keys[first..end], first);
+        split.unwrap_or_else(|| first + treelet::split(&self.gaps[first..end]))
     }
 }
 

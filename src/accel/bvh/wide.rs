@@ -16,10 +16,13 @@ pub const WIDTH: usize = 8;
 
 /// No path from the root to a leaf is longer than this many nodes, with either builder:
 /// the SAH build's binary tree is at most `MAX_SAH_DEPTH + 32` levels deep, and the
-/// Morton build's `62 + 31` above its groups and `67` within one (see [`super::morton`]);
-/// a wide node spans at least one binary level.
+/// Morton build's `62 + 31` above its groups, `54` within one above its treelets and the
+/// treelets' halvings below their SAH levels (see [`super::morton`]); a wide node spans at
+/// least one binary level.
 pub const MAX_DEPTH: usize = 160;
-const _: () = assert!(super::build::MAX_SAH_DEPTH + 32 <= MAX_DEPTH && 62 + 31 + 67 <= MAX_DEPTH);
+const _: () = assert!(
+    super::build::MAX_SAH_DEPTH + 32 <= MAX_DEPTH && 62 + 31 + 54 + super::treelet::HALVINGS <= MAX_DEPTH
+);
 
 /// A child reference: an interior node index, or (bit 31) a leaf: the index of a leaf of
 /// triangles, or (bit 30 set too) of a primitive that is not a triangle.
