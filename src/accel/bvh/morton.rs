@@ -16,8 +16,8 @@
 //!
 //! The bottom of the tree is no Morton tree: each range of at most [`treelet::TREELET`]
 //! primitives of one group that the splits reach is ordered by a binned SAH tree of its own
-//! ([`treelet`]; the 16 merged dragons' tree SAH cost 16.1 → 7.7 against 7.4 for the full
-//! build, the fast build's time 1.0 → 2.2 s, its render a quarter quicker: BENCHMARKS.md).
+//! ([`treelet`]; the 16 merged dragons' tree SAH cost 16.1 → 7.5 against 7.4 for the full
+//! build, the fast build's time 1.0 → 2.3 s, its render a quarter quicker: BENCHMARKS.md).
 //!
 //! The 8-wide nodes are written directly ([`super::emit`]), without a binary tree in
 //! between: a node's range is split, and its largest child split again, until it has
@@ -26,7 +26,7 @@
 //! [`PARALLEL_MIN`] primitives build their children's subtrees in parallel.
 //!
 //! Each split above the treelets within a group clears one code bit or halves a range of
-//! equal codes, so a treelet starts at most `30 + 24` binary levels below its group (24
+//! equal codes, so a treelet starts at most `30 + 20` binary levels below its group (20
 //! halvings bring any range below 2³² to [`treelet::TREELET`]); above the groups, ranges of
 //! more than [`SAH_GROUPS`] groups split the same way over the groups' codes (`30 + 32`
 //! levels at most), smaller ones by SAH (at most `SAH_GROUPS − 1` levels). A treelet's SAH
@@ -258,7 +258,7 @@ fn order_treelets<P: Prims>(
     }
     let Some(mid) = splits.split(keys, first) else {
         // The SAH levels leave room for the halvings below them within `MAX_DEPTH`; the
-        // Morton splits above a treelet take at most `62 + 31 + 54` levels.
+        // Morton splits above a treelet take at most `62 + 31 + 50` levels.
         let sah_levels = (MAX_DEPTH - treelet::HALVINGS).saturating_sub(depth);
         treelet::order(refs, gaps, sah_levels);
         return;

@@ -13,8 +13,9 @@
 
 use super::build::{split_or_halve, Extent, PrimRef};
 
-/// The most primitives a treelet holds.
-pub const TREELET: usize = 1 << 8;
+/// The most primitives a treelet holds (4096 against 256: the 55.8 M merged dragons' lean
+/// render 8 % quicker, the build 10 % slower; BENCHMARKS.md).
+pub const TREELET: usize = 1 << 12;
 
 /// The most primitives whose references are gathered at once for the treelets among them
 /// (128 KB of references, within a core's cache; enough of them in one go that the mesh's
@@ -25,9 +26,9 @@ pub const BLOCK: usize = 1 << 12;
 pub const UNSPLIT: u8 = u8::MAX;
 
 /// Levels a treelet's tree may need below its SAH levels: halving [`TREELET`] primitives
-/// reaches single ones within 8.
-pub const HALVINGS: usize = 8;
-const _: () = assert!(TREELET <= 1 << HALVINGS);
+/// reaches single ones within 12.
+pub const HALVINGS: usize = 12;
+const _: () = assert!(TREELET <= 1 << HALVINGS && TREELET <= BLOCK);
 
 /// Orders `refs` (a treelet) by a binned SAH tree, nodes at depths below `sah_levels`
 /// split by SAH and deeper ones halved, and writes each split's depth into `gaps`

@@ -16,12 +16,12 @@ pub const WIDTH: usize = 8;
 
 /// No path from the root to a leaf is longer than this many nodes, with either builder:
 /// the SAH build's binary tree is at most `MAX_SAH_DEPTH + 32` levels deep, and the
-/// Morton build's `62 + 31` above its groups, `54` within one above its treelets and the
+/// Morton build's `62 + 31` above its groups, `50` within one above its treelets and the
 /// treelets' halvings below their SAH levels (see [`super::morton`]); a wide node spans at
 /// least one binary level.
 pub const MAX_DEPTH: usize = 160;
 const _: () = assert!(
-    super::build::MAX_SAH_DEPTH + 32 <= MAX_DEPTH && 62 + 31 + 54 + super::treelet::HALVINGS <= MAX_DEPTH
+    super::build::MAX_SAH_DEPTH + 32 <= MAX_DEPTH && 62 + 31 + 50 + super::treelet::HALVINGS <= MAX_DEPTH
 );
 
 /// A child reference: an interior node index, or (bit 31) a leaf: the index of a leaf of
