@@ -34,7 +34,8 @@ pub fn bvh_bytes_per_primitive(mode: BuildMode) -> u64 {
 
 /// The least any accelerator takes per built primitive (the BVH's lean form, fast build:
 /// 13.4 measured on the 16 merged dragons and 14.8 on the 256, the whole process's peak
-/// less the mesh's 18.1, at e44bfb7), what the loader counts for every primitive against
+/// less the mesh's 18.1, at e44bfb7; 16.4 on the 256 with the SAH treelets' byte a
+/// primitive, at 650d57d), what the loader counts for every primitive against
 /// the memory budget.
 pub const MIN_BYTES_PER_PRIMITIVE: u64 = 22;
 
