@@ -162,7 +162,21 @@ fn the_fast_build_keeps_a_detailed_model_apart_from_its_floor() {
     let geometry = meshes(vec![globe(100, 200), floor(10.0, -1.0)]);
     let cost = |quality| Bvh::new(&geometry, BuildMode { quality, compact: false }).unwrap().sah_cost();
     let (fast, full) = (cost(BuildQuality::Fast), cost(BuildQuality::Full));
-    assert!(fast < 1.3 * full, "the fast build's SAH cost is {fast:.2}, the full build's {full:.2}");
+    assert!(fast < 1.05 * full, "the fast build's SAH cost is {fast:.2}, the full build's {full:.2}");
+}
+
+#[test]
+fn the_fast_builds_tree_is_nearly_as_good_as_the_full_builds_on_a_scanned_mesh() {
+    // The bunny's scan (a fetched asset): with Morton splits down to its leaves the fast
+    // build's tree cost 1.39 times the full build's by SAH (24.8 against 17.9, at
+    // 6ddb0b1); its SAH treelets bring it within a few per cent.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/assets/bunny.obj");
+    let (mesh, _) = crate::scene::load_mesh(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (run scripts/fetch-assets)", path.display()));
+    let geometry = meshes(vec![mesh]);
+    let cost = |quality| Bvh::new(&geometry, BuildMode { quality, compact: true }).unwrap().sah_cost();
+    let (fast, full) = (cost(BuildQuality::Fast), cost(BuildQuality::Full));
+    assert!(fast < 1.05 * full, "the fast build's SAH cost is {fast:.2}, the full build's {full:.2}");
 }
 
 #[test]
