@@ -116,7 +116,7 @@ pub fn build<P: Prims>(prims: &P) -> Result<Built<P>, String> {
     parts.into_par_iter().for_each(|(g, part)| sort_group(g, part, prims));
     let splits = Splits { groups: &groups, starts, codes };
     let mut gaps = try_zeroed(keys.len(), "the BVH's treelets")?;
-    order_treelets((&splits, prims), &mut keys, &mut gaps, &mut [], 0, 0);
+    order_treelets((&splits, prims), &mut keys, &mut gaps, 0, 0);
     let builder = Builder { keys: &keys, gaps: &gaps, prims, splits };
     // No buffer is free for the leaves: the keys are read while they are made.
     let (nodes, leaves) = super::emit::emit(&builder, (0, keys.len() as u32), Vec::<u8>::new())?;
@@ -229,19 +229,17 @@ const PARALLEL_TREELETS: usize = 1 << 15;
 /// Orders every treelet within `keys` (the range starting at key `first`, `depth` binary
 /// levels below the root) by its SAH tree, writing its splits into `gaps`
 /// ([`treelet::order`]); ranges above the treelets split as the emitter will split them.
-/// `refs` are the range's references once gathered: within one group, [`treelet::BLOCK`]
-/// primitives at a time, in key order (the mesh's reads hinted ahead, as the leaves'), and
-/// their ids written back into the keys once the block's treelets are ordered (the codes
-/// stay where they are: only ranges above the treelets read them).
+/// A treelet's references are gathered in key order (the mesh's reads hinted ahead, as
+/// the leaves'), and their ids written back into the keys once ordered (the codes stay
+/// where they are: only ranges above the treelets read them).
 fn order_treelets<P: Prims>(
     (splits, prims): (&Splits, &P),
     keys: &mut [Key],
     gaps: &mut [u8],
-    refs: &mut [PrimRef],
     first: usize,
     depth: usize,
 ) {
-    if refs.is_empty() && keys.len() <= treelet::BLOCK && splits.groups_of(first, keys.len()) == 1 {
+    let Some(mid) = splits.split(keys, first) else {
         let id = |i: usize| keys.get(i).map(|k| k.id);
         let mut refs: Vec<PrimRef> = (0..keys.len())
             .map(|i| {
@@ -250,27 +248,21 @@ fn order_treelets<P: Prims>(
                 PrimRef::new(&prims.bounds(id), id, prims.quadric(id).is_some())
             })
             .collect();
-        order_treelets((splits, prims), keys, gaps, &mut refs, first, depth);
+        // The SAH levels leave room for the halvings below them within `MAX_DEPTH`; the
+        // Morton splits above a treelet take at most `62 + 31 + 50` levels.
+        let sah_levels = (MAX_DEPTH - treelet::HALVINGS).saturating_sub(depth);
+        treelet::order(&mut refs, gaps, sah_levels);
         for (k, r) in keys.iter_mut().zip(&refs) {
             k.id = r.index();
         }
         return;
-    }
-    let Some(mid) = splits.split(keys, first) else {
-        // The SAH levels leave room for the halvings below them within `MAX_DEPTH`; the
-        // Morton splits above a treelet take at most `62 + 31 + 50` levels.
-        let sah_levels = (MAX_DEPTH - treelet::HALVINGS).saturating_sub(depth);
-        treelet::order(refs, gaps, sah_levels);
-        return;
     };
     let n = keys.len();
-    let at = mid - first;
-    let (left, right) = keys.split_at_mut(at);
-    let (left_gaps, right_gaps) = gaps.split_at_mut(at);
-    let (left_refs, right_refs) = refs.split_at_mut(at.min(refs.len()));
+    let (left, right) = keys.split_at_mut(mid - first);
+    let (left_gaps, right_gaps) = gaps.split_at_mut(mid - first);
     let (mut l, mut r) = (
-        move || order_treelets((splits, prims), left, left_gaps, left_refs, first, depth + 1),
-        move || order_treelets((splits, prims), right, right_gaps, right_refs, mid, depth + 1),
+        move || order_treelets((splits, prims), left, left_gaps, first, depth + 1),
+        move || order_treelets((splits, prims), right, right_gaps, mid, depth + 1),
     );
     if n >= PARALLEL_TREELETS {
         rayon::join(l, r);
@@ -293,26 +285,15 @@ impl Splits<'_> {
     /// Where the range of `keys` (not a leaf) that starts at key `first` splits; `None`
     /// for a treelet: at most [`treelet::TREELET`] primitives of one group.
     fn split(&self, keys: &[Key], first: usize) -> Option<usize> {
-        let (a, b) = self.groups_touched(first, keys.len());
+        // The groups the range touches: all of each when it touches several.
+        let a = self.starts.partition_point(|&s| s <= first) - 1;
+        let b = self.starts.partition_point(|&s| s < first + keys.len());
         match b - a {
             1 if keys.len() <= treelet::TREELET => None,
             1 => Some(first + split_sorted(keys, |k| k.code())),
             n if n <= SAH_GROUPS => Some(self.split_by_sah(a, b)),
             _ => Some(self.starts[a + split_sorted(&self.codes[a..b], |&c| c)]),
         }
-    }
-
-    /// The groups `a..b` that the `n` keys from key `first` touch (all of each when they
-    /// touch several).
-    fn groups_touched(&self, first: usize, n: usize) -> (usize, usize) {
-        let a = self.starts.partition_point(|&s| s <= first) - 1;
-        (a, self.starts.partition_point(|&s| s < first + n))
-    }
-
-    /// How many groups the `n` keys from key `first` touch.
-    fn groups_of(&self, first: usize, n: usize) -> usize {
-        let (a, b) = self.groups_touched(first, n);
-        b - a
     }
 
     /// Between groups `a..b` (2 to [`SAH_GROUPS`] of them): after the group `k` that

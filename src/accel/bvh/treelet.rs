@@ -13,14 +13,11 @@
 
 use super::build::{split_or_halve, Extent, PrimRef};
 
-/// The most primitives a treelet holds (4096 against 256: the 55.8 M merged dragons' lean
-/// render 8 % quicker, the build 10 % slower; BENCHMARKS.md).
+/// The most primitives a treelet holds (their references, 128 KB, within a core's cache;
+/// enough of them that the mesh's reads can be hinted far enough ahead. 4096 against 256:
+/// the 55.8 M merged dragons' lean render 8 % quicker, the build 10 % slower;
+/// docs/perf-history.md).
 pub const TREELET: usize = 1 << 12;
-
-/// The most primitives whose references are gathered at once for the treelets among them
-/// (128 KB of references, within a core's cache; enough of them in one go that the mesh's
-/// reads can be hinted far enough ahead).
-pub const BLOCK: usize = 1 << 12;
 
 /// A gap no node splits at (within a leaf).
 pub const UNSPLIT: u8 = u8::MAX;
@@ -28,7 +25,7 @@ pub const UNSPLIT: u8 = u8::MAX;
 /// Levels a treelet's tree may need below its SAH levels: halving [`TREELET`] primitives
 /// reaches single ones within 12.
 pub const HALVINGS: usize = 12;
-const _: () = assert!(TREELET <= 1 << HALVINGS && TREELET <= BLOCK);
+const _: () = assert!(TREELET <= 1 << HALVINGS);
 
 /// Orders `refs` (a treelet) by a binned SAH tree, nodes at depths below `sah_levels`
 /// split by SAH and deeper ones halved, and writes each split's depth into `gaps`
